@@ -1,0 +1,88 @@
+cmake_minimum_required(VERSION 3.25)
+project(omniloc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(OMNILOC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(OMNILOC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(OMNILOC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 CONFIG QUIET)
+
+add_library(omniloc_warnings INTERFACE)
+target_compile_options(omniloc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                                  -Wno-sign-conversion)
+if(OMNILOC_SANITIZE)
+  target_compile_options(omniloc_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(omniloc_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# Core: pure functions and value types. Depends on Eigen only; no file or console I/O.
+add_library(omniloc_core
+  src/geometry/increment2.cpp
+  src/platform/platform.cpp
+  src/kinematics/wheel_displacement.cpp
+  src/kinematics/kinematic_solver.cpp
+  src/kinematics/inverse_kinematics.cpp
+  src/odometry/pose_propagation.cpp
+  src/odometry/odometry_model.cpp
+  src/odometry/dead_reckoning.cpp
+  src/sim/motion_plan.cpp
+  src/sim/random_streams.cpp
+  src/sim/simulator_config.cpp
+  src/sim/simulator.cpp
+  src/eval/trajectory_metrics.cpp
+)
+add_library(omniloc::core ALIAS omniloc_core)
+target_include_directories(omniloc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(omniloc_core PUBLIC Eigen3::Eigen PRIVATE omniloc_warnings)
+
+# I/O: YAML configuration, CSV run logs and estimate files.
+add_library(omniloc_io
+  src/io/input_error.cpp
+  src/io/csv.cpp
+  src/io/yaml_config.cpp
+  src/io/run_directory.cpp
+)
+add_library(omniloc::io ALIAS omniloc_io)
+target_link_libraries(omniloc_io PUBLIC omniloc_core yaml-cpp PRIVATE omniloc_warnings)
+
+# Experiments: the thesis's experiments reproduced on the simulator (used by the report).
+add_library(omniloc_experiments
+  src/experiments/scenario.cpp
+  src/experiments/run_pipeline.cpp
+  src/experiments/table_2_1.cpp
+)
+add_library(omniloc::experiments ALIAS omniloc_experiments)
+target_link_libraries(omniloc_experiments PUBLIC omniloc_io PRIVATE omniloc_warnings)
+
+add_library(omniloc_all INTERFACE)
+add_library(omniloc::omniloc ALIAS omniloc_all)
+target_link_libraries(omniloc_all INTERFACE omniloc_core omniloc_io)
+
+# The CLI is thin: argument parsing and calls into the libraries.
+add_executable(omniloc
+  apps/omniloc/main.cpp
+  apps/omniloc/commands.cpp
+  apps/omniloc/report.cpp
+)
+target_include_directories(omniloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
+target_link_libraries(omniloc PRIVATE omniloc_experiments omniloc_warnings)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(omniloc PRIVATE CLI11::CLI11)
+endif()
+
+if(OMNILOC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(OMNILOC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,237 @@
+#include "omniloc/commands.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "omniloc/experiments/table_2_1.hpp"
+#include "omniloc/geometry/angle.hpp"
+#include "omniloc/io/csv.hpp"
+#include "omniloc/io/input_error.hpp"
+
+namespace omniloc::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    if (!item.empty()) {
+      items.push_back(item);
+    }
+  }
+  return items;
+}
+
+/// Sensors this build can simulate and estimate with. The others of the run format
+/// (docs/run-format.md) arrive with their issues.
+void requireSupportedSensors(const std::vector<std::string>& sensors, const char* option) {
+  for (const std::string& s : sensors) {
+    if (s != "odometry") {
+      throw std::invalid_argument(std::string(option) + ": sensor '" + s +
+                                  "' is not supported yet (supported: odometry)");
+    }
+  }
+}
+
+int fail(const std::string& message) {
+  std::cerr << "omniloc: error: " << message << "\n";
+  return 1;
+}
+
+template <typename Fn>
+int guarded(Fn&& fn) {
+  try {
+    return fn();
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+}
+
+SimulatorConfig simulatorConfig(const SimulateOptions& o) {
+  SimulatorConfig defaults;
+  YAML::Node tree = io::simulatorConfigToYaml(defaults);
+  std::string source = "simulator defaults";
+  if (!o.config.empty()) {
+    io::mergeYaml(tree, io::loadYamlFile(o.config));
+    source = o.config;
+  }
+  for (const std::string& assignment : o.sets) {
+    io::applySet(tree, assignment);
+    source = o.config.empty() ? "--set" : o.config + " with --set";
+  }
+  SimulatorConfig config = io::simulatorConfigFromYaml(tree, source, defaults);
+  config.wheels = parseWheelMode(o.wheels);
+  config.noise = parseNoiseLevel(o.noise);
+  config.seed = o.seed;
+  return config;
+}
+
+ScenarioSpec scenarioSpec(const SimulateOptions& o) {
+  ScenarioSpec spec;
+  spec.kind = o.scenario;
+  if (o.direction != "ccw" && o.direction != "cw") {
+    throw std::invalid_argument("--direction must be ccw or cw, not '" + o.direction + "'");
+  }
+  spec.ccw = o.direction == "ccw";
+  spec.length_m = o.length.value_or(spec.length_m);
+  spec.radius_m = o.radius.value_or(spec.radius_m);
+  spec.turns = o.turns.value_or(spec.turns);
+  spec.speed_mps = o.speed.value_or(spec.speed_mps);
+  if (o.duration) {
+    if (o.scenario != "standstill") {
+      throw std::invalid_argument("--duration applies to --scenario standstill");
+    }
+    spec.standstill_s = *o.duration;
+  }
+  return spec;
+}
+
+Pose2 parsePose(const std::string& text) {
+  const std::vector<std::string> parts = splitList(text);
+  if (parts.size() != 3) {
+    throw std::invalid_argument("--initial-pose expects X,Y,PSI, got '" + text + "'");
+  }
+  double v[3];
+  for (int i = 0; i < 3; ++i) {
+    std::size_t used = 0;
+    try {
+      v[i] = std::stod(parts[i], &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != parts[i].size() || !std::isfinite(v[i])) {
+      throw std::invalid_argument("--initial-pose: '" + parts[i] + "' is not a number");
+    }
+  }
+  return {v[0], v[1], v[2]};
+}
+
+/// With --strict a non-finite reading is an error naming its line and column.
+void rejectNonFinite(const std::string& path, const std::vector<OdometrySample>& samples,
+                     const std::vector<int>& lines) {
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const OdometrySample& s = samples[k];
+    if (!std::isfinite(s.t_s)) {
+      throw io::InputError(path, lines[k], 1, "t", "non-finite value (--strict)");
+    }
+    for (int i = 0; i < s.module_count; ++i) {
+      if (!std::isfinite(s.drive_rad[i]) || !std::isfinite(s.steer_rad[i])) {
+        const bool drive = !std::isfinite(s.drive_rad[i]);
+        throw io::InputError(path, lines[k], 2 + 2 * i + (drive ? 0 : 1),
+                             (drive ? "drive_" : "steer_") + std::to_string(i + 1),
+                             "non-finite value (--strict)");
+      }
+    }
+  }
+}
+
+std::string jsonNumber(double v) { return std::isfinite(v) ? io::formatNumber(v) : "null"; }
+
+}  // namespace
+
+int runSimulate(const SimulateOptions& o) {
+  return guarded([&] {
+    requireSupportedSensors(splitList(o.sensors), "--sensors");
+    const SimulatedRunFiles files = simulateScenario(scenarioSpec(o), simulatorConfig(o));
+    writeRunDirectory(o.out, files);
+    std::cerr << "omniloc simulate: " << files.run.odometry.size() << " odometry samples, "
+              << files.run.odometry.back().t_s << " s -> " << o.out << "\n";
+    return 0;
+  });
+}
+
+int runEstimate(const EstimateCliOptions& o) {
+  return guarded([&] {
+    const io::RunInfo run = io::readRunInfo(o.run_dir);
+    requireSupportedSensors(o.sensors.empty() ? run.sensors : splitList(o.sensors), "--sensors");
+    io::EstimatorConfig config;
+    if (!o.config.empty()) {
+      config = io::estimatorConfigFromYaml(io::loadYamlFile(o.config), o.config);
+    }
+    const Platform platform = config.platform.value_or(run.platform);
+    EstimateOptions options;
+    options.kinematics = config.kinematics;
+    if (!o.kinematics.empty()) {
+      options.kinematics = parseKinematicsMethod(o.kinematics);
+    }
+    options.odometry = config.odometry;
+    options.initial_pose = config.initial_pose.value_or(run.initial_pose);
+    if (!o.initial_pose.empty()) {
+      options.initial_pose = parsePose(o.initial_pose);
+    }
+    options.initial_covariance = config.initial_covariance;
+    const io::EstimateFormat format = io::parseEstimateFormat(o.format);
+
+    const std::string odometry_path = (fs::path(o.run_dir) / "odometry.csv").string();
+    std::vector<int> lines;
+    const std::vector<OdometrySample> samples =
+        io::readOdometry(odometry_path, platform.moduleCount(), lines);
+    if (o.strict) {
+      rejectNonFinite(odometry_path, samples, lines);
+    }
+    const EstimateResult result = estimateOdometry(platform, samples, options);
+    if (result.rows.empty()) {
+      return fail(odometry_path + ": no usable odometry sample");
+    }
+    io::writeEstimate(o.out, result.rows, format);
+    const SampleCounters& c = result.counters;
+    std::cerr << "omniloc estimate: kinematics " << toString(result.kinematics) << "; odometry "
+              << c.accepted << " used, " << c.rejected_non_finite << " rejected (non-finite), "
+              << c.rejected_time << " rejected (time) -> " << o.out << "\n";
+    return 0;
+  });
+}
+
+int runEvaluate(const EvaluateOptions& o) {
+  return guarded([&] {
+    const std::vector<TimedPose> truth =
+        io::readGroundtruth((fs::path(o.run_dir) / "groundtruth.csv").string());
+    const std::vector<EstimateRow> estimate = io::readEstimate(o.estimate);
+    const TrajectoryEvaluation e = evaluateTrajectory(truth, estimate);
+    if (o.json) {
+      std::cout << "{\"e_long\": " << jsonNumber(e.end_error.longitudinal_m)
+                << ", \"e_lat\": " << jsonNumber(e.end_error.lateral_m)
+                << ", \"e_psi\": " << jsonNumber(e.end_error.heading_rad)
+                << ", \"rmse_position\": " << jsonNumber(e.rmse_position_m)
+                << ", \"rmse_heading\": " << jsonNumber(e.rmse_heading_rad)
+                << ", \"nees_mean\": " << jsonNumber(e.nees_mean)
+                << ", \"rows_matched\": " << e.rows_matched
+                << ", \"rows_unmatched\": " << e.rows_unmatched
+                << ", \"nees_rows\": " << e.nees_rows << "}\n";
+    } else {
+      std::printf("end pose error (true - estimate, platform frame):\n");
+      std::printf("  e_long %+.4f m   e_lat %+.4f m   e_psi %+.3f deg\n",
+                  e.end_error.longitudinal_m, e.end_error.lateral_m,
+                  radToDeg(e.end_error.heading_rad));
+      std::printf("RMSE position %.4f m, heading %.3f deg; mean NEES %.3f (3 dof, %d rows)\n",
+                  e.rmse_position_m, radToDeg(e.rmse_heading_rad), e.nees_mean, e.nees_rows);
+    }
+    return 0;
+  });
+}
+
+int runExportTum(const ExportOptions& o) {
+  return guarded([&] {
+    const io::CsvTable table = io::readCsv(o.input);
+    io::requireHeader(io::CsvTable{table.path, {table.header.begin(),
+                                                table.header.begin() +
+                                                    std::min<std::size_t>(4, table.header.size())},
+                                   {}, {}},
+                      {"t", "x", "y", "psi"});
+    std::vector<TimedPose> poses;
+    for (const std::vector<double>& row : table.rows) {
+      poses.push_back({row[0], Pose2(row[1], row[2], row[3])});
+    }
+    io::writeFileAtomically(o.out, io::tumTrajectory(poses));
+    return 0;
+  });
+}
+
+}  // namespace omniloc::cli

@@ -1,0 +1,57 @@
+#pragma once
+// The omniloc subcommands. Each takes parsed options and returns the process exit status.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace omniloc::cli {
+
+struct SimulateOptions {
+  std::string scenario = "circle";
+  std::optional<double> length, radius, turns, speed, duration;
+  std::string direction = "ccw";
+  std::string wheels = "iwc";
+  std::string sensors = "odometry";
+  std::string noise = "default";
+  unsigned long long seed = 1;
+  std::vector<std::string> sets;
+  std::string config;
+  std::string out;
+};
+
+struct EstimateCliOptions {
+  std::string run_dir;
+  std::string sensors;
+  std::string kinematics;
+  std::string config;
+  std::string initial_pose;
+  bool strict = false;
+  std::string format = "csv";
+  std::string out;
+};
+
+struct EvaluateOptions {
+  std::string run_dir;
+  std::string estimate;
+  bool json = false;
+};
+
+struct ReportOptions {
+  std::string out = "omniloc-report";
+  bool quick = false;
+  int runs = 10;
+};
+
+struct ExportOptions {
+  std::string input;
+  std::string out;
+};
+
+int runSimulate(const SimulateOptions& options);
+int runEstimate(const EstimateCliOptions& options);
+int runEvaluate(const EvaluateOptions& options);
+int runReport(const ReportOptions& options);
+int runExportTum(const ExportOptions& options);
+
+}  // namespace omniloc::cli

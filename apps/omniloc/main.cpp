@@ -1,0 +1,100 @@
+// omniloc command-line tool: argument parsing only; the work is in commands.cpp.
+
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "omniloc/commands.hpp"
+
+namespace {
+
+using namespace omniloc::cli;
+
+int g_status = 0;  // set by the subcommand that ran
+
+void addSimulate(CLI::App& app, SimulateOptions& o) {
+  CLI::App* cmd = app.add_subcommand("simulate", "Simulate the platform and write a run directory");
+  cmd->add_option("--scenario", o.scenario, "straight | circle | figure8 | standstill")
+      ->capture_default_str();
+  cmd->add_option("--length", o.length, "straight: length [m] (default 4)");
+  cmd->add_option("--radius", o.radius, "circle, figure8: radius [m] (default 1)");
+  cmd->add_option("--turns", o.turns, "circle: number of turns (default 1)");
+  cmd->add_option("--speed", o.speed, "cruise speed [m/s] (default 0.3)");
+  cmd->add_option("--direction", o.direction, "circle: ccw | cw")->capture_default_str();
+  cmd->add_option("--wheels", o.wheels,
+                  "iwc: steering by the servo controllers; awc: steering preset and held")
+      ->capture_default_str();
+  cmd->add_option("--duration", o.duration, "standstill: duration [s]");
+  cmd->add_option("--sensors", o.sensors, "comma-separated sensors to simulate")
+      ->capture_default_str();
+  cmd->add_option("--noise", o.noise, "default | random | none")->capture_default_str();
+  cmd->add_option("--seed", o.seed, "random seed")->capture_default_str();
+  cmd->add_option("--set", o.sets, "override a true parameter, PATH=VALUE (repeatable)");
+  cmd->add_option("--config", o.config, "YAML file of true simulator parameters");
+  cmd->add_option("--out", o.out, "run directory to write")->required();
+  cmd->callback([&o] { g_status = runSimulate(o); });
+}
+
+void addEstimate(CLI::App& app, EstimateCliOptions& o) {
+  CLI::App* cmd = app.add_subcommand("estimate", "Estimate the trajectory of a recorded run");
+  cmd->add_option("run_dir", o.run_dir, "run directory")->required();
+  cmd->add_option("--sensors", o.sensors, "sensors to use (default: every sensor of the run)");
+  cmd->add_option("--kinematics", o.kinematics,
+                  "lsq | averaging (default: averaging on the 4-module rectangle, else lsq)");
+  cmd->add_option("--config", o.config, "estimator YAML (docs/configuration.md)");
+  cmd->add_option("--initial-pose", o.initial_pose, "X,Y,PSI [m, m, rad] (default: run.yaml)");
+  cmd->add_flag("--strict", o.strict, "treat a non-finite reading as an error");
+  cmd->add_option("--format", o.format, "csv | tum")->capture_default_str();
+  cmd->add_option("--out", o.out, "estimate file to write")->required();
+  cmd->callback([&o] { g_status = runEstimate(o); });
+}
+
+void addEvaluate(CLI::App& app, EvaluateOptions& o) {
+  CLI::App* cmd = app.add_subcommand("evaluate", "Score an estimate against the run's ground truth");
+  cmd->add_option("run_dir", o.run_dir, "run directory with groundtruth.csv")->required();
+  cmd->add_option("estimate", o.estimate, "estimate file (CSV)")->required();
+  cmd->add_flag("--json", o.json, "print one JSON object");
+  cmd->callback([&o] { g_status = runEvaluate(o); });
+}
+
+void addReport(CLI::App& app, ReportOptions& o) {
+  CLI::App* cmd = app.add_subcommand("report", "Reproduce the thesis's experiments in simulation");
+  cmd->add_option("--out", o.out, "output folder")->capture_default_str();
+  cmd->add_flag("--quick", o.quick, "3 runs per case instead of 10");
+  cmd->add_option("--runs", o.runs, "runs per case")->capture_default_str();
+  cmd->callback([&o] { g_status = runReport(o); });
+}
+
+void addExport(CLI::App& app, ExportOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "export-tum", "Convert groundtruth.csv or an estimate CSV to a TUM trajectory (for evo)");
+  cmd->add_option("input", o.input, "CSV file starting with t,x,y,psi")->required();
+  cmd->add_option("--out", o.out, "TUM file to write")->required();
+  cmd->callback([&o] { g_status = runExportTum(o); });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"omniloc: pose estimation for wheeled mobile platforms"};
+  app.require_subcommand(1);
+  SimulateOptions simulate;
+  EstimateCliOptions estimate;
+  EvaluateOptions evaluate;
+  ReportOptions report;
+  ExportOptions export_tum;
+  addSimulate(app, simulate);
+  addEstimate(app, estimate);
+  addEvaluate(app, evaluate);
+  addReport(app, report);
+  addExport(app, export_tum);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "omniloc: error: " << e.what() << "\n";
+    return 1;
+  }
+  return g_status;
+}

@@ -1,0 +1,216 @@
+// `omniloc report`: the thesis's experiments reproduced in simulation, as a table on the
+// console, results.json and an HTML page with trajectory plots.
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "omniloc/commands.hpp"
+#include "omniloc/experiments/table_2_1.hpp"
+#include "omniloc/geometry/angle.hpp"
+#include "omniloc/io/csv.hpp"
+
+namespace omniloc::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string caseSlug(const Table21Case& c) {
+  std::string slug = c.wheels == WheelMode::kInadmissible ? "iwc" : "awc";
+  slug += "-r" + io::formatNumber(c.radius_m) + (c.ccw ? "-ccw" : "-cw");
+  return slug;
+}
+
+/// One trajectory plot per case: truth and both estimates of its first run, as inline SVG.
+struct PlotTracks {
+  std::vector<Eigen::Vector2d> truth;
+  std::map<std::string, std::vector<Eigen::Vector2d>> estimates;
+};
+
+std::string svgPlot(const std::string& title, const PlotTracks& tracks) {
+  Eigen::Vector2d lo = tracks.truth.front();
+  Eigen::Vector2d hi = lo;
+  auto grow = [&](const std::vector<Eigen::Vector2d>& pts) {
+    for (const Eigen::Vector2d& p : pts) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  };
+  grow(tracks.truth);
+  for (const auto& [name, pts] : tracks.estimates) {
+    grow(pts);
+  }
+  const double size = 320.0;
+  const double margin = 20.0;
+  const double span = std::max((hi - lo).maxCoeff(), 1e-6);
+  auto polyline = [&](const std::vector<Eigen::Vector2d>& pts, const char* colour) {
+    std::ostringstream s;
+    s << "<polyline fill='none' stroke='" << colour << "' stroke-width='1.5' points='";
+    for (std::size_t k = 0; k < pts.size(); k += 5) {
+      const double x = margin + (pts[k].x() - lo.x()) / span * size;
+      const double y = margin + size - (pts[k].y() - lo.y()) / span * size;
+      s << x << "," << y << " ";
+    }
+    s << "'/>";
+    return s.str();
+  };
+  std::ostringstream svg;
+  svg << "<figure><svg width='360' height='360' viewBox='0 0 360 360' "
+         "xmlns='http://www.w3.org/2000/svg'><rect width='360' height='360' fill='white' "
+         "stroke='#ccc'/>"
+      << polyline(tracks.truth, "black");
+  const char* colours[] = {"#d62728", "#1f77b4"};
+  int k = 0;
+  for (const auto& [name, pts] : tracks.estimates) {
+    svg << polyline(pts, colours[k++ % 2]);
+  }
+  svg << "</svg><figcaption>" << title
+      << ": truth (black), averaging (red), lsq (blue); square axes, "
+      << io::formatNumber(std::round(span * 100) / 100) << " m across</figcaption></figure>\n";
+  return svg.str();
+}
+
+void printTable(const std::vector<Table21Row>& rows, std::ostream& out) {
+  out << "Table 2.1 (simulated): mean end-pose error of odometry, true - estimate, platform "
+         "frame\n";
+  out << "case           dir  method      runs   e_long [mm]       e_lat [mm]       e_psi "
+         "[deg]\n";
+  out << "                                       sim  (thesis)     sim  (thesis)    sim  "
+         "(thesis)\n";
+  for (const Table21Row& r : rows) {
+    char line[256];
+    std::snprintf(line, sizeof(line),
+                  "%-14s %-4s %-10s %4d  %6.0f (%5.0f)   %6.0f (%5.0f)   %6.1f (%5.1f)\n",
+                  r.scenario.label.c_str(), r.scenario.ccw ? "ccw" : "cw",
+                  std::string(toString(r.method)).c_str(), r.runs, r.mean_e_long_m * 1e3,
+                  r.thesis_e_long_m * 1e3, r.mean_e_lat_m * 1e3, r.thesis_e_lat_m * 1e3,
+                  radToDeg(r.mean_e_psi_rad), radToDeg(r.thesis_e_psi_rad));
+    out << line;
+  }
+}
+
+struct Findings {
+  bool iwc_lsq_better = true;  ///< LSQ mean |e_long| and |e_psi| below averaging's, per direction
+  double awc_worst_ratio = 1.0;  ///< largest lsq/averaging ratio of mean |e_long|, |e_psi| (AWC)
+};
+
+Findings findings(const std::vector<Table21Row>& rows) {
+  Findings f;
+  for (std::size_t k = 0; k + 1 < rows.size(); k += 2) {
+    const Table21Row& avg = rows[k];
+    const Table21Row& lsq = rows[k + 1];
+    if (avg.scenario.wheels == WheelMode::kInadmissible) {
+      f.iwc_lsq_better = f.iwc_lsq_better && lsq.mean_abs_e_long_m < avg.mean_abs_e_long_m &&
+                         lsq.mean_abs_e_psi_rad < avg.mean_abs_e_psi_rad;
+    } else {
+      for (double ratio : {lsq.mean_abs_e_long_m / avg.mean_abs_e_long_m,
+                           lsq.mean_abs_e_psi_rad / avg.mean_abs_e_psi_rad}) {
+        f.awc_worst_ratio = std::max(f.awc_worst_ratio, std::max(ratio, 1.0 / ratio));
+      }
+    }
+  }
+  return f;
+}
+
+std::string resultsJson(const std::vector<Table21Row>& rows, const Findings& f) {
+  std::ostringstream j;
+  j << "{\n  \"table_2_1\": [\n";
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Table21Row& r = rows[k];
+    j << "    {\"case\": \"" << r.scenario.label << "\", \"direction\": \""
+      << (r.scenario.ccw ? "ccw" : "cw") << "\", \"method\": \"" << toString(r.method)
+      << "\", \"runs\": " << r.runs << ", \"e_long\": " << io::formatNumber(r.mean_e_long_m)
+      << ", \"e_lat\": " << io::formatNumber(r.mean_e_lat_m)
+      << ", \"e_psi\": " << io::formatNumber(r.mean_e_psi_rad)
+      << ", \"mean_abs_e_long\": " << io::formatNumber(r.mean_abs_e_long_m)
+      << ", \"mean_abs_e_psi\": " << io::formatNumber(r.mean_abs_e_psi_rad)
+      << ", \"thesis_e_long\": " << io::formatNumber(r.thesis_e_long_m)
+      << ", \"thesis_e_lat\": " << io::formatNumber(r.thesis_e_lat_m)
+      << ", \"thesis_e_psi\": " << io::formatNumber(r.thesis_e_psi_rad) << "}"
+      << (k + 1 < rows.size() ? "," : "") << "\n";
+  }
+  j << "  ],\n  \"findings\": {\"iwc_lsq_better\": " << (f.iwc_lsq_better ? "true" : "false")
+    << ", \"awc_worst_ratio\": " << io::formatNumber(f.awc_worst_ratio) << "}\n}\n";
+  return j.str();
+}
+
+std::string htmlPage(const std::string& table_text, const Findings& f,
+                     const std::string& plots) {
+  std::ostringstream h;
+  h << "<!DOCTYPE html><html><head><meta charset='utf-8'><title>omniloc report</title>"
+       "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}"
+       "pre{background:#f6f6f6;padding:1em}figure{display:inline-block;margin:0.5em}</style>"
+       "</head><body><h1>omniloc: thesis experiments in simulation</h1>"
+       "<h2>Table 2.1: odometry on circles, IWC and AWC</h2>"
+       "<p>Mean end-pose error (true minus estimate, platform frame) over the runs of each "
+       "case, beside the thesis's measured values. The simulator is documented in "
+       "docs/simulator.md; the platform geometry is omniloc's choice, so the numbers agree "
+       "in kind, not digit for digit.</p><pre>"
+    << table_text << "</pre><p>Findings: under IWC the least-squares solution has "
+    << (f.iwc_lsq_better ? "smaller" : "<b>not</b> smaller")
+    << " mean |e_long| and |e_psi| than averaging in both directions (thesis: smaller). "
+       "Under AWC the two differ by at most a factor "
+    << io::formatNumber(std::round(f.awc_worst_ratio * 100) / 100)
+    << " (thesis: equivalent).</p><h2>Trajectories (first run of each case)</h2>" << plots
+    << "</body></html>\n";
+  return h.str();
+}
+
+}  // namespace
+
+int runReport(const ReportOptions& o) {
+  try {
+    const fs::path out(o.out);
+    fs::create_directories(out / "runs");
+    Table21Options options;
+    options.runs = o.quick ? 3 : o.runs;
+    if (options.runs < 1) {
+      throw std::invalid_argument("--runs must be at least 1");
+    }
+    std::string plots;
+    options.on_run = [&](const Table21Case& c, int run, const SimulatedRunFiles& files,
+                         const std::vector<std::pair<KinematicsMethod, EstimateResult>>& estimates) {
+      const fs::path dir = out / "runs" / (caseSlug(c) + "-" + std::to_string(run + 1));
+      writeRunDirectory(dir.string(), files);
+      PlotTracks tracks;
+      for (const TimedPose& p : files.run.groundtruth) {
+        tracks.truth.push_back(p.T_world_platform.translation());
+      }
+      for (const auto& [method, result] : estimates) {
+        io::writeEstimate((dir / ("estimate_" + std::string(toString(method)) + ".csv")).string(),
+                          result.rows);
+        auto& pts = tracks.estimates[std::string(toString(method))];
+        for (const EstimateRow& r : result.rows) {
+          pts.push_back(r.T_world_platform.translation());
+        }
+      }
+      if (run == 0) {
+        plots += svgPlot(c.label + (c.ccw ? " ccw" : " cw"), tracks);
+      }
+    };
+    std::cerr << "omniloc report: Table 2.1, " << options.runs
+              << " runs per case, writing runs to " << (out / "runs").string() << "\n";
+    const std::vector<Table21Row> rows = runTable21(options);
+    std::ostringstream table;
+    printTable(rows, table);
+    std::cout << table.str();
+    const Findings f = findings(rows);
+    std::cout << "IWC: lsq better than averaging (|e_long|, |e_psi|): "
+              << (f.iwc_lsq_better ? "yes" : "no")
+              << "; AWC: largest lsq/averaging ratio " << f.awc_worst_ratio << "\n";
+    io::writeFileAtomically((out / "results.json").string(), resultsJson(rows, f));
+    io::writeFileAtomically((out / "index.html").string(), htmlPage(table.str(), f, plots));
+    std::cout << "report: " << (out / "index.html").string() << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "omniloc: error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace omniloc::cli

@@ -1,0 +1,53 @@
+#pragma once
+// Accuracy and consistency of an estimated trajectory against ground truth.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "omniloc/sim/simulator.hpp"
+
+namespace omniloc {
+
+/// One row of an estimate: pose in the world and covariance over (x, y, psi).
+struct EstimateRow {
+  double t_s = 0.0;
+  Pose2 T_world_platform;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+};
+
+/// Error of an estimated pose, true minus estimated, in the true platform frame (as the thesis
+/// reports it): longitudinal (platform x), lateral (platform y) [m], heading [rad, wrapped].
+struct PlatformFrameError {
+  double longitudinal_m = 0.0;
+  double lateral_m = 0.0;
+  double heading_rad = 0.0;
+};
+
+PlatformFrameError platformFrameError(const Pose2& T_world_true, const Pose2& T_world_estimate);
+
+/// Rotates a world-frame (x, y, psi) covariance into the platform frame of heading psi.
+Eigen::Matrix3d covarianceInPlatformFrame(const Eigen::Matrix3d& P_world, double heading_rad);
+
+/// Normalised estimation error squared e^T P^-1 e, e = true - estimate (heading wrapped).
+/// Returns a negative value when P is not positive definite (e.g. the exact initial pose).
+double nees(const Pose2& T_world_true, const EstimateRow& estimate);
+
+struct TrajectoryEvaluation {
+  PlatformFrameError end_error;  ///< at the last estimate row
+  double rmse_position_m = 0.0;
+  double rmse_heading_rad = 0.0;
+  double nees_mean = 0.0;     ///< over rows with a positive definite covariance
+  int rows_matched = 0;       ///< estimate rows within the ground-truth time span
+  int rows_unmatched = 0;     ///< estimate rows outside it (not scored)
+  int nees_rows = 0;
+};
+
+/// Ground truth at time t, interpolated linearly (heading on the circle). The truth must be
+/// sorted by time; t outside its span returns false.
+bool interpolatePose(const std::vector<TimedPose>& truth, double t_s, Pose2& out);
+
+/// Throws std::invalid_argument when no estimate row falls within the ground truth's span.
+TrajectoryEvaluation evaluateTrajectory(const std::vector<TimedPose>& truth,
+                                        const std::vector<EstimateRow>& estimate);
+
+}  // namespace omniloc

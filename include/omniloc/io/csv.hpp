@@ -1,0 +1,37 @@
+#pragma once
+// Plain numeric CSV: a header line of column names, then rows of numbers.
+
+#include <string>
+#include <vector>
+
+namespace omniloc::io {
+
+/// A numeric table as read from a file. Values may be NaN or infinite when the file says so
+/// ("nan", "inf"); anything that is not a number is an InputError.
+struct CsvTable {
+  std::string path;
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  std::vector<int> line_numbers;  ///< 1-based file line of each row
+};
+
+/// Reads a CSV file. Blank lines and lines starting with '#' are skipped. Throws InputError
+/// for a missing file, a missing header, a row with too few or too many fields, or a field that
+/// is not a number.
+CsvTable readCsv(const std::string& path);
+
+/// Throws InputError (line 1) unless the header is exactly `expected`.
+void requireHeader(const CsvTable& table, const std::vector<std::string>& expected);
+
+/// Throws InputError at the first row whose time column does not increase. Rows with a
+/// non-finite time are skipped here (they are rejected later, and counted).
+void requireIncreasingTime(const CsvTable& table, int time_column = 0);
+
+/// Shortest text that reads back as the same double.
+std::string formatNumber(double value);
+
+/// Writes text to a file atomically: into FILE.tmp, then renamed over FILE, so a failure never
+/// leaves a half-written file. Throws std::runtime_error naming the file on failure.
+void writeFileAtomically(const std::string& path, const std::string& contents);
+
+}  // namespace omniloc::io

@@ -1,0 +1,46 @@
+#pragma once
+// Wheel odometry as a sensor: two encoder readings -> platform increment and its covariance.
+
+#include <Eigen/Core>
+
+#include "omniloc/kinematics/kinematic_solver.hpp"
+
+namespace omniloc {
+
+/// Random error of the rolled distances (eq. 3.4): var(ds_i) = variance_basis * |ds_i|,
+/// independent between wheels (3.5).
+struct OdometryNoise {
+  double variance_basis_m2_per_m = 1.4e-4;  ///< Vo [m^2/m], the thesis's implemented value
+};
+
+struct OdometryIncrement {
+  Increment2 increment;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< of (dPx, dPy, dpsi)
+};
+
+/// Eqs. (2.6) and (3.4)-(3.7). The chord of each wheel is linear in its rolled distance, and
+/// both solutions are linear in the chords, so the Jacobian of the increment with respect to
+/// the rolled distances is exact: column i is G * (partial chord / partial ds_i). That gives the
+/// LSQ covariance as easily as the averaging one (the thesis derived only the latter).
+class OdometryModel {
+ public:
+  OdometryModel(const Platform& platform, KinematicsMethod method, OdometryNoise noise);
+
+  const Platform& platform() const { return platform_; }
+  KinematicsMethod method() const { return solver_.method(); }
+  const OdometryNoise& noise() const { return noise_; }
+
+  /// Increment and covariance between two readings of the same platform. No allocation.
+  OdometryIncrement increment(const OdometrySample& previous, const OdometrySample& current) const;
+
+  /// d(increment)/d(ds_i), column i, for the given chords; for tests and calibration.
+  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxModules> incrementJacobian(
+      const WheelDisplacements& wheels) const;
+
+ private:
+  Platform platform_;
+  KinematicSolver solver_;
+  OdometryNoise noise_;
+};
+
+}  // namespace omniloc

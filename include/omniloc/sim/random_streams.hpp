@@ -1,0 +1,26 @@
+#pragma once
+// Seeded random streams, one per noise source, so adding a source leaves the others unchanged.
+
+#include <cstdint>
+#include <random>
+
+namespace omniloc {
+
+/// Identifiers of the simulator's noise sources. Append only: values seed the streams.
+enum class NoiseSource : std::uint64_t {
+  kWheelSlip = 1,
+};
+
+/// A reproducible normal generator for one noise source of one seed.
+class RandomStream {
+ public:
+  RandomStream(std::uint64_t seed, NoiseSource source);
+  /// A draw from N(0, variance); 0 when variance is 0.
+  double normal(double variance);
+
+ private:
+  std::mt19937_64 engine_;
+  std::normal_distribution<double> unit_{0.0, 1.0};
+};
+
+}  // namespace omniloc

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Sets up a fresh machine, builds omniloc and runs the main job on built-in defaults: the
+# thesis's experiments in simulation, written to ./omniloc-report (or the folder given).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+cmake --preset release -DOMNILOC_BUILD_TESTS=OFF -DOMNILOC_BUILD_BENCHMARKS=OFF
+cmake --build --preset release --target omniloc
+build/release/omniloc report --out "${1:-omniloc-report}"

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Installs the Debian packages omniloc needs to build, test and benchmark.
+# Idempotent; safe to run as root on a fresh Debian 12 machine.
+set -euo pipefail
+packages=(build-essential cmake libeigen3-dev libyaml-cpp-dev libcli11-dev
+          libgtest-dev libgmock-dev googletest libbenchmark-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  sudo_cmd=""
+  [[ $(id -u) -ne 0 ]] && sudo_cmd="sudo"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq "${missing[@]}"
+fi

@@ -1,0 +1,98 @@
+#include "omniloc/eval/trajectory_metrics.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace omniloc {
+
+PlatformFrameError platformFrameError(const Pose2& T_world_true, const Pose2& T_world_estimate) {
+  const Eigen::Vector2d e_world = T_world_true.translation() - T_world_estimate.translation();
+  const Eigen::Vector2d e_platform = T_world_true.rotation().inverse() * e_world;
+  return {e_platform.x(), e_platform.y(),
+          angleDifference(T_world_true.heading(), T_world_estimate.heading())};
+}
+
+Eigen::Matrix3d covarianceInPlatformFrame(const Eigen::Matrix3d& P_world, double heading_rad) {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  R.topLeftCorner<2, 2>() = Rotation2(heading_rad).inverse().matrix();
+  return R * P_world * R.transpose();
+}
+
+double nees(const Pose2& T_world_true, const EstimateRow& estimate) {
+  const Eigen::Vector3d e(T_world_true.x() - estimate.T_world_platform.x(),
+                          T_world_true.y() - estimate.T_world_platform.y(),
+                          angleDifference(T_world_true.heading(), estimate.T_world_platform.heading()));
+  const Eigen::LLT<Eigen::Matrix3d> llt(estimate.covariance);
+  if (llt.info() != Eigen::Success) {
+    return -1.0;
+  }
+  const Eigen::Matrix3d L = llt.matrixL();
+  if (L.diagonal().minCoeff() <= 1e-12 * std::sqrt(estimate.covariance.trace())) {
+    return -1.0;  // numerically singular: no meaningful normalisation
+  }
+  return e.dot(llt.solve(e));
+}
+
+bool interpolatePose(const std::vector<TimedPose>& truth, double t_s, Pose2& out) {
+  if (truth.empty() || t_s < truth.front().t_s - 1e-9 || t_s > truth.back().t_s + 1e-9) {
+    return false;
+  }
+  const auto it = std::lower_bound(truth.begin(), truth.end(), t_s,
+                                   [](const TimedPose& p, double t) { return p.t_s < t; });
+  if (it == truth.end()) {
+    out = truth.back().T_world_platform;
+    return true;
+  }
+  if (it == truth.begin() || std::abs(it->t_s - t_s) < 1e-12) {
+    out = it->T_world_platform;
+    return true;
+  }
+  const TimedPose& a = *(it - 1);
+  const TimedPose& b = *it;
+  const double f = (t_s - a.t_s) / (b.t_s - a.t_s);
+  const Pose2& pa = a.T_world_platform;
+  const Pose2& pb = b.T_world_platform;
+  out = Pose2(pa.translation() + f * (pb.translation() - pa.translation()),
+              Rotation2(pa.heading() + f * angleDifference(pb.heading(), pa.heading())));
+  return true;
+}
+
+TrajectoryEvaluation evaluateTrajectory(const std::vector<TimedPose>& truth,
+                                        const std::vector<EstimateRow>& estimate) {
+  TrajectoryEvaluation result;
+  double sum_position = 0.0;
+  double sum_heading = 0.0;
+  double sum_nees = 0.0;
+  const EstimateRow* last = nullptr;
+  Pose2 last_truth;
+  for (const EstimateRow& row : estimate) {
+    Pose2 true_pose;
+    if (!interpolatePose(truth, row.t_s, true_pose)) {
+      ++result.rows_unmatched;
+      continue;
+    }
+    ++result.rows_matched;
+    const PlatformFrameError e = platformFrameError(true_pose, row.T_world_platform);
+    sum_position += e.longitudinal_m * e.longitudinal_m + e.lateral_m * e.lateral_m;
+    sum_heading += e.heading_rad * e.heading_rad;
+    const double n = nees(true_pose, row);
+    if (n >= 0.0) {
+      sum_nees += n;
+      ++result.nees_rows;
+    }
+    last = &row;
+    last_truth = true_pose;
+  }
+  if (last == nullptr) {
+    throw std::invalid_argument("no estimate row lies within the ground truth's time span");
+  }
+  result.end_error = platformFrameError(last_truth, last->T_world_platform);
+  result.rmse_position_m = std::sqrt(sum_position / result.rows_matched);
+  result.rmse_heading_rad = std::sqrt(sum_heading / result.rows_matched);
+  result.nees_mean = result.nees_rows > 0 ? sum_nees / result.nees_rows : 0.0;
+  return result;
+}
+
+}  // namespace omniloc

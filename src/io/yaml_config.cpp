@@ -1,0 +1,366 @@
+#include "omniloc/io/yaml_config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "omniloc/io/input_error.hpp"
+
+namespace omniloc::io {
+
+namespace {
+
+std::string join(const std::string& prefix, const std::string& key) {
+  return prefix.empty() ? key : prefix + "." + key;
+}
+
+/// Reads one YAML map, remembering its path for errors; rejects keys not asked for.
+class MapReader {
+ public:
+  MapReader(const YAML::Node& node, std::string source, std::string path)
+      : node_(node), source_(std::move(source)), path_(std::move(path)) {
+    if (node_ && !node_.IsNull() && !node_.IsMap()) {
+      throw ConfigError(source_, path_.empty() ? "(root)" : path_, "expected a mapping");
+    }
+  }
+
+  void requireOnly(std::initializer_list<const char*> known) const {
+    if (!node_ || node_.IsNull()) {
+      return;
+    }
+    std::set<std::string> allowed(known.begin(), known.end());
+    for (const auto& entry : node_) {
+      const std::string key = entry.first.as<std::string>();
+      if (!allowed.count(key)) {
+        std::string list;
+        for (const std::string& k : allowed) {
+          list += (list.empty() ? "" : ", ") + k;
+        }
+        throw ConfigError(source_, join(path_, key), "unknown key (known here: " + list + ")");
+      }
+    }
+  }
+
+  bool has(const char* key) const { return node_ && node_.IsMap() && node_[key]; }
+  YAML::Node child(const char* key) const { return has(key) ? node_[key] : YAML::Node(); }
+  MapReader map(const char* key) const { return {child(key), source_, join(path_, key)}; }
+  std::string keyPath(const char* key) const { return join(path_, key); }
+  const std::string& source() const { return source_; }
+
+  template <typename T>
+  void read(const char* key, T& value) const {
+    if (!has(key)) {
+      return;
+    }
+    value = convert<T>(node_[key], keyPath(key));
+  }
+
+  template <typename T>
+  T convert(const YAML::Node& node, const std::string& key) const {
+    try {
+      T value = node.as<T>();
+      if constexpr (std::is_floating_point_v<T>) {
+        if (!std::isfinite(value)) {
+          throw ConfigError(source_, key, "must be a finite number");
+        }
+      }
+      return value;
+    } catch (const YAML::Exception&) {
+      throw ConfigError(source_, key, "expected " + typeName<T>() + ", got '" + describe(node) + "'");
+    }
+  }
+
+  std::vector<double> numbers(const char* key, std::size_t expected_size = 0) const {
+    const YAML::Node node = child(key);
+    if (!node.IsSequence() || (expected_size && node.size() != expected_size)) {
+      throw ConfigError(source_, keyPath(key),
+                        expected_size ? "expected a list of " + std::to_string(expected_size) +
+                                            " numbers"
+                                      : "expected a list of numbers");
+    }
+    std::vector<double> values;
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      values.push_back(convert<double>(node[i], keyPath(key) + "[" + std::to_string(i) + "]"));
+    }
+    return values;
+  }
+
+ private:
+  template <typename T>
+  static std::string typeName() {
+    if constexpr (std::is_same_v<T, bool>) {
+      return "true or false";
+    } else if constexpr (std::is_integral_v<T>) {
+      return "an integer";
+    } else if constexpr (std::is_floating_point_v<T>) {
+      return "a number";
+    } else {
+      return "a string";
+    }
+  }
+  static std::string describe(const YAML::Node& node) {
+    if (node.IsScalar()) {
+      return node.Scalar();
+    }
+    return node.IsSequence() ? "a list" : node.IsMap() ? "a mapping" : "nothing";
+  }
+
+  YAML::Node node_;
+  std::string source_;
+  std::string path_;
+};
+
+WheelModule moduleFromYaml(const MapReader& r, int index) {
+  r.requireOnly({"name", "position", "wheel_radius", "drive_encoder_periods", "drive_gear_ratio",
+                 "steer_encoder_periods", "steer_gear_ratio", "steering_offset", "steerable"});
+  WheelModule m;
+  m.name = "WM" + std::to_string(index + 1);
+  r.read("name", m.name);
+  if (!r.has("position")) {
+    throw ConfigError(r.source(), r.keyPath("position"), "required ([x, y] in metres)");
+  }
+  const std::vector<double> p = r.numbers("position", 2);
+  m.p_contact_in_platform = {p[0], p[1]};
+  r.read("wheel_radius", m.wheel_radius_m);
+  r.read("drive_encoder_periods", m.drive_encoder_periods);
+  r.read("drive_gear_ratio", m.drive_gear_ratio);
+  r.read("steer_encoder_periods", m.steer_encoder_periods);
+  r.read("steer_gear_ratio", m.steer_gear_ratio);
+  r.read("steering_offset", m.steering_offset_rad);
+  r.read("steerable", m.steerable);
+  return m;
+}
+
+Platform presetPlatform(const MapReader& r) {
+  const std::string preset = r.convert<std::string>(r.child("preset"), r.keyPath("preset"));
+  double radius = 0.05;
+  r.read("wheel_radius", radius);
+  Platform platform;
+  if (preset == "thesis") {
+    r.requireOnly({"preset", "name"});
+    platform = thesisPlatform();
+  } else if (preset == "rectangle") {
+    r.requireOnly({"preset", "name", "half_length", "half_width", "wheel_radius"});
+    double l = 0.25;
+    double w = 0.20;
+    r.read("half_length", l);
+    r.read("half_width", w);
+    platform = rectanglePlatform(l, w, radius);
+  } else if (preset == "differential") {
+    r.requireOnly({"preset", "name", "half_track", "wheel_radius"});
+    double half_track = 0.2;
+    r.read("half_track", half_track);
+    platform = differentialDrivePlatform(half_track, radius);
+  } else {
+    throw ConfigError(r.source(), r.keyPath("preset"),
+                      "unknown preset '" + preset + "' (thesis, rectangle, differential)");
+  }
+  r.read("name", platform.name);
+  return platform;
+}
+
+}  // namespace
+
+YAML::Node loadYamlFile(const std::string& path) {
+  if (!std::filesystem::exists(path)) {
+    throw InputError(path, 0, 0, "", "no such file");
+  }
+  try {
+    YAML::Node node = YAML::LoadFile(path);
+    return node.IsNull() ? YAML::Node(YAML::NodeType::Map) : node;
+  } catch (const YAML::ParserException& e) {
+    throw InputError(path, e.mark.line + 1, e.mark.column + 1, "", e.msg);
+  } catch (const YAML::Exception& e) {
+    throw InputError(path, 0, 0, "", e.what());
+  }
+}
+
+Platform platformFromYaml(const YAML::Node& node, const std::string& source,
+                          const std::string& key) {
+  const MapReader r(node, source, key);
+  Platform platform;
+  if (r.has("preset")) {
+    platform = presetPlatform(r);
+  } else {
+    r.requireOnly({"name", "modules"});
+    r.read("name", platform.name);
+    const YAML::Node modules = r.child("modules");
+    if (!modules.IsSequence()) {
+      throw ConfigError(source, r.keyPath("modules"), "expected a list of wheel modules");
+    }
+    for (std::size_t i = 0; i < modules.size(); ++i) {
+      const MapReader m(modules[i], source, r.keyPath("modules") + "[" + std::to_string(i) + "]");
+      platform.modules.push_back(moduleFromYaml(m, static_cast<int>(i)));
+    }
+  }
+  try {
+    platform.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, key, e.what());
+  }
+  return platform;
+}
+
+YAML::Node platformToYaml(const Platform& platform) {
+  YAML::Node node;
+  node["name"] = platform.name;
+  for (const WheelModule& m : platform.modules) {
+    YAML::Node module;
+    module["name"] = m.name;
+    module["position"].push_back(m.p_contact_in_platform.x());
+    module["position"].push_back(m.p_contact_in_platform.y());
+    module["position"].SetStyle(YAML::EmitterStyle::Flow);
+    module["wheel_radius"] = m.wheel_radius_m;
+    module["drive_encoder_periods"] = m.drive_encoder_periods;
+    module["drive_gear_ratio"] = m.drive_gear_ratio;
+    module["steer_encoder_periods"] = m.steer_encoder_periods;
+    module["steer_gear_ratio"] = m.steer_gear_ratio;
+    module["steering_offset"] = m.steering_offset_rad;
+    module["steerable"] = m.steerable;
+    node["modules"].push_back(module);
+  }
+  return node;
+}
+
+SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::string& source,
+                                        SimulatorConfig config) {
+  const MapReader r(root, source, "");
+  r.requireOnly({"platform", "rate", "substeps", "odometry", "steering", "floor"});
+  if (r.has("platform")) {
+    config.platform = platformFromYaml(r.child("platform"), source);
+  }
+  r.read("rate", config.odometry_rate_hz);
+  r.read("substeps", config.substeps);
+  const MapReader odo = r.map("odometry");
+  odo.requireOnly({"variance_basis", "radius_error", "steering_offset_error"});
+  odo.read("variance_basis", config.odometry.variance_basis_m2_per_m);
+  if (odo.has("radius_error")) {
+    config.odometry.radius_error = odo.numbers("radius_error");
+  }
+  if (odo.has("steering_offset_error")) {
+    config.odometry.steering_offset_error_rad = odo.numbers("steering_offset_error");
+  }
+  const MapReader steer = r.map("steering");
+  steer.requireOnly({"bandwidth", "max_rate", "deadband"});
+  steer.read("bandwidth", config.steering.bandwidth_radps);
+  steer.read("max_rate", config.steering.max_rate_radps);
+  steer.read("deadband", config.steering.deadband_rad);
+  const MapReader floor = r.map("floor");
+  floor.requireOnly({"longitudinal_stiffness", "lateral_stiffness"});
+  floor.read("longitudinal_stiffness", config.floor.longitudinal_stiffness);
+  floor.read("lateral_stiffness", config.floor.lateral_stiffness);
+  try {
+    config.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, "(simulator)", e.what());
+  }
+  return config;
+}
+
+YAML::Node simulatorConfigToYaml(const SimulatorConfig& config) {
+  YAML::Node node;
+  node["platform"] = platformToYaml(config.platform);
+  node["rate"] = config.odometry_rate_hz;
+  node["substeps"] = config.substeps;
+  node["odometry"]["variance_basis"] = config.odometry.variance_basis_m2_per_m;
+  node["odometry"]["radius_error"] = config.odometry.radius_error;
+  node["odometry"]["radius_error"].SetStyle(YAML::EmitterStyle::Flow);
+  node["odometry"]["steering_offset_error"] = config.odometry.steering_offset_error_rad;
+  node["odometry"]["steering_offset_error"].SetStyle(YAML::EmitterStyle::Flow);
+  node["steering"]["bandwidth"] = config.steering.bandwidth_radps;
+  node["steering"]["max_rate"] = config.steering.max_rate_radps;
+  node["steering"]["deadband"] = config.steering.deadband_rad;
+  node["floor"]["longitudinal_stiffness"] = config.floor.longitudinal_stiffness;
+  node["floor"]["lateral_stiffness"] = config.floor.lateral_stiffness;
+  return node;
+}
+
+EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::string& source) {
+  const MapReader r(root, source, "");
+  r.requireOnly({"platform", "kinematics", "odometry", "initial_pose", "initial_covariance"});
+  EstimatorConfig config;
+  if (r.has("platform")) {
+    config.platform = platformFromYaml(r.child("platform"), source);
+  }
+  if (r.has("kinematics")) {
+    const std::string text = r.convert<std::string>(r.child("kinematics"), "kinematics");
+    try {
+      config.kinematics = parseKinematicsMethod(text);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(source, "kinematics", e.what());
+    }
+  }
+  const MapReader odo = r.map("odometry");
+  odo.requireOnly({"variance_basis"});
+  odo.read("variance_basis", config.odometry.variance_basis_m2_per_m);
+  if (config.odometry.variance_basis_m2_per_m < 0.0) {
+    throw ConfigError(source, "odometry.variance_basis", "must be >= 0");
+  }
+  if (r.has("initial_pose")) {
+    const std::vector<double> p = r.numbers("initial_pose", 3);
+    config.initial_pose = Pose2(p[0], p[1], p[2]);
+  }
+  if (r.has("initial_covariance")) {
+    const std::vector<double> d = r.numbers("initial_covariance", 3);
+    if (*std::min_element(d.begin(), d.end()) < 0.0) {
+      throw ConfigError(source, "initial_covariance", "variances must be >= 0");
+    }
+    config.initial_covariance = Eigen::Vector3d(d[0], d[1], d[2]).asDiagonal();
+  }
+  return config;
+}
+
+void applySet(YAML::Node& root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw ConfigError("--set", assignment, "expected PATH=VALUE");
+  }
+  const std::string path = assignment.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw ConfigError("--set", path, std::string("value is not valid YAML: ") + e.what());
+  }
+  std::vector<std::string> keys;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = path.find('.', start);
+    keys.push_back(path.substr(start, dot - start));
+    if (keys.back().empty()) {
+      throw ConfigError("--set", path, "empty path component");
+    }
+    if (dot == std::string::npos) {
+      break;
+    }
+    start = dot + 1;
+  }
+  // Build {k1: {k2: ... {kn: value}}} from the inside out. yaml-cpp nodes are handles whose
+  // operator= writes through, so rebind with reset().
+  YAML::Node overlay = value;
+  for (std::size_t i = keys.size(); i-- > 0;) {
+    YAML::Node parent(YAML::NodeType::Map);
+    parent[keys[i]] = overlay;
+    overlay.reset(parent);
+  }
+  mergeYaml(root, overlay);
+}
+
+void mergeYaml(YAML::Node& base, const YAML::Node& overlay) {
+  if (!overlay.IsMap() || !base.IsMap()) {
+    base = overlay;
+    return;
+  }
+  for (const auto& entry : overlay) {
+    const std::string key = entry.first.as<std::string>();
+    if (base[key] && base[key].IsMap() && entry.second.IsMap()) {
+      YAML::Node child = base[key];
+      mergeYaml(child, entry.second);
+    } else {
+      base[key] = YAML::Clone(entry.second);
+    }
+  }
+}
+
+}  // namespace omniloc::io
