@@ -1,1 +1,35 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_executable(omniloc_tests
+  geometry/angle_test.cpp
+  geometry/small_angle_test.cpp
+  geometry/pose2_test.cpp
+  platform/platform_test.cpp
+  kinematics/kinematic_solver_test.cpp
+  kinematics/inverse_kinematics_test.cpp
+  odometry/pose_propagation_test.cpp
+  odometry/odometry_model_test.cpp
+  odometry/dead_reckoning_test.cpp
+  sim/simulator_test.cpp
+  sim/odometry_statistics_test.cpp
+  eval/trajectory_metrics_test.cpp
+  io/csv_test.cpp
+  io/yaml_config_test.cpp
+  io/run_directory_test.cpp
+)
+target_include_directories(omniloc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(omniloc_tests PRIVATE omniloc_experiments omniloc_warnings GTest::gtest_main)
+gtest_discover_tests(omniloc_tests DISCOVERY_TIMEOUT 60)
+
+# Replaces global operator new to count allocations, so it lives in a binary of its own.
+add_executable(omniloc_allocation_tests odometry/no_allocation_test.cpp)
+target_link_libraries(omniloc_allocation_tests PRIVATE omniloc_core omniloc_warnings GTest::gtest_main)
+gtest_discover_tests(omniloc_allocation_tests)
+
+# Drives the built CLI as a user would.
+add_executable(omniloc_cli_tests apps/cli_test.cpp)
+target_link_libraries(omniloc_cli_tests PRIVATE omniloc_io omniloc_warnings GTest::gtest_main)
+target_compile_definitions(omniloc_cli_tests PRIVATE OMNILOC_CLI="$<TARGET_FILE:omniloc>")
+add_dependencies(omniloc_cli_tests omniloc)
+gtest_discover_tests(omniloc_cli_tests DISCOVERY_TIMEOUT 60)

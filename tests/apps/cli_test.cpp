@@ -1,0 +1,156 @@
+// The omniloc CLI driven as a user would: simulate, estimate, evaluate, bad input.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <sys/wait.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status;
+  std::string output;  // stdout and stderr
+};
+
+Result run(const std::string& args) {
+  const std::string command = std::string(OMNILOC_CLI) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  std::array<char, 4096> buffer{};
+  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) {
+    output += buffer.data();
+  }
+  const int raw = pclose(pipe);
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, output};
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("omniloc_cli_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+double jsonValue(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\": ");
+  EXPECT_NE(at, std::string::npos) << key << " in " << json;
+  return std::stod(json.substr(at + key.size() + 4));
+}
+
+void replaceLine(const fs::path& file, int line_number, const std::string& text) {
+  std::ifstream in(file);
+  std::stringstream out;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    out << (n == line_number ? text : line) << "\n";
+  }
+  in.close();
+  std::ofstream(file) << out.str();
+}
+
+}  // namespace
+
+TEST(Cli, SimulateEstimateEvaluateNoiseFreeCircle) {
+  const fs::path dir = scratch("circle");
+  const fs::path runDir = dir / "run";
+  ASSERT_EQ(run("simulate --scenario circle --radius 1 --wheels awc --noise none --out " +
+                runDir.string()).status, 0);
+  for (const char* k : {"lsq", "averaging"}) {
+    const fs::path est = dir / (std::string(k) + ".csv");
+    const Result e = run("estimate " + runDir.string() + " --kinematics " + k + " --out " +
+                         est.string());
+    ASSERT_EQ(e.status, 0) << e.output;
+    const Result j = run("evaluate " + runDir.string() + " " + est.string() + " --json");
+    ASSERT_EQ(j.status, 0) << j.output;
+    EXPECT_LT(std::abs(jsonValue(j.output, "e_long")), 1e-3);
+    EXPECT_LT(std::abs(jsonValue(j.output, "e_lat")), 1e-3);
+    EXPECT_LT(std::abs(jsonValue(j.output, "e_psi")), 1.7e-4);
+    jsonValue(j.output, "rmse_position");
+    jsonValue(j.output, "rmse_heading");
+    jsonValue(j.output, "nees_mean");
+  }
+  ASSERT_EQ(run("estimate " + runDir.string() + " --format tum --out " + (dir / "e.tum").string())
+                .status, 0);
+  std::ifstream tum(dir / "e.tum");
+  std::string header;
+  std::getline(tum, header);
+  EXPECT_EQ(header.rfind("#", 0), 0u);
+}
+
+TEST(Cli, SetOverridesATrueParameterAndUnknownPathsFail) {
+  const fs::path dir = scratch("set");
+  EXPECT_EQ(run("simulate --scenario straight --length 1 --set odometry.variance_basis=2e-4 --out " +
+                (dir / "a").string()).status, 0);
+  std::ifstream yaml(dir / "a" / "run.yaml");
+  std::stringstream text;
+  text << yaml.rdbuf();
+  EXPECT_NE(text.str().find("variance_basis: 0.0002"), std::string::npos) << text.str();
+  const Result bad = run("simulate --scenario straight --set odometry.varianse=2 --out " +
+                         (dir / "b").string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("odometry.varianse"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "b" / "odometry.csv"));
+}
+
+TEST(Cli, BadOdometryIsAnErrorNamingFileLineAndColumnAndWritesNothing) {
+  const fs::path dir = scratch("bad");
+  const fs::path runDir = dir / "run";
+  ASSERT_EQ(run("simulate --scenario straight --length 1 --out " + runDir.string()).status, 0);
+  replaceLine(runDir / "odometry.csv", 5, "0.032,1.0,0,abc,0,1,0,1,0");
+  const fs::path est = dir / "est.csv";
+  const Result r = run("estimate " + runDir.string() + " --out " + est.string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("odometry.csv:5:4"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("drive_2"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(est));
+
+  replaceLine(runDir / "odometry.csv", 5, "0.001,1.0,0,1,0,1,0,1,0");  // time goes backwards
+  const Result t = run("estimate " + runDir.string() + " --out " + est.string());
+  EXPECT_NE(t.status, 0);
+  EXPECT_NE(t.output.find("odometry.csv:5:1"), std::string::npos) << t.output;
+
+  const Result missing = run("estimate " + (dir / "nothing").string() + " --out " + est.string());
+  EXPECT_NE(missing.status, 0);
+  EXPECT_NE(missing.output.find("run.yaml"), std::string::npos) << missing.output;
+}
+
+TEST(Cli, NonFiniteSampleIsCountedOrWithStrictAnError) {
+  const fs::path dir = scratch("nan");
+  const fs::path runDir = dir / "run";
+  ASSERT_EQ(run("simulate --scenario straight --length 1 --out " + runDir.string()).status, 0);
+  replaceLine(runDir / "odometry.csv", 6, "0.032,nan,0,1,0,1,0,1,0");
+  const fs::path est = dir / "est.csv";
+  const Result r = run("estimate " + runDir.string() + " --out " + est.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("1 rejected (non-finite)"), std::string::npos) << r.output;
+  std::ifstream in(est);
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(content.find("nan"), std::string::npos);
+
+  const Result strict = run("estimate " + runDir.string() + " --strict --out " +
+                            (dir / "strict.csv").string());
+  EXPECT_NE(strict.status, 0);
+  EXPECT_NE(strict.output.find("odometry.csv:6:2"), std::string::npos) << strict.output;
+  EXPECT_FALSE(fs::exists(dir / "strict.csv"));
+}
+
+TEST(Cli, EverySubcommandHasHelp) {
+  for (const char* sub : {"simulate", "estimate", "evaluate", "report", "export-tum"}) {
+    const Result r = run(std::string(sub) + " --help");
+    EXPECT_EQ(r.status, 0) << sub;
+    EXPECT_NE(r.output.find("--"), std::string::npos) << sub;
+  }
+}
+
+TEST(Cli, UnsupportedSensorIsAClearError) {
+  const Result r = run("simulate --sensors odometry,sonar --out " + scratch("sonar").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("sonar"), std::string::npos);
+}

@@ -1,0 +1,47 @@
+#include "omniloc/eval/trajectory_metrics.hpp"
+
+#include <gtest/gtest.h>
+
+namespace omniloc {
+
+TEST(PlatformFrameError, IsTrueMinusEstimateInTheTruePlatformFrame) {
+  const Pose2 truth(1.0, 1.0, kPi / 2);  // facing +y: longitudinal is world +y
+  const PlatformFrameError e = platformFrameError(truth, Pose2(1.1, 0.8, kPi / 2 - 0.1));
+  EXPECT_NEAR(e.longitudinal_m, 0.2, 1e-12);
+  EXPECT_NEAR(e.lateral_m, 0.1, 1e-12);
+  EXPECT_NEAR(e.heading_rad, 0.1, 1e-12);
+}
+
+TEST(Nees, IsTheMahalanobisDistanceAndSkipsSingularCovariance) {
+  EstimateRow row;
+  row.T_world_platform = Pose2(0.1, 0.0, 0.0);
+  row.covariance = Eigen::Vector3d(0.01, 0.04, 0.0025).asDiagonal();
+  EXPECT_NEAR(nees(Pose2(0.0, 0.2, 0.05), row), 1.0 + 1.0 + 1.0, 1e-12);
+  row.covariance.setZero();
+  EXPECT_LT(nees(Pose2(), row), 0.0);
+}
+
+TEST(EvaluateTrajectory, InterpolatesTruthAndScoresRows) {
+  std::vector<TimedPose> truth{{0.0, Pose2(0, 0, 0)}, {1.0, Pose2(1, 0, 0)}};
+  std::vector<EstimateRow> est(2);
+  est[0].t_s = 0.5;
+  est[0].T_world_platform = Pose2(0.5, 0.0, 0.0);
+  est[1].t_s = 1.0;
+  est[1].T_world_platform = Pose2(0.9, 0.0, 0.0);
+  const TrajectoryEvaluation e = evaluateTrajectory(truth, est);
+  EXPECT_EQ(e.rows_matched, 2);
+  EXPECT_NEAR(e.end_error.longitudinal_m, 0.1, 1e-12);
+  EXPECT_NEAR(e.rmse_position_m, std::sqrt(0.01 / 2), 1e-12);
+  est[0].t_s = 5.0;
+  est[1].t_s = 6.0;
+  EXPECT_THROW(evaluateTrajectory(truth, est), std::invalid_argument);
+}
+
+TEST(InterpolatePose, TakesHeadingTheShortWayThroughPi) {
+  std::vector<TimedPose> truth{{0.0, Pose2(0, 0, kPi - 0.1)}, {1.0, Pose2(0, 0, -kPi + 0.1)}};
+  Pose2 mid;
+  ASSERT_TRUE(interpolatePose(truth, 0.5, mid));
+  EXPECT_NEAR(std::abs(mid.heading()), kPi, 1e-12);
+}
+
+}  // namespace omniloc

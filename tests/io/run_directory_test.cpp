@@ -1,0 +1,52 @@
+#include "omniloc/io/run_directory.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "omniloc/experiments/run_pipeline.hpp"
+
+namespace omniloc::io {
+
+TEST(RunDirectory, SimulatedRunRoundTripsThroughFiles) {
+  const auto dir = std::filesystem::temp_directory_path() / "omniloc_run_roundtrip";
+  std::filesystem::remove_all(dir);
+  ScenarioSpec spec;
+  spec.kind = "straight";
+  spec.length_m = 1.0;
+  const SimulatedRunFiles files = simulateScenario(spec, SimulatorConfig{});
+  writeRunDirectory(dir.string(), files);
+
+  const RunInfo info = readRunInfo(dir.string());
+  EXPECT_EQ(info.platform.moduleCount(), 4);
+  EXPECT_DOUBLE_EQ(info.initial_pose.x(), files.info.initial_pose.x());
+  const auto odometry = readOdometry((dir / "odometry.csv").string(), 4);
+  ASSERT_EQ(odometry.size(), files.run.odometry.size());
+  EXPECT_EQ(odometry.back().drive_rad, files.run.odometry.back().drive_rad);  // exact text
+  const auto truth = readGroundtruth((dir / "groundtruth.csv").string());
+  EXPECT_EQ(truth.back().T_world_platform.x(), files.run.groundtruth.back().T_world_platform.x());
+
+  std::vector<EstimateRow> rows(1);
+  rows[0].t_s = 0.5;
+  rows[0].T_world_platform = Pose2(1, 2, 3);
+  rows[0].covariance << 1, 0.1, 0.2, 0.1, 2, 0.3, 0.2, 0.3, 3;
+  writeEstimate((dir / "est.csv").string(), rows);
+  const auto back = readEstimate((dir / "est.csv").string());
+  EXPECT_EQ(back[0].covariance, rows[0].covariance);
+}
+
+TEST(RunDirectory, TumHasQuaternionOfTheHeading) {
+  const std::string tum = tumTrajectory({{1.5, Pose2(1, 2, kPi / 2)}});
+  EXPECT_NE(tum.find("1.5 1 2 0 0 0 0.7071067811865"), std::string::npos) << tum;
+}
+
+TEST(RunDirectory, MissingRunYamlIsAClearError) {
+  try {
+    readRunInfo("/nonexistent/run");
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/run/run.yaml"), std::string::npos);
+  }
+}
+
+}  // namespace omniloc::io

@@ -1,0 +1,85 @@
+#include "omniloc/io/yaml_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include "omniloc/io/input_error.hpp"
+
+namespace omniloc::io {
+
+namespace {
+
+void expectConfigError(const std::string& yaml, const std::string& key_in_message) {
+  try {
+    simulatorConfigFromYaml(YAML::Load(yaml), "test.yaml");
+    FAIL() << "expected an error for " << yaml;
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("test.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(key_in_message), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+
+TEST(YamlConfig, SimulatorRoundTripsThroughYaml) {
+  SimulatorConfig config;
+  config.odometry.variance_basis_m2_per_m = 2e-4;
+  config.steering.deadband_rad = 0.01;
+  const SimulatorConfig back = simulatorConfigFromYaml(simulatorConfigToYaml(config), "x");
+  EXPECT_EQ(back.odometry.variance_basis_m2_per_m, 2e-4);
+  EXPECT_EQ(back.steering.deadband_rad, 0.01);
+  EXPECT_EQ(back.platform.moduleCount(), 4);
+  EXPECT_EQ(back.odometry.radius_error, config.odometry.radius_error);
+}
+
+TEST(YamlConfig, UnknownKeysAndWrongTypesNameTheKey) {
+  expectConfigError("odometry: {variance_basis: 1e-4, varianse: 2}", "odometry.varianse");
+  expectConfigError("odometry: {variance_basis: lots}", "odometry.variance_basis");
+  expectConfigError("steering: {deadband: [1, 2]}", "steering.deadband");
+  expectConfigError("colour: red", "colour");
+  expectConfigError("platform: {preset: hexapod}", "platform.preset");
+  expectConfigError("platform: {modules: [{name: a, position: [0, 1]}]}", "platform");
+}
+
+TEST(YamlConfig, PlatformPresetsAndExplicitModules) {
+  const Platform diff = platformFromYaml(
+      YAML::Load("{preset: differential, half_track: 0.3, wheel_radius: 0.1}"), "x");
+  EXPECT_EQ(diff.moduleCount(), 2);
+  EXPECT_DOUBLE_EQ(diff.modules[1].p_contact_in_platform.y(), 0.3);
+  const Platform custom = platformFromYaml(
+      YAML::Load("modules: [{position: [0.3, 0]}, {position: [-0.2, 0.2], steerable: false}, "
+                 "{position: [-0.2, -0.2], wheel_radius: 0.04}]"),
+      "x");
+  EXPECT_EQ(custom.moduleCount(), 3);
+  EXPECT_FALSE(custom.modules[1].steerable);
+  EXPECT_DOUBLE_EQ(custom.modules[2].wheel_radius_m, 0.04);
+  EXPECT_EQ(platformFromYaml(platformToYaml(custom), "x").modules[2].wheel_radius_m, 0.04);
+}
+
+TEST(YamlConfig, SetOverridesNestedValues) {
+  YAML::Node tree = simulatorConfigToYaml(SimulatorConfig{});
+  applySet(tree, "odometry.variance_basis=3e-4");
+  applySet(tree, "odometry.radius_error=[0, 0, 0, 0.01]");
+  const SimulatorConfig c = simulatorConfigFromYaml(tree, "--set");
+  EXPECT_EQ(c.odometry.variance_basis_m2_per_m, 3e-4);
+  EXPECT_EQ(c.odometry.radius_error[3], 0.01);
+  EXPECT_EQ(c.platform.moduleCount(), 4);  // siblings untouched
+  YAML::Node bad = simulatorConfigToYaml(SimulatorConfig{});
+  applySet(bad, "odometry.no_such_key=1");
+  EXPECT_THROW(simulatorConfigFromYaml(bad, "--set"), ConfigError);
+  EXPECT_THROW(applySet(bad, "novalue"), ConfigError);
+}
+
+TEST(YamlConfig, EstimatorConfig) {
+  const EstimatorConfig c = estimatorConfigFromYaml(
+      YAML::Load("kinematics: lsq\nodometry: {variance_basis: 2e-4}\ninitial_pose: [1, 2, 0.5]\n"
+                 "initial_covariance: [1e-4, 1e-4, 1e-3]"),
+      "est.yaml");
+  EXPECT_EQ(c.kinematics, KinematicsMethod::kLeastSquares);
+  EXPECT_EQ(c.odometry.variance_basis_m2_per_m, 2e-4);
+  EXPECT_DOUBLE_EQ(c.initial_pose->y(), 2.0);
+  EXPECT_DOUBLE_EQ(c.initial_covariance(2, 2), 1e-3);
+  EXPECT_THROW(estimatorConfigFromYaml(YAML::Load("kinematics: magic"), "e"), ConfigError);
+  EXPECT_THROW(estimatorConfigFromYaml(YAML::Load("initial_pose: [1, 2]"), "e"), ConfigError);
+}
+
+}  // namespace omniloc::io

@@ -1,0 +1,46 @@
+// Proves the per-sample path allocates nothing: global operator new is counted.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "omniloc/odometry/dead_reckoning.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) {
+    return p;
+  }
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace omniloc {
+
+TEST(NoAllocation, DeadReckoningPerSample) {
+  for (KinematicsMethod method : {KinematicsMethod::kLeastSquares, KinematicsMethod::kAveraging}) {
+    DeadReckoning dr(OdometryModel(thesisPlatform(), method, {}), Pose2());
+    OdometrySample s;
+    s.module_count = 4;
+    dr.addOdometry(s);
+    const long before = g_allocations.load();
+    for (int k = 1; k <= 1000; ++k) {
+      s.t_s = k * 0.008;
+      for (int i = 0; i < 4; ++i) {
+        s.drive_rad[i] += 0.05 + 0.001 * i;
+        s.steer_rad[i] = 0.1 * std::sin(0.01 * k + i);
+      }
+      ASSERT_EQ(dr.addOdometry(s), SampleOutcome::kPropagated);
+    }
+    EXPECT_EQ(g_allocations.load() - before, 0) << toString(method);
+  }
+}
+
+}  // namespace omniloc

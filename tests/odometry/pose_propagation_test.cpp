@@ -1,0 +1,81 @@
+#include "omniloc/odometry/pose_propagation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+
+#include "support/numerical_jacobian.hpp"
+
+namespace omniloc {
+
+namespace {
+
+Eigen::Vector3d stateDifference(const Pose2& a, const Pose2& b) {
+  return {a.x() - b.x(), a.y() - b.y(), angleDifference(a.heading(), b.heading())};
+}
+
+struct Case {
+  Pose2 pose;
+  Increment2 increment;
+};
+
+class PosePropagationJacobians : public ::testing::TestWithParam<Case> {};
+
+}  // namespace
+
+TEST_P(PosePropagationJacobians, MatchCentralDifferences) {
+  const Case c = GetParam();
+  Eigen::Matrix3d J_pose;
+  Eigen::Matrix3d J_inc;
+  const Pose2 nominal = propagatePose(c.pose, c.increment, &J_pose, &J_inc);
+
+  const auto f_pose = [&](const Eigen::Vector3d& x) {
+    return stateDifference(propagatePose(Pose2(x.x(), x.y(), x.z()), c.increment), nominal);
+  };
+  const auto f_inc = [&](const Eigen::Vector3d& u) {
+    return stateDifference(propagatePose(c.pose, Increment2::fromVector(u)), nominal);
+  };
+  EXPECT_TRUE(testing::matricesNear(
+      J_pose, testing::numericalJacobian<3, 3>(f_pose, c.pose.vector()), 1e-8));
+  EXPECT_TRUE(testing::matricesNear(
+      J_inc, testing::numericalJacobian<3, 3>(f_inc, c.increment.vector()), 1e-8));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    HardCases, PosePropagationJacobians,
+    ::testing::Values(Case{Pose2(1.0, 2.0, 0.3), Increment2{0.01, 0.002, 0.004}},
+                      Case{Pose2(0.0, 0.0, 0.0), Increment2{0.01, 0.0, 0.0}},      // straight
+                      Case{Pose2(-1.0, 0.5, 3.1), Increment2{0.02, -0.01, 0.08}},  // through pi
+                      Case{Pose2(0.2, 0.1, -2.0), Increment2{0.0, 0.0, 0.5}},      // rotation
+                      Case{Pose2(0.0, 0.0, 1.0), Increment2{0.3, 0.1, 1e-9}},      // tiny turn
+                      Case{Pose2(0.0, 0.0, 1.0), Increment2{0.5, -0.2, 2.5}}));    // large turn
+
+TEST(PosePropagation, IntegratesACircleExactly) {
+  // 100 equal constant-curvature steps round a 1 m circle end at the start (eqs. 2.8-2.9 are
+  // exact for constant curvature).
+  Pose2 pose;
+  const double step = 2.0 * kPi / 100.0;
+  for (int k = 0; k < 100; ++k) {
+    pose = propagatePose(pose, {step, 0.0, step});
+  }
+  EXPECT_NEAR(pose.x(), 0.0, 1e-12);
+  EXPECT_NEAR(pose.y(), 0.0, 1e-12);
+  EXPECT_NEAR(angleDifference(pose.heading(), 0.0), 0.0, 1e-12);
+}
+
+TEST(PosePropagation, CovarianceStaysSymmetricPositiveSemiDefinite) {
+  Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d C = Eigen::Vector3d(1e-6, 0.0, 4e-6).asDiagonal();
+  Pose2 pose;
+  for (int k = 0; k < 5000; ++k) {
+    Eigen::Matrix3d Jx;
+    Eigen::Matrix3d Ju;
+    pose = propagatePose(pose, {0.002, 0.0, 0.001}, &Jx, &Ju);
+    P = propagateCovariance(P, Jx, Ju, C);
+  }
+  EXPECT_EQ(P, P.transpose());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(P);
+  EXPECT_GE(eig.eigenvalues().minCoeff(), -1e-15);
+}
+
+}  // namespace omniloc
