@@ -55,18 +55,19 @@ int guarded(Fn&& fn) {
 }
 
 SimulatorConfig simulatorConfig(const SimulateOptions& o) {
-  SimulatorConfig defaults;
-  YAML::Node tree = io::simulatorConfigToYaml(defaults);
+  // Only what the user gives is parsed, over the built-in defaults, so a `platform:` in the
+  // file replaces the default platform instead of merging into it.
+  YAML::Node tree(YAML::NodeType::Map);
   std::string source = "simulator defaults";
   if (!o.config.empty()) {
-    io::mergeYaml(tree, io::loadYamlFile(o.config));
+    tree = io::loadYamlFile(o.config);
     source = o.config;
   }
   for (const std::string& assignment : o.sets) {
     io::applySet(tree, assignment);
     source = o.config.empty() ? "--set" : o.config + " with --set";
   }
-  SimulatorConfig config = io::simulatorConfigFromYaml(tree, source, defaults);
+  SimulatorConfig config = io::simulatorConfigFromYaml(tree, source);
   config.wheels = parseWheelMode(o.wheels);
   config.noise = parseNoiseLevel(o.noise);
   config.seed = o.seed;

@@ -229,6 +229,12 @@ SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::strin
   r.requireOnly({"platform", "rate", "substeps", "odometry", "steering", "floor"});
   if (r.has("platform")) {
     config.platform = platformFromYaml(r.child("platform"), source);
+    // The default systematic errors describe the four-module reference platform; another
+    // platform gets none unless the file gives its own lists.
+    if (config.platform.moduleCount() != static_cast<int>(config.odometry.radius_error.size())) {
+      config.odometry.radius_error.assign(config.platform.moduleCount(), 0.0);
+      config.odometry.steering_offset_error_rad.assign(config.platform.moduleCount(), 0.0);
+    }
   }
   r.read("rate", config.odometry_rate_hz);
   r.read("substeps", config.substeps);

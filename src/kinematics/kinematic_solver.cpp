@@ -38,7 +38,9 @@ SolutionMatrix leastSquaresMatrix(const Platform& platform) {
   const WheelMatrix M = wheelMatrix(platform);
   const Eigen::Matrix3d MtM = M.transpose() * M;
   // Solved, not inverted: G = (M^T M)^-1 M^T.
-  return MtM.ldlt().solve(M.transpose());
+  SolutionMatrix G = SolutionMatrix::Zero();
+  G.leftCols(M.rows()) = MtM.ldlt().solve(M.transpose());
+  return G;
 }
 
 SolutionMatrix averagingMatrix(const Platform& platform) {
@@ -51,7 +53,7 @@ SolutionMatrix averagingMatrix(const Platform& platform) {
   }
   const double kx = 1.0 / (8.0 * rectangle->half_width_m);   // x-velocity pairs over 2w
   const double ky = 1.0 / (8.0 * rectangle->half_length_m);  // y-velocity pairs over 2l
-  SolutionMatrix G = SolutionMatrix::Zero(3, 8);
+  SolutionMatrix G = SolutionMatrix::Zero();
   for (int i = 0; i < 4; ++i) {
     G(0, 2 * i) = 0.25;
     G(1, 2 * i + 1) = 0.25;

@@ -13,12 +13,11 @@ OdometryModel::OdometryModel(const Platform& platform, KinematicsMethod method,
   }
 }
 
-Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxModules> OdometryModel::incrementJacobian(
+Eigen::Matrix<double, 3, kMaxModules> OdometryModel::incrementJacobian(
     const WheelDisplacements& wheels) const {
-  const int n = wheels.module_count;
   const SolutionMatrix& G = solver_.solutionMatrix();
-  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxModules> J(3, n);
-  for (int i = 0; i < n; ++i) {
+  Eigen::Matrix<double, 3, kMaxModules> J = Eigen::Matrix<double, 3, kMaxModules>::Zero();
+  for (int i = 0; i < wheels.module_count; ++i) {
     J.col(i) = G.col(2 * i) * wheels.direction(2 * i) + G.col(2 * i + 1) * wheels.direction(2 * i + 1);
   }
   return J;
@@ -26,17 +25,21 @@ Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxModules> OdometryModel::incre
 
 OdometryIncrement OdometryModel::increment(const OdometrySample& previous,
                                            const OdometrySample& current) const {
-  WheelDisplacements wheels;
-  computeWheelDisplacements(platform_, previous, current, wheels);
-  OdometryIncrement out;
-  out.increment = solver_.solve(wheels.d);
-  // C_inc = J C_ds J^T with C_ds = Vo diag(|ds_i|) (3.5-3.7), as a sum of rank-one terms.
-  const auto J = incrementJacobian(wheels);
+  // The chords are d_i = ds_i u_i, so G d = sum_i J_i ds_i with J_i = G_i u_i: one pass per
+  // module yields the increment, its Jacobian column and its covariance term
+  // C_inc = J C_ds J^T, C_ds = Vo diag(|ds_i|) (3.5-3.7), without forming d.
+  const SolutionMatrix& G = solver_.solutionMatrix();
+  Eigen::Vector3d increment = Eigen::Vector3d::Zero();
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (int i = 0; i < wheels.module_count; ++i) {
-    C.noalias() += (noise_.variance_basis_m2_per_m * std::abs(wheels.rolled_m[i])) * J.col(i) *
-                   J.col(i).transpose();
+  for (int i = 0; i < platform_.moduleCount(); ++i) {
+    const ModuleChord chord = moduleChord(platform_.modules[i], previous, current, i);
+    const Eigen::Vector3d J_i = G.col(2 * i) * chord.ux + G.col(2 * i + 1) * chord.uy;
+    increment.noalias() += J_i * chord.rolled_m;
+    C.noalias() += (noise_.variance_basis_m2_per_m * std::abs(chord.rolled_m)) * J_i *
+                   J_i.transpose();
   }
+  OdometryIncrement out;
+  out.increment = Increment2::fromVector(increment);
   out.covariance = C;
   return out;
 }

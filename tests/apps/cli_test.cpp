@@ -154,3 +154,18 @@ TEST(Cli, UnsupportedSensorIsAClearError) {
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("sonar"), std::string::npos);
 }
+
+TEST(Cli, SimulatesADifferentialDriveFromAPreset) {
+  const fs::path dir = scratch("diff");
+  {
+    std::ofstream(dir / "sim.yaml") << "platform: {preset: differential, half_track: 0.25}\n";
+  }
+  const Result s = run("simulate --scenario circle --radius 1 --config " + (dir / "sim.yaml").string() +
+                       " --noise none --out " + (dir / "run").string());
+  ASSERT_EQ(s.status, 0) << s.output;
+  const Result e = run("estimate " + (dir / "run").string() + " --out " + (dir / "e.csv").string());
+  ASSERT_EQ(e.status, 0) << e.output;
+  EXPECT_NE(e.output.find("kinematics lsq"), std::string::npos) << e.output;
+  const Result j = run("evaluate " + (dir / "run").string() + " " + (dir / "e.csv").string() + " --json");
+  EXPECT_LT(std::abs(jsonValue(j.output, "e_long")), 1e-6) << j.output;
+}

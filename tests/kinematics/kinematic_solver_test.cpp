@@ -52,8 +52,8 @@ TEST(KinematicSolver, DifferentialDriveMatchesEquation24) {
   // Fixed wheels: only forward motion and rotation are realisable.
   const Increment2 inc{0.01, 0.0, 0.02};
   expectIncrementNear(solveFor(diff, KinematicsMethod::kLeastSquares, inc), inc, 1e-15);
-  StackedDisplacement d(4);
-  d << 0.012, 0.0, 0.008, 0.0;  // right, left
+  StackedDisplacement d = StackedDisplacement::Zero();
+  d.head<4>() << 0.012, 0.0, 0.008, 0.0;  // right, left
   const Increment2 out = KinematicSolver(diff, KinematicsMethod::kLeastSquares).solve(d);
   EXPECT_NEAR(out.dx_m, 0.010, 1e-15);                  // (vr + vl) / 2
   EXPECT_NEAR(out.dpsi_rad, (0.012 - 0.008) / 0.4, 1e-15);  // right wheel faster: turns left
@@ -63,8 +63,8 @@ TEST(KinematicSolver, DifferentialDriveMatchesEquation24) {
 TEST(KinematicSolver, SolutionsDifferOnlyInHeadingAndAgreeOnASquare) {
   // Inconsistent chords (fighting wheels): LSQ and averaging share dPx, dPy (both are means on
   // the rectangle) and differ in dpsi unless l == w.
-  StackedDisplacement d(8);
-  d << 0.010, 0.001, 0.011, 0.002, 0.009, -0.001, 0.010, -0.003;
+  StackedDisplacement d = StackedDisplacement::Zero();
+  d.head<8>() << 0.010, 0.001, 0.011, 0.002, 0.009, -0.001, 0.010, -0.003;
   const Increment2 lsq = KinematicSolver(thesisPlatform(), KinematicsMethod::kLeastSquares).solve(d);
   const Increment2 avg = KinematicSolver(thesisPlatform(), KinematicsMethod::kAveraging).solve(d);
   EXPECT_NEAR(lsq.dx_m, avg.dx_m, 1e-15);

@@ -33,7 +33,7 @@ TEST_P(IncrementJacobian, MatchesCentralDifferencesInRolledDistance) {
   };
   const Eigen::Matrix<double, 3, 4> J_numerical =
       testing::numericalJacobian<3, 4>(f, Eigen::Vector4d::Zero());
-  EXPECT_TRUE(testing::matricesNear(Eigen::Matrix<double, 3, 4>(J), J_numerical, 1e-9));
+  EXPECT_TRUE(testing::matricesNear(Eigen::Matrix<double, 3, 4>(J.leftCols<4>()), J_numerical, 1e-9));
 }
 
 INSTANTIATE_TEST_SUITE_P(BothSolutions, IncrementJacobian,

@@ -20,8 +20,8 @@ KinematicsMethod parseKinematicsMethod(std::string_view text);
 
 /// The 3 x 2N matrix of the stacked wheel-velocity system (2.2), rows [1 0 -Py_i], [0 1 Px_i].
 using WheelMatrix = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, 2 * kMaxModules, 3>;
-/// A 3 x 2N linear solution: increment = G * d.
-using SolutionMatrix = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 2 * kMaxModules>;
+/// A 3 x 2N linear solution, increment = G * d, zero-padded to the fixed 3 x 2 kMaxModules.
+using SolutionMatrix = Eigen::Matrix<double, 3, 2 * kMaxModules>;
 
 WheelMatrix wheelMatrix(const Platform& platform);
 

@@ -7,8 +7,9 @@
 
 namespace omniloc {
 
-/// Fixed-capacity stacked vector [d_1x, d_1y, ..., d_Nx, d_Ny] (no heap allocation).
-using StackedDisplacement = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxModules, 1>;
+/// Stacked vector [d_1x, d_1y, ..., d_Nx, d_Ny], fixed size and zero past 2N, so the solvers'
+/// products have compile-time sizes (unrolled, no heap allocation).
+using StackedDisplacement = Eigen::Matrix<double, 2 * kMaxModules, 1>;
 
 /// Per-module chord and its sensitivity to the wheel's rolled distance.
 struct WheelDisplacements {
@@ -21,6 +22,15 @@ struct WheelDisplacements {
 
 /// Module angle in the platform frame from the joint reading (fixed modules: their offset).
 double moduleAngle(const WheelModule& module, double steer_reading_rad);
+
+/// One module's rolled distance ds_i and chord direction lambda_i (cos phibar_i, sin phibar_i).
+struct ModuleChord {
+  double rolled_m;
+  double ux;
+  double uy;
+};
+ModuleChord moduleChord(const WheelModule& module, const OdometrySample& previous,
+                        const OdometrySample& current, int index);
 
 /// Eq. (2.6): the wheel path over a sample is an arc turning by dphi_i; its chord has length
 /// ds_i * sinc(dphi_i / 2) and points along the mean steering angle phi_i + dphi_i / 2.

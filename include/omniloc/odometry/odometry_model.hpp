@@ -33,9 +33,8 @@ class OdometryModel {
   /// Increment and covariance between two readings of the same platform. No allocation.
   OdometryIncrement increment(const OdometrySample& previous, const OdometrySample& current) const;
 
-  /// d(increment)/d(ds_i), column i, for the given chords; for tests and calibration.
-  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxModules> incrementJacobian(
-      const WheelDisplacements& wheels) const;
+  /// d(increment)/d(ds_i) in column i for the given chords (zero past N).
+  Eigen::Matrix<double, 3, kMaxModules> incrementJacobian(const WheelDisplacements& wheels) const;
 
  private:
   Platform platform_;
