@@ -129,7 +129,8 @@ void writeOdometry(const std::string& path, const std::vector<OdometrySample>& s
   for (const OdometrySample& s : samples) {
     text += formatNumber(s.t_s);
     for (int i = 0; i < n; ++i) {
-      text += "," + formatNumber(s.drive_rad[i]) + "," + formatNumber(s.steer_rad[i]);
+      text.append(",").append(formatNumber(s.drive_rad[i]));
+      text.append(",").append(formatNumber(s.steer_rad[i]));
     }
     text += "\n";
   }
