@@ -15,10 +15,9 @@ OdometryModel::OdometryModel(const Platform& platform, KinematicsMethod method,
 
 Eigen::Matrix<double, 3, kMaxModules> OdometryModel::incrementJacobian(
     const WheelDisplacements& wheels) const {
-  const SolutionMatrix& G = solver_.solutionMatrix();
   Eigen::Matrix<double, 3, kMaxModules> J = Eigen::Matrix<double, 3, kMaxModules>::Zero();
   for (int i = 0; i < wheels.module_count; ++i) {
-    J.col(i) = G.col(2 * i) * wheels.direction(2 * i) + G.col(2 * i + 1) * wheels.direction(2 * i + 1);
+    J.col(i) = jacobianColumn(i, wheels.direction(2 * i), wheels.direction(2 * i + 1));
   }
   return J;
 }
@@ -28,12 +27,11 @@ OdometryIncrement OdometryModel::increment(const OdometrySample& previous,
   // The chords are d_i = ds_i u_i, so G d = sum_i J_i ds_i with J_i = G_i u_i: one pass per
   // module yields the increment, its Jacobian column and its covariance term
   // C_inc = J C_ds J^T, C_ds = Vo diag(|ds_i|) (3.5-3.7), without forming d.
-  const SolutionMatrix& G = solver_.solutionMatrix();
   Eigen::Vector3d increment = Eigen::Vector3d::Zero();
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
   for (int i = 0; i < platform_.moduleCount(); ++i) {
     const ModuleChord chord = moduleChord(platform_.modules[i], previous, current, i);
-    const Eigen::Vector3d J_i = G.col(2 * i) * chord.ux + G.col(2 * i + 1) * chord.uy;
+    const Eigen::Vector3d J_i = jacobianColumn(i, chord.ux, chord.uy);
     increment.noalias() += J_i * chord.rolled_m;
     C.noalias() += (noise_.variance_basis_m2_per_m * std::abs(chord.rolled_m)) * J_i *
                    J_i.transpose();

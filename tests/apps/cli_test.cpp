@@ -55,6 +55,14 @@ void replaceLine(const fs::path& file, int line_number, const std::string& text)
   std::ofstream(file) << out.str();
 }
 
+/// A fresh scratch folder holding a 1 m straight run in DIR/run; returns DIR.
+fs::path scratchWithStraightRun(const std::string& name) {
+  const fs::path dir = scratch(name);
+  const Result r = run("simulate --scenario straight --length 1 --out " + (dir / "run").string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  return dir;
+}
+
 }  // namespace
 
 TEST(Cli, SimulateEstimateEvaluateNoiseFreeCircle) {
@@ -100,9 +108,9 @@ TEST(Cli, SetOverridesATrueParameterAndUnknownPathsFail) {
 }
 
 TEST(Cli, BadOdometryIsAnErrorNamingFileLineAndColumnAndWritesNothing) {
-  const fs::path dir = scratch("bad");
+  const fs::path dir = scratchWithStraightRun("bad");
   const fs::path runDir = dir / "run";
-  ASSERT_EQ(run("simulate --scenario straight --length 1 --out " + runDir.string()).status, 0);
+  ASSERT_TRUE(fs::exists(runDir / "odometry.csv"));
   replaceLine(runDir / "odometry.csv", 5, "0.032,1.0,0,abc,0,1,0,1,0");
   const fs::path est = dir / "est.csv";
   const Result r = run("estimate " + runDir.string() + " --out " + est.string());
@@ -122,9 +130,9 @@ TEST(Cli, BadOdometryIsAnErrorNamingFileLineAndColumnAndWritesNothing) {
 }
 
 TEST(Cli, NonFiniteSampleIsCountedOrWithStrictAnError) {
-  const fs::path dir = scratch("nan");
+  const fs::path dir = scratchWithStraightRun("nan");
   const fs::path runDir = dir / "run";
-  ASSERT_EQ(run("simulate --scenario straight --length 1 --out " + runDir.string()).status, 0);
+  ASSERT_TRUE(fs::exists(runDir / "odometry.csv"));
   replaceLine(runDir / "odometry.csv", 6, "0.032,nan,0,1,0,1,0,1,0");
   const fs::path est = dir / "est.csv";
   const Result r = run("estimate " + runDir.string() + " --out " + est.string());

@@ -37,6 +37,12 @@ class OdometryModel {
   Eigen::Matrix<double, 3, kMaxModules> incrementJacobian(const WheelDisplacements& wheels) const;
 
  private:
+  /// d(increment)/d(ds_i) = G_i u_i, u_i the module's chord direction (lambda cos, lambda sin).
+  Eigen::Vector3d jacobianColumn(int i, double ux, double uy) const {
+    const SolutionMatrix& G = solver_.solutionMatrix();
+    return G.col(2 * i) * ux + G.col(2 * i + 1) * uy;
+  }
+
   Platform platform_;
   KinematicSolver solver_;
   OdometryNoise noise_;
