@@ -29,6 +29,7 @@ add_library(omniloc_core
   src/geometry/increment2.cpp
   src/platform/platform.cpp
   src/kinematics/wheel_displacement.cpp
+  src/kinematics/steering_direction_cache.cpp
   src/kinematics/kinematic_solver.cpp
   src/kinematics/inverse_kinematics.cpp
   src/odometry/pose_propagation.cpp

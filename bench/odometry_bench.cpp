@@ -16,16 +16,17 @@ using namespace omniloc;
 
 constexpr int kTable = 1024;
 
-/// Readings of a platform on a gently curving path with steering that moves every sample.
+/// Readings of a platform on a gently curving path. Worst case: every module's steering moves
+/// in every sample. Steady: steering held (straights, AWC circles), drive only.
 struct SampleSource {
   std::array<std::array<double, 4>, kTable> steer{};
   OdometrySample sample;
   int k = 0;
 
-  SampleSource() {
+  explicit SampleSource(bool steering_moves = true) {
     for (int j = 0; j < kTable; ++j) {
       for (int i = 0; i < 4; ++i) {
-        steer[j][i] = 0.2 * std::sin(0.01 * j + i);
+        steer[j][i] = steering_moves ? 0.2 * std::sin(0.01 * j + i) : 0.2 * std::sin(i);
       }
     }
     sample.module_count = 4;
@@ -42,25 +43,28 @@ struct SampleSource {
   }
 };
 
-void BM_OdometrySample(benchmark::State& state, KinematicsMethod method) {
+void BM_OdometrySample(benchmark::State& state, KinematicsMethod method, bool steering_moves) {
   DeadReckoning dr(OdometryModel(thesisPlatform(), method, {}), Pose2());
-  SampleSource source;
+  SampleSource source(steering_moves);
   dr.addOdometry(source.next());
   for (auto _ : state) {
     benchmark::DoNotOptimize(dr.addOdometry(source.next()));
   }
   benchmark::DoNotOptimize(dr.covariance());
 }
-BENCHMARK_CAPTURE(BM_OdometrySample, lsq, KinematicsMethod::kLeastSquares);
-BENCHMARK_CAPTURE(BM_OdometrySample, averaging, KinematicsMethod::kAveraging);
+BENCHMARK_CAPTURE(BM_OdometrySample, lsq, KinematicsMethod::kLeastSquares, true);
+BENCHMARK_CAPTURE(BM_OdometrySample, averaging, KinematicsMethod::kAveraging, true);
+BENCHMARK_CAPTURE(BM_OdometrySample, lsq_steady, KinematicsMethod::kLeastSquares, false);
+BENCHMARK_CAPTURE(BM_OdometrySample, averaging_steady, KinematicsMethod::kAveraging, false);
 
 void BM_OdometryIncrement(benchmark::State& state) {
   const OdometryModel model(thesisPlatform(), KinematicsMethod::kLeastSquares, {});
   SampleSource source;
+  SteeringDirectionCache directions;
   OdometrySample previous = source.next();
   for (auto _ : state) {
     const OdometrySample& current = source.next();
-    benchmark::DoNotOptimize(model.increment(previous, current));
+    benchmark::DoNotOptimize(model.increment(previous, current, directions));
     previous = current;
   }
 }

@@ -24,24 +24,15 @@ double moduleAngle(const WheelModule& module, double steer_reading_rad) {
                           : module.steering_offset_rad;
 }
 
-ModuleChord moduleChord(const WheelModule& module, const OdometrySample& previous,
-                        const OdometrySample& current, int i) {
-  const double rolled = module.wheel_radius_m * (current.drive_rad[i] - previous.drive_rad[i]);
-  const double phi_start = moduleAngle(module, previous.steer_rad[i]);
-  const double dphi = angleDifference(moduleAngle(module, current.steer_rad[i]), phi_start);
-  const double phi_mean = phi_start + 0.5 * dphi;
-  const double lambda = sinc(0.5 * dphi);
-  return {rolled, lambda * std::cos(phi_mean), lambda * std::sin(phi_mean)};
-}
-
 void computeWheelDisplacements(const Platform& platform, const OdometrySample& previous,
                                const OdometrySample& current, WheelDisplacements& out) {
   const int n = platform.moduleCount();
   out.module_count = n;
   out.d.setZero();
   out.direction.setZero();
+  SteeringDirectionCache directions;
   for (int i = 0; i < n; ++i) {
-    const ModuleChord chord = moduleChord(platform.modules[i], previous, current, i);
+    const ModuleChord chord = moduleChord(platform.modules[i], previous, current, i, directions);
     out.rolled_m[i] = chord.rolled_m;
     out.direction(2 * i) = chord.ux;
     out.direction(2 * i + 1) = chord.uy;

@@ -26,7 +26,7 @@ SampleOutcome DeadReckoning::addOdometry(const OdometrySample& sample) {
     ++counters_.rejected_time;
     return SampleOutcome::kRejectedTime;
   }
-  const OdometryIncrement step = model_.increment(*last_, sample);
+  const OdometryIncrement step = model_.increment(*last_, sample, directions_);
   Eigen::Matrix3d J_pose;
   Eigen::Matrix3d J_increment;
   pose_ = propagatePose(pose_, step.increment, &J_pose, &J_increment);

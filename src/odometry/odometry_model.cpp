@@ -24,13 +24,20 @@ Eigen::Matrix<double, 3, kMaxModules> OdometryModel::incrementJacobian(
 
 OdometryIncrement OdometryModel::increment(const OdometrySample& previous,
                                            const OdometrySample& current) const {
+  SteeringDirectionCache directions;
+  return increment(previous, current, directions);
+}
+
+OdometryIncrement OdometryModel::increment(const OdometrySample& previous,
+                                           const OdometrySample& current,
+                                           SteeringDirectionCache& directions) const {
   // The chords are d_i = ds_i u_i, so G d = sum_i J_i ds_i with J_i = G_i u_i: one pass per
   // module yields the increment, its Jacobian column and its covariance term
   // C_inc = J C_ds J^T, C_ds = Vo diag(|ds_i|) (3.5-3.7), without forming d.
   Eigen::Vector3d increment = Eigen::Vector3d::Zero();
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
   for (int i = 0; i < platform_.moduleCount(); ++i) {
-    const ModuleChord chord = moduleChord(platform_.modules[i], previous, current, i);
+    const ModuleChord chord = moduleChord(platform_.modules[i], previous, current, i, directions);
     const Eigen::Vector3d J_i = jacobianColumn(i, chord.ux, chord.uy);
     increment.noalias() += J_i * chord.rolled_m;
     C.noalias() += (noise_.variance_basis_m2_per_m * std::abs(chord.rolled_m)) * J_i *

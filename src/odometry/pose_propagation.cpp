@@ -8,11 +8,13 @@ namespace omniloc {
 
 Pose2 propagatePose(const Pose2& T_world_platform, const Increment2& inc,
                     Eigen::Matrix3d* J_pose_pose, Eigen::Matrix3d* J_pose_increment) {
-  const double half = 0.5 * inc.dpsi_rad;
-  const double a = T_world_platform.heading() + half;  // mean heading over the sample
-  const double ca = std::cos(a);
-  const double sa = std::sin(a);
-  const double s = sinc(half);
+  // Mean heading over the sample, psi + dpsi/2: the pose's own (cos, sin) rotated by the
+  // half-angle (a series for small angles), so no library trigonometry is needed here.
+  const ArcTerms half = arcTerms(0.5 * inc.dpsi_rad);
+  const Rotation2& R = T_world_platform.rotation();
+  const double ca = half.cos * R.cos() - half.sin * R.sin();
+  const double sa = half.sin * R.cos() + half.cos * R.sin();
+  const double s = half.sinc;
   // World-frame displacement before the arc factor, and with it (eq. 2.8).
   const double c_x = inc.dx_m * ca - inc.dy_m * sa;
   const double c_y = inc.dx_m * sa + inc.dy_m * ca;
@@ -23,7 +25,7 @@ Pose2 propagatePose(const Pose2& T_world_platform, const Increment2& inc,
     *J_pose_pose << 1.0, 0.0, -dy, 0.0, 1.0, dx, 0.0, 0.0, 1.0;
   }
   if (J_pose_increment != nullptr) {
-    const double ds = sincDerivative(half);
+    const double ds = sincDerivative(0.5 * inc.dpsi_rad);
     *J_pose_increment << ca * s, -sa * s, 0.5 * (-c_y * s + c_x * ds),  //
         sa * s, ca * s, 0.5 * (c_x * s + c_y * ds),                     //
         0.0, 0.0, 1.0;
@@ -35,8 +37,13 @@ Pose2 propagatePose(const Pose2& T_world_platform, const Increment2& inc,
 Eigen::Matrix3d propagateCovariance(const Eigen::Matrix3d& P, const Eigen::Matrix3d& J_pose_pose,
                                     const Eigen::Matrix3d& J_pose_increment,
                                     const Eigen::Matrix3d& C_increment) {
-  Eigen::Matrix3d next = J_pose_pose * P * J_pose_pose.transpose() +
-                         J_pose_increment * C_increment * J_pose_increment.transpose();
+  // J_pose_pose = I + u e3^T with u = (-dy, dx, 0) (eq. 3.10), so
+  // J P J^T = P + u p^T + p u^T + p33 u u^T with p = P e3: a rank-two update, no 3x3 products.
+  const Eigen::Vector3d u(J_pose_pose(0, 2), J_pose_pose(1, 2), 0.0);
+  const Eigen::Vector3d p = P.col(2);
+  const Eigen::Vector3d w = p + 0.5 * P(2, 2) * u;
+  Eigen::Matrix3d next = P + u * w.transpose() + w * u.transpose();
+  next.noalias() += J_pose_increment * C_increment * J_pose_increment.transpose();
   return 0.5 * (next + next.transpose());
 }
 

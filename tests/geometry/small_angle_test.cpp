@@ -33,4 +33,13 @@ TEST(SincDerivative, MatchesCentralDifferences) {
   }
 }
 
+TEST(ArcTerms, MatchesTheLibraryFunctionsOnBothSidesOfTheSeriesSwitch) {
+  for (double a : {0.0, 1e-9, -3e-4, 0.012, -0.0299999, 0.03, -0.0300001, 0.1, 0.7, -2.5, 3.1}) {
+    const ArcTerms t = arcTerms(a);
+    EXPECT_NEAR(t.sin, std::sin(a), 2e-16) << a;
+    EXPECT_NEAR(t.cos, std::cos(a), 2e-16) << a;
+    EXPECT_NEAR(t.sinc, a == 0.0 ? 1.0 : std::sin(a) / a, 2e-16) << a;
+  }
+}
+
 }  // namespace omniloc

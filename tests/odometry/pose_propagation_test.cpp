@@ -78,4 +78,16 @@ TEST(PosePropagation, CovarianceStaysSymmetricPositiveSemiDefinite) {
   EXPECT_GE(eig.eigenvalues().minCoeff(), -1e-15);
 }
 
+TEST(PosePropagation, RankTwoCovarianceUpdateEqualsTheFullProduct) {
+  Eigen::Matrix3d P;
+  P << 4e-4, 1e-5, -2e-5, 1e-5, 9e-4, 3e-5, -2e-5, 3e-5, 2.5e-3;
+  Eigen::Matrix3d C;
+  C << 1e-6, 2e-8, 1e-7, 2e-8, 3e-7, -4e-8, 1e-7, -4e-8, 5e-6;
+  Eigen::Matrix3d Jx;
+  Eigen::Matrix3d Ju;
+  propagatePose(Pose2(1.0, -2.0, 2.5), {0.3, -0.1, 0.4}, &Jx, &Ju);
+  const Eigen::Matrix3d full = Jx * P * Jx.transpose() + Ju * C * Ju.transpose();
+  EXPECT_TRUE(propagateCovariance(P, Jx, Ju, C).isApprox(full, 1e-14));
+}
+
 }  // namespace omniloc

@@ -4,6 +4,9 @@
 #include <Eigen/Core>
 
 #include "omniloc/kinematics/odometry_sample.hpp"
+#include "omniloc/geometry/angle.hpp"
+#include "omniloc/geometry/small_angle.hpp"
+#include "omniloc/kinematics/steering_direction_cache.hpp"
 
 namespace omniloc {
 
@@ -29,8 +32,29 @@ struct ModuleChord {
   double ux;
   double uy;
 };
-ModuleChord moduleChord(const WheelModule& module, const OdometrySample& previous,
-                        const OdometrySample& current, int index);
+/// Uses and updates `directions`: with an unchanged steering reading no trigonometry is needed.
+/// Inline: it is the inner loop of every odometry sample.
+inline ModuleChord moduleChord(const WheelModule& module, const OdometrySample& previous,
+                        const OdometrySample& current, int i,
+                        SteeringDirectionCache& directions) {
+  const double rolled = module.wheel_radius_m * (current.drive_rad[i] - previous.drive_rad[i]);
+  const UnitDirection start = directions.direction(module, i, previous.steer_rad[i]);
+  if (!module.steerable || current.steer_rad[i] == previous.steer_rad[i]) {
+    return {rolled, start.cos, start.sin};  // dphi = 0: the chord is the arc, lambda = 1
+  }
+  // The chord points along the mean angle phi_start + dphi/2, and the end direction (kept for
+  // the next sample) is phi_start + dphi: both are the start direction rotated by the half-angle,
+  // once and twice, with the half-angle's sin/cos from a series. The steering offset cancels in
+  // dphi.
+  const double dphi = angleDifference(current.steer_rad[i], previous.steer_rad[i]);
+  const ArcTerms half = arcTerms(0.5 * dphi);
+  const UnitDirection mean{half.cos * start.cos - half.sin * start.sin,
+                           half.sin * start.cos + half.cos * start.sin};
+  directions.storeRotated(i, current.steer_rad[i],
+                          {half.cos * mean.cos - half.sin * mean.sin,
+                           half.sin * mean.cos + half.cos * mean.sin});
+  return {rolled, half.sinc * mean.cos, half.sinc * mean.sin};
+}
 
 /// Eq. (2.6): the wheel path over a sample is an arc turning by dphi_i; its chord has length
 /// ds_i * sinc(dphi_i / 2) and points along the mean steering angle phi_i + dphi_i / 2.

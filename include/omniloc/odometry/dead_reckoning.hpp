@@ -47,6 +47,7 @@ class DeadReckoning {
   Pose2 pose_;
   Eigen::Matrix3d covariance_;
   std::optional<OdometrySample> last_;
+  SteeringDirectionCache directions_;
   SampleCounters counters_;
 };
 

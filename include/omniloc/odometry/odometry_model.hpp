@@ -32,6 +32,10 @@ class OdometryModel {
 
   /// Increment and covariance between two readings of the same platform. No allocation.
   OdometryIncrement increment(const OdometrySample& previous, const OdometrySample& current) const;
+  /// The same, reusing the module directions of the previous call: the per-sample path of a
+  /// filter, which keeps one cache for the life of its platform.
+  OdometryIncrement increment(const OdometrySample& previous, const OdometrySample& current,
+                              SteeringDirectionCache& directions) const;
 
   /// d(increment)/d(ds_i) in column i for the given chords (zero past N).
   Eigen::Matrix<double, 3, kMaxModules> incrementJacobian(const WheelDisplacements& wheels) const;
