@@ -30,6 +30,13 @@ add_library(omniloc_core
   src/platform/platform.cpp
   src/kinematics/wheel_displacement.cpp
   src/kinematics/steering_direction_cache.cpp
+  src/filters/chi_square.cpp
+  src/filters/dead_reckoning_filter.cpp
+  src/filters/absolute_filter.cpp
+  src/sensors/gyro_integrator.cpp
+  src/sensors/tracker_calibration.cpp
+  src/estimator/estimator.cpp
+  src/calibration/tracker_survey_calibration.cpp
   src/kinematics/kinematic_solver.cpp
   src/kinematics/inverse_kinematics.cpp
   src/odometry/pose_propagation.cpp
@@ -39,6 +46,7 @@ add_library(omniloc_core
   src/sim/random_streams.cpp
   src/sim/simulator_config.cpp
   src/sim/simulator.cpp
+  src/sim/sensor_simulation.cpp
   src/eval/trajectory_metrics.cpp
 )
 add_library(omniloc::core ALIAS omniloc_core)
@@ -51,6 +59,8 @@ add_library(omniloc_io
   src/io/csv.cpp
   src/io/yaml_config.cpp
   src/io/run_directory.cpp
+  src/io/sensor_files.cpp
+  src/io/tracker_calibration_file.cpp
 )
 add_library(omniloc::io ALIAS omniloc_io)
 target_link_libraries(omniloc_io PUBLIC omniloc_core yaml-cpp PRIVATE omniloc_warnings)

@@ -6,7 +6,10 @@
 #include <iostream>
 #include <sstream>
 
+#include <algorithm>
+
 #include "omniloc/experiments/table_2_1.hpp"
+#include "omniloc/io/tracker_calibration_file.hpp"
 #include "omniloc/geometry/angle.hpp"
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
@@ -27,17 +30,6 @@ std::vector<std::string> splitList(const std::string& text) {
     }
   }
   return items;
-}
-
-/// Sensors this build can simulate and estimate with. The others of the run format
-/// (docs/run-format.md) arrive with their issues.
-void requireSupportedSensors(const std::vector<std::string>& sensors, const char* option) {
-  for (const std::string& s : sensors) {
-    if (s != "odometry") {
-      throw std::invalid_argument(std::string(option) + ": sensor '" + s +
-                                  "' is not supported yet (supported: odometry)");
-    }
-  }
 }
 
 int fail(const std::string& message) {
@@ -68,6 +60,12 @@ SimulatorConfig simulatorConfig(const SimulateOptions& o) {
     source = o.config.empty() ? "--set" : o.config + " with --set";
   }
   SimulatorConfig config = io::simulatorConfigFromYaml(tree, source);
+  const std::vector<std::string> sensors = parseSensorList(o.sensors, "--sensors");
+  const auto has = [&](const char* s) {
+    return std::find(sensors.begin(), sensors.end(), s) != sensors.end();
+  };
+  config.simulate_gyro = has("gyro");
+  config.simulate_tracker = has("tracker");
   config.wheels = parseWheelMode(o.wheels);
   config.noise = parseNoiseLevel(o.noise);
   config.seed = o.seed;
@@ -85,6 +83,9 @@ ScenarioSpec scenarioSpec(const SimulateOptions& o) {
   spec.radius_m = o.radius.value_or(spec.radius_m);
   spec.turns = o.turns.value_or(spec.turns);
   spec.speed_mps = o.speed.value_or(spec.speed_mps);
+  if (o.standstill) {
+    spec.standstill_s = *o.standstill;
+  }
   if (o.duration) {
     if (o.scenario != "standstill") {
       throw std::invalid_argument("--duration applies to --scenario standstill");
@@ -139,19 +140,108 @@ std::string jsonNumber(double v) { return std::isfinite(v) ? io::formatNumber(v)
 
 int runSimulate(const SimulateOptions& o) {
   return guarded([&] {
-    requireSupportedSensors(splitList(o.sensors), "--sensors");
     const SimulatedRunFiles files = simulateScenario(scenarioSpec(o), simulatorConfig(o));
     writeRunDirectory(o.out, files);
-    std::cerr << "omniloc simulate: " << files.run.odometry.size() << " odometry samples, "
-              << files.run.odometry.back().t_s << " s -> " << o.out << "\n";
+    if (files.run.odometry.empty()) {
+      std::cerr << "omniloc simulate: tracker survey, "
+                << files.survey->grid_points.size() << " grid points and "
+                << files.survey->check_points.size() << " check points -> " << o.out << "\n";
+      return 0;
+    }
+    std::cerr << "omniloc simulate: " << files.run.odometry.size() << " odometry samples";
+    if (!files.gyro.empty()) {
+      std::cerr << ", " << files.gyro.size() << " gyro";
+    }
+    if (!files.tracker.empty()) {
+      std::cerr << ", " << files.tracker.size() << " tracker";
+    }
+    std::cerr << ", " << files.run.odometry.back().t_s << " s -> " << o.out << "\n";
     return 0;
   });
 }
 
+namespace {
+
+bool contains(const std::vector<std::string>& list, const char* item) {
+  return std::find(list.begin(), list.end(), item) != list.end();
+}
+
+/// With --strict a non-finite reading of a sensor stream is an error naming line and column.
+template <typename Sample, typename Values>
+void rejectNonFiniteRows(const std::string& path, const std::vector<Sample>& samples,
+                         const std::vector<int>& lines, const std::vector<std::string>& columns,
+                         Values values) {
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const std::vector<double> v = values(samples[k]);
+    for (std::size_t c = 0; c < v.size(); ++c) {
+      if (!std::isfinite(v[c])) {
+        throw io::InputError(path, lines[k], static_cast<int>(c) + 1, columns[c],
+                             "non-finite value (--strict)");
+      }
+    }
+  }
+}
+
+std::optional<TrackerCalibration> loadCalibration(const std::string& run_dir,
+                                                  const io::EstimatorConfig& config) {
+  const fs::path path = fs::path(run_dir) / "tracker_calibration.yaml";
+  if (!fs::exists(path)) {
+    return std::nullopt;
+  }
+  const io::TrackerCalibrationFile file = io::readTrackerCalibration(path.string());
+  constexpr double kThesisSystematicStd = 0.03;
+  const double systematic = config.tracker_systematic_std_m.value_or(
+      file.residual_std_m.value_or(kThesisSystematicStd));
+  return TrackerCalibration(file.grid, systematic);
+}
+
+void printCounters(const EstimateResult& result, const std::string& out) {
+  const EstimatorCounters& c = result.counters;
+  std::cerr << "omniloc estimate: kinematics " << toString(result.kinematics) << "; odometry "
+            << c.odometry.accepted << " used, " << c.odometry.rejected_non_finite
+            << " rejected (non-finite), " << c.odometry.rejected_time << " rejected (time)";
+  if (c.gyro.accepted + c.gyro.rejected_non_finite + c.gyro.rejected_time > 0) {
+    std::cerr << "; gyro " << c.gyro.accepted << " used, " << c.gyro.rejected_non_finite
+              << " rejected (non-finite), " << c.gyro.rejected_time << " rejected (time), drift "
+              << io::formatNumber(radToDeg(c.drift_radps) * 3600.0) << " deg/h "
+              << (c.drift_measured ? "(measured at standstill)" : "(configured)");
+  }
+  const TrackerCounters& t = c.tracker;
+  if (t.applied + t.gated + t.outside_calibration + t.too_old + t.future + t.skipped_rate +
+          t.rejected_non_finite + t.degenerate + t.pending >
+      0) {
+    std::cerr << "; tracker " << t.applied << " used, " << t.gated << " gated, "
+              << t.outside_calibration << " outside calibration, " << t.too_old << " too old, "
+              << t.future << " future, " << t.skipped_rate << " skipped (rate), "
+              << t.rejected_non_finite << " rejected (non-finite), " << t.pending
+              << " pending at end";
+  }
+  std::cerr << " -> " << out << "\n";
+}
+
+}  // namespace
+
 int runEstimate(const EstimateCliOptions& o) {
   return guarded([&] {
     const io::RunInfo run = io::readRunInfo(o.run_dir);
-    requireSupportedSensors(o.sensors.empty() ? run.sensors : splitList(o.sensors), "--sensors");
+    const std::vector<std::string> sensors =
+        o.sensors.empty() ? run.sensors : parseSensorList(o.sensors, "--sensors");
+    for (const std::string& s : sensors) {
+      if (!contains(run.sensors, s.c_str())) {
+        throw std::invalid_argument("--sensors: the run has no '" + s + "' (it has: " +
+                                    [&] {
+                                      std::string list;
+                                      for (const std::string& r : run.sensors) {
+                                        list += (list.empty() ? "" : ", ") + r;
+                                      }
+                                      return list;
+                                    }() +
+                                    ")");
+      }
+    }
+    if (!contains(sensors, "odometry")) {
+      throw std::invalid_argument("--sensors: odometry is required (it drives the filter)");
+    }
     io::EstimatorConfig config;
     if (!o.config.empty()) {
       config = io::estimatorConfigFromYaml(io::loadYamlFile(o.config), o.config);
@@ -168,24 +258,54 @@ int runEstimate(const EstimateCliOptions& o) {
       options.initial_pose = parsePose(o.initial_pose);
     }
     options.initial_covariance = config.initial_covariance;
+    options.fusion = config.fusion;
+    options.fusion.use_gyro = contains(sensors, "gyro");
+    options.fusion.use_tracker = contains(sensors, "tracker");
+    if (o.tracker_rate) {
+      if (!(*o.tracker_rate > 0.0)) {
+        throw std::invalid_argument("--tracker-rate must be > 0 [Hz]");
+      }
+      options.fusion.tracker_min_interval_s = 1.0 / *o.tracker_rate;
+    }
+    if (o.no_delay_compensation) {
+      options.fusion.delay_compensation = false;
+    }
     const io::EstimateFormat format = io::parseEstimateFormat(o.format);
 
-    const std::string odometry_path = (fs::path(o.run_dir) / "odometry.csv").string();
+    const fs::path dir(o.run_dir);
+    const std::string odometry_path = (dir / "odometry.csv").string();
     std::vector<int> lines;
-    const std::vector<OdometrySample> samples =
-        io::readOdometry(odometry_path, platform.moduleCount(), lines);
+    RunSamples samples;
+    samples.odometry = io::readOdometry(odometry_path, platform.moduleCount(), lines);
     if (o.strict) {
-      rejectNonFinite(odometry_path, samples, lines);
+      rejectNonFinite(odometry_path, samples.odometry, lines);
     }
-    const EstimateResult result = estimateOdometry(platform, samples, options);
+    if (options.fusion.use_gyro) {
+      const std::string path = (dir / "gyro.csv").string();
+      samples.gyro = io::readGyro(path, &lines);
+      if (o.strict) {
+        rejectNonFiniteRows(path, samples.gyro, lines, {"t", "rate"},
+                            [](const GyroSample& g) { return std::vector{g.t_s, g.rate_radps}; });
+      }
+    }
+    std::optional<TrackerCalibration> calibration;
+    if (options.fusion.use_tracker) {
+      const std::string path = (dir / "tracker.csv").string();
+      samples.tracker = io::readTracker(path, &lines);
+      if (o.strict) {
+        rejectNonFiniteRows(path, samples.tracker, lines, {"t", "x", "y"},
+                            [](const TrackerSample& f) {
+                              return std::vector{f.t_s, f.p_raw.x(), f.p_raw.y()};
+                            });
+      }
+      calibration = loadCalibration(o.run_dir, config);
+    }
+    const EstimateResult result = estimateRun(platform, samples, std::move(calibration), options);
     if (result.rows.empty()) {
       return fail(odometry_path + ": no usable odometry sample");
     }
     io::writeEstimate(o.out, result.rows, format);
-    const SampleCounters& c = result.counters;
-    std::cerr << "omniloc estimate: kinematics " << toString(result.kinematics) << "; odometry "
-              << c.accepted << " used, " << c.rejected_non_finite << " rejected (non-finite), "
-              << c.rejected_time << " rejected (time) -> " << o.out << "\n";
+    printCounters(result, o.out);
     return 0;
   });
 }

@@ -9,7 +9,7 @@ namespace omniloc::cli {
 
 struct SimulateOptions {
   std::string scenario = "circle";
-  std::optional<double> length, radius, turns, speed, duration;
+  std::optional<double> length, radius, turns, speed, duration, standstill;
   std::string direction = "ccw";
   std::string wheels = "iwc";
   std::string sensors = "odometry";
@@ -26,6 +26,8 @@ struct EstimateCliOptions {
   std::string kinematics;
   std::string config;
   std::string initial_pose;
+  std::optional<double> tracker_rate;
+  bool no_delay_compensation = false;
   bool strict = false;
   std::string format = "csv";
   std::string out;

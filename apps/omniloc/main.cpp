@@ -14,7 +14,7 @@ int g_status = 0;  // set by the subcommand that ran
 
 void addSimulate(CLI::App& app, SimulateOptions& o) {
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate the platform and write a run directory");
-  cmd->add_option("--scenario", o.scenario, "straight | circle | figure8 | standstill")
+  cmd->add_option("--scenario", o.scenario, "straight | circle | figure8 | standstill | grid-survey")
       ->capture_default_str();
   cmd->add_option("--length", o.length, "straight: length [m] (default 4)");
   cmd->add_option("--radius", o.radius, "circle, figure8: radius [m] (default 1)");
@@ -25,7 +25,9 @@ void addSimulate(CLI::App& app, SimulateOptions& o) {
                   "iwc: steering by the servo controllers; awc: steering preset and held")
       ->capture_default_str();
   cmd->add_option("--duration", o.duration, "standstill: duration [s]");
-  cmd->add_option("--sensors", o.sensors, "comma-separated sensors to simulate")
+  cmd->add_option("--standstill", o.standstill,
+                  "standstill before the motion [s] (default 0; 20 with a gyro)");
+  cmd->add_option("--sensors", o.sensors, "comma-separated: odometry, gyro, tracker")
       ->capture_default_str();
   cmd->add_option("--noise", o.noise, "default | random | none")->capture_default_str();
   cmd->add_option("--seed", o.seed, "random seed")->capture_default_str();
@@ -43,6 +45,9 @@ void addEstimate(CLI::App& app, EstimateCliOptions& o) {
                   "lsq | averaging (default: averaging on the 4-module rectangle, else lsq)");
   cmd->add_option("--config", o.config, "estimator YAML (docs/configuration.md)");
   cmd->add_option("--initial-pose", o.initial_pose, "X,Y,PSI [m, m, rad] (default: run.yaml)");
+  cmd->add_option("--tracker-rate", o.tracker_rate, "use at most this many tracker fixes per second");
+  cmd->add_flag("--no-delay-compensation", o.no_delay_compensation,
+                "use tracker fixes as if measured on arrival (as the thesis did)");
   cmd->add_flag("--strict", o.strict, "treat a non-finite reading as an error");
   cmd->add_option("--format", o.format, "csv | tum")->capture_default_str();
   cmd->add_option("--out", o.out, "estimate file to write")->required();

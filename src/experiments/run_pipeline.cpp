@@ -1,25 +1,107 @@
 #include "omniloc/experiments/run_pipeline.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <limits>
+#include <sstream>
 
 namespace omniloc {
 
+std::vector<std::string> parseSensorList(const std::string& text, const char* option) {
+  std::vector<std::string> sensors;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    if (item.empty()) {
+      continue;
+    }
+    if (item != "odometry" && item != "gyro" && item != "tracker") {
+      throw std::invalid_argument(std::string(option) + ": sensor '" + item +
+                                  "' is not supported (supported: odometry, gyro, tracker)");
+    }
+    if (std::find(sensors.begin(), sensors.end(), item) == sensors.end()) {
+      sensors.push_back(item);
+    }
+  }
+  return sensors;
+}
+
+namespace {
+
+constexpr double kDriftStandstill_s = 20.0;
+
+io::SurveyFile surveyFile(const TrackerSurvey& survey) {
+  io::SurveyFile file;
+  file.xs = survey.xs;
+  file.ys = survey.ys;
+  for (const SurveyPoint& p : survey.points) {
+    (p.check ? file.check_points : file.grid_points).push_back({p.p_true, p.readings});
+  }
+  return file;
+}
+
+/// The lab's table: a survey of the same distortion field, with its own noise stream.
+TrackerSurveyCalibration labCalibration(const io::SurveyFile& survey) {
+  return calibrateTrackerSurvey(survey.xs, survey.ys, survey.grid_points, survey.check_points);
+}
+
+}  // namespace
+
 SimulatedRunFiles simulateScenario(const ScenarioSpec& spec, const SimulatorConfig& config) {
   SimulatorConfig placed = config;
-  placed.T_world_platform_start = scenarioStart(spec);
-  const MotionPlan plan = scenarioPlan(spec);
+  placed.validate();
   SimulatedRunFiles files;
+  YAML::Node extra(YAML::NodeType::Map);
+  if (spec.kind == "grid-survey") {
+    placed.simulate_tracker = true;
+    files.survey = surveyFile(simulateTrackerSurvey(placed));
+    files.tracker_calibration = labCalibration(*files.survey);
+    files.info.platform = placed.platform;
+    files.info.sensors = {"tracker"};
+    extra["producer"] = "omniloc simulate";
+    extra["scenario"]["kind"] = spec.kind;
+    extra["noise"] = toString(placed.noise);
+    extra["seed"] = placed.seed;
+    extra["truth"] = io::simulatorConfigToYaml(placed);
+    files.info.extra = extra;
+    return files;
+  }
+  ScenarioSpec timed = spec;
+  if (placed.simulate_gyro && timed.kind != "standstill" && timed.standstill_s <= 0.0) {
+    timed.standstill_s = kDriftStandstill_s;
+  }
+  placed.T_world_platform_start = scenarioStart(timed);
+  const MotionPlan plan = scenarioPlan(timed);
   files.run = simulate(placed, plan);
   files.info.platform = placed.platform;
   files.info.initial_pose = placed.T_world_platform_start;
   files.info.sensors = {"odometry"};
-  YAML::Node extra(YAML::NodeType::Map);
+  if (placed.simulate_gyro) {
+    files.gyro = simulateGyro(placed, files.run.groundtruth);
+    files.info.sensors.push_back("gyro");
+  }
+  if (placed.simulate_tracker) {
+    files.tracker = simulateTracker(placed, files.run.groundtruth);
+    files.survey = surveyFile(simulateTrackerSurvey(placed));
+    files.tracker_calibration = labCalibration(*files.survey);
+    files.survey.reset();  // the run keeps only the table, as a lab would
+    files.info.sensors.push_back("tracker");
+  }
   extra["producer"] = "omniloc simulate";
-  extra["scenario"] = scenarioToYaml(spec);
+  extra["scenario"] = scenarioToYaml(timed);
   extra["wheels"] = toString(placed.wheels);
   extra["noise"] = toString(placed.noise);
   extra["seed"] = placed.seed;
   extra["rates"]["odometry"] = placed.odometry_rate_hz;
+  if (placed.simulate_gyro) {
+    extra["rates"]["gyro"] = placed.odometry_rate_hz;
+  }
+  if (placed.simulate_tracker) {
+    extra["rates"]["tracker"] = placed.tracker.rate_hz;
+    extra["mounts"]["tracker"] = std::vector<double>{0.0, 0.0};
+    extra["mounts"]["tracker"].SetStyle(YAML::EmitterStyle::Flow);
+  }
   extra["truth"] = io::simulatorConfigToYaml(placed);
   files.info.extra = extra;
   return files;
@@ -28,8 +110,27 @@ SimulatedRunFiles simulateScenario(const ScenarioSpec& spec, const SimulatorConf
 void writeRunDirectory(const std::string& run_dir, const SimulatedRunFiles& files) {
   std::filesystem::create_directories(run_dir);
   const std::filesystem::path dir(run_dir);
-  io::writeOdometry((dir / "odometry.csv").string(), files.run.odometry);
-  io::writeGroundtruth((dir / "groundtruth.csv").string(), files.run.groundtruth);
+  if (!files.run.odometry.empty()) {
+    io::writeOdometry((dir / "odometry.csv").string(), files.run.odometry);
+    io::writeGroundtruth((dir / "groundtruth.csv").string(), files.run.groundtruth);
+  }
+  const auto has = [&](const char* sensor) {
+    return std::find(files.info.sensors.begin(), files.info.sensors.end(), sensor) !=
+           files.info.sensors.end();
+  };
+  if (has("gyro")) {
+    io::writeGyro((dir / "gyro.csv").string(), files.gyro);
+  }
+  if (has("tracker") && !files.run.odometry.empty()) {
+    io::writeTracker((dir / "tracker.csv").string(), files.tracker);
+  }
+  if (files.tracker_calibration) {
+    io::writeTrackerCalibration((dir / "tracker_calibration.yaml").string(),
+                                *files.tracker_calibration);
+  }
+  if (files.survey) {
+    io::writeSurvey((dir / "survey.csv").string(), *files.survey);
+  }
   io::writeRunInfo(run_dir, files.info);
 }
 
@@ -37,25 +138,91 @@ KinematicsMethod defaultKinematics(const Platform& platform) {
   return platform.rectangle() ? KinematicsMethod::kAveraging : KinematicsMethod::kLeastSquares;
 }
 
-EstimateResult estimateOdometry(const Platform& platform,
-                                const std::vector<OdometrySample>& samples,
-                                const EstimateOptions& options) {
+namespace {
+
+/// One stream of the replay: its samples and the merge key of the next one.
+template <typename Sample>
+struct Stream {
+  const std::vector<Sample>* samples;
+  std::size_t next = 0;
+  double last_key = -std::numeric_limits<double>::infinity();
+
+  bool done() const { return next >= samples->size(); }
+  /// The sample's time, unless it is not finite, goes back, or jumps more than a second
+  /// ahead: then the sample is due now (at the stream's last key), so the estimator gets it in
+  /// file order and rejects it, instead of it holding up or skipping the stream.
+  double key() const {
+    const double t = (*samples)[next].t_s;
+    if (!std::isfinite(t) || t < last_key || (std::isfinite(last_key) && t > last_key + 1.0)) {
+      return std::isfinite(last_key) ? last_key : -std::numeric_limits<double>::infinity();
+    }
+    return t;
+  }
+  const Sample& take() {
+    last_key = std::max(last_key, key());
+    return (*samples)[next++];
+  }
+};
+
+void emitRows(const Estimator& estimator, std::uint64_t& emitted, std::vector<EstimateRow>& rows) {
+  if (!estimator.started()) {
+    return;
+  }
+  if (rows.empty()) {
+    const PoseEstimate first = estimator.recentStep(estimator.stepCount());
+    rows.push_back({first.t_s, first.T_world_platform, first.covariance});
+  }
+  const std::uint64_t steps = estimator.stepCount();
+  for (std::uint64_t k = emitted + 1; k <= steps; ++k) {
+    const PoseEstimate e = estimator.recentStep(steps - k);
+    rows.push_back({e.t_s, e.T_world_platform, e.covariance});
+  }
+  emitted = steps;
+}
+
+}  // namespace
+
+EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
+                           std::optional<TrackerCalibration> calibration,
+                           const EstimateOptions& options) {
   EstimateResult result;
   result.kinematics = options.kinematics.value_or(defaultKinematics(platform));
   const OdometryModel model(platform, result.kinematics, options.odometry);
-  DeadReckoning estimator(model, options.initial_pose, options.initial_covariance);
-  result.rows.reserve(samples.size());
-  for (const OdometrySample& sample : samples) {
-    estimator.addOdometry(sample);
-    // A row at every sample whose time moves forward: a rejected reading holds the estimate.
-    const bool time_ok = std::isfinite(sample.t_s) &&
-                         (result.rows.empty() || sample.t_s > result.rows.back().t_s);
-    if (time_ok) {
-      result.rows.push_back({sample.t_s, estimator.pose(), estimator.covariance()});
+  Estimator estimator(model, options.fusion, std::move(calibration), options.initial_pose,
+                      options.initial_covariance);
+  Stream<OdometrySample> odometry{&samples.odometry};
+  Stream<GyroSample> gyro{&samples.gyro};
+  Stream<TrackerSample> tracker{&samples.tracker};
+  result.rows.reserve(samples.odometry.size() + 1);
+  std::uint64_t emitted = 0;
+  const double never = std::numeric_limits<double>::infinity();
+  while (!odometry.done() || !gyro.done() || !tracker.done()) {
+    // At equal times: gyro, then odometry (so the interval is covered), then tracker.
+    const double tg = gyro.done() ? never : gyro.key();
+    const double to = odometry.done() ? never : odometry.key();
+    const double tt = tracker.done() ? never : tracker.key();
+    if (!gyro.done() && tg <= to && tg <= tt) {
+      estimator.addGyro(gyro.take());
+    } else if (!odometry.done() && to <= tt) {
+      estimator.addOdometry(odometry.take());
+    } else {
+      estimator.addTracker(tracker.take());
     }
+    emitRows(estimator, emitted, result.rows);
   }
   result.counters = estimator.counters();
   return result;
+}
+
+EstimateResult estimateOdometry(const Platform& platform,
+                                const std::vector<OdometrySample>& samples,
+                                const EstimateOptions& options) {
+  EstimateOptions odometry_only = options;
+  odometry_only.fusion.use_gyro = false;
+  odometry_only.fusion.use_tracker = false;
+  RunSamples run;
+  run.odometry = samples;
+  return estimateRun(platform, run, std::nullopt, odometry_only);
 }
 
 }  // namespace omniloc

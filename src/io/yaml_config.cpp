@@ -226,7 +226,7 @@ YAML::Node platformToYaml(const Platform& platform) {
 SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::string& source,
                                         SimulatorConfig config) {
   const MapReader r(root, source, "");
-  r.requireOnly({"platform", "rate", "substeps", "odometry", "steering", "floor"});
+  r.requireOnly({"platform", "rate", "substeps", "odometry", "steering", "floor", "gyro", "tracker"});
   if (r.has("platform")) {
     config.platform = platformFromYaml(r.child("platform"), source);
     // The default systematic errors describe the four-module reference platform; another
@@ -256,6 +256,36 @@ SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::strin
   floor.requireOnly({"longitudinal_stiffness", "lateral_stiffness"});
   floor.read("longitudinal_stiffness", config.floor.longitudinal_stiffness);
   floor.read("lateral_stiffness", config.floor.lateral_stiffness);
+  const MapReader gyro = r.map("gyro");
+  gyro.requireOnly({"scale", "drift", "time_variance", "rate_variance", "scale_asymmetry"});
+  gyro.read("scale", config.gyro.scale);
+  gyro.read("drift", config.gyro.drift_radps);
+  gyro.read("time_variance", config.gyro.time_variance_rad2_per_s);
+  gyro.read("rate_variance", config.gyro.rate_variance_rad2_per_rad);
+  gyro.read("scale_asymmetry", config.gyro.scale_asymmetry);
+  const MapReader tracker = r.map("tracker");
+  tracker.requireOnly({"rate", "delay", "noise_std", "noise_correlation", "survey_duration",
+                       "grid_x", "grid_y", "distortion"});
+  tracker.read("rate", config.tracker.rate_hz);
+  tracker.read("delay", config.tracker.delay_s);
+  tracker.read("noise_std", config.tracker.noise_std_m);
+  tracker.read("noise_correlation", config.tracker.noise_correlation);
+  tracker.read("survey_duration", config.tracker.survey_duration_s);
+  if (tracker.has("grid_x")) {
+    config.tracker.grid_xs = tracker.numbers("grid_x");
+  }
+  if (tracker.has("grid_y")) {
+    config.tracker.grid_ys = tracker.numbers("grid_y");
+  }
+  const MapReader distortion = tracker.map("distortion");
+  distortion.requireOnly({"scale_error", "rotation", "source_scale"});
+  distortion.read("scale_error", config.tracker.distortion.scale_error);
+  distortion.read("rotation", config.tracker.distortion.rotation_rad);
+  double source_scale = 1.0;
+  distortion.read("source_scale", source_scale);
+  for (DistortionSource& bump : config.tracker.distortion.sources) {
+    bump.amplitude_m *= source_scale;
+  }
   try {
     config.validate();
   } catch (const std::invalid_argument& e) {
@@ -279,13 +309,92 @@ YAML::Node simulatorConfigToYaml(const SimulatorConfig& config) {
   node["steering"]["deadband"] = config.steering.deadband_rad;
   node["floor"]["longitudinal_stiffness"] = config.floor.longitudinal_stiffness;
   node["floor"]["lateral_stiffness"] = config.floor.lateral_stiffness;
+  if (config.simulate_gyro) {
+    node["gyro"]["scale"] = config.gyro.scale;
+    node["gyro"]["drift"] = config.gyro.drift_radps;
+    node["gyro"]["time_variance"] = config.gyro.time_variance_rad2_per_s;
+    node["gyro"]["rate_variance"] = config.gyro.rate_variance_rad2_per_rad;
+    node["gyro"]["scale_asymmetry"] = config.gyro.scale_asymmetry;
+  }
+  if (config.simulate_tracker) {
+    node["tracker"]["rate"] = config.tracker.rate_hz;
+    node["tracker"]["delay"] = config.tracker.delay_s;
+    node["tracker"]["noise_std"] = config.tracker.noise_std_m;
+    node["tracker"]["noise_correlation"] = config.tracker.noise_correlation;
+    node["tracker"]["survey_duration"] = config.tracker.survey_duration_s;
+    node["tracker"]["grid_x"] = config.tracker.grid_xs;
+    node["tracker"]["grid_x"].SetStyle(YAML::EmitterStyle::Flow);
+    node["tracker"]["grid_y"] = config.tracker.grid_ys;
+    node["tracker"]["grid_y"].SetStyle(YAML::EmitterStyle::Flow);
+    node["tracker"]["distortion"]["scale_error"] = config.tracker.distortion.scale_error;
+    node["tracker"]["distortion"]["rotation"] = config.tracker.distortion.rotation_rad;
+  }
   return node;
 }
 
 EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::string& source) {
   const MapReader r(root, source, "");
-  r.requireOnly({"platform", "kinematics", "odometry", "initial_pose", "initial_covariance"});
+  r.requireOnly({"platform", "kinematics", "odometry", "initial_pose", "initial_covariance",
+                 "gyro", "tracker", "absolute"});
   EstimatorConfig config;
+  FusionSettings& f = config.fusion;
+  const MapReader gyro = r.map("gyro");
+  gyro.requireOnly({"scale", "drift", "time_variance", "rate_variance", "drift_from_standstill",
+                    "min_standstill", "max_wait"});
+  gyro.read("scale", f.gyro.scale);
+  gyro.read("drift", f.gyro.drift_radps);
+  gyro.read("time_variance", f.gyro.time_variance_rad2_per_s);
+  gyro.read("rate_variance", f.gyro.rate_variance_rad2_per_rad);
+  gyro.read("drift_from_standstill", f.drift_from_standstill);
+  gyro.read("min_standstill", f.min_standstill_s);
+  gyro.read("max_wait", f.gyro_max_wait_s);
+  if (!(f.gyro.scale > 0.0) || f.gyro.time_variance_rad2_per_s < 0.0 ||
+      f.gyro.rate_variance_rad2_per_rad < 0.0) {
+    throw ConfigError(source, "gyro", "scale must be > 0 and variances >= 0");
+  }
+  const MapReader tracker = r.map("tracker");
+  tracker.requireOnly({"delay", "delay_compensation", "rate", "systematic_std", "uncalibrated_std",
+                       "lever_arm", "max_lead"});
+  tracker.read("delay", f.tracker_delay_s);
+  tracker.read("delay_compensation", f.delay_compensation);
+  if (tracker.has("rate")) {
+    double rate = 0.0;
+    tracker.read("rate", rate);
+    if (!(rate > 0.0)) {
+      throw ConfigError(source, "tracker.rate", "must be > 0 [Hz]");
+    }
+    f.tracker_min_interval_s = 1.0 / rate;
+  }
+  if (tracker.has("systematic_std")) {
+    double std_m = 0.0;
+    tracker.read("systematic_std", std_m);
+    if (!(std_m >= 0.0)) {
+      throw ConfigError(source, "tracker.systematic_std", "must be >= 0 [m]");
+    }
+    config.tracker_systematic_std_m = std_m;
+  }
+  tracker.read("uncalibrated_std", f.uncalibrated_std_m);
+  tracker.read("max_lead", f.max_lead_s);
+  if (tracker.has("lever_arm")) {
+    const std::vector<double> l = tracker.numbers("lever_arm", 2);
+    f.tracker_lever_arm = {l[0], l[1]};
+  }
+  const MapReader absolute = r.map("absolute");
+  absolute.requireOnly({"max_acceleration", "gate_probability", "history_steps"});
+  if (absolute.has("max_acceleration")) {
+    const std::vector<double> a = absolute.numbers("max_acceleration", 3);
+    f.absolute.max_acceleration = {a[0], a[1], a[2]};
+  }
+  absolute.read("gate_probability", f.absolute.gate_probability);
+  if (!(f.absolute.gate_probability > 0.0 && f.absolute.gate_probability < 1.0)) {
+    throw ConfigError(source, "absolute.gate_probability", "must be in (0, 1)");
+  }
+  int history = static_cast<int>(f.absolute.history_steps);
+  absolute.read("history_steps", history);
+  if (history < 2 || history > 100000) {
+    throw ConfigError(source, "absolute.history_steps", "must be within 2..100000");
+  }
+  f.absolute.history_steps = static_cast<std::size_t>(history);
   if (r.has("platform")) {
     config.platform = platformFromYaml(r.child("platform"), source);
   }

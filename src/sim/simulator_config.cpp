@@ -26,6 +26,12 @@ void requirePerModule(const std::vector<double>& values, int modules, const char
   }
 }
 
+void requireNonNegative(double value, const char* name) {
+  if (!(std::isfinite(value) && value >= 0.0)) {
+    throw std::invalid_argument(std::string("simulator: ") + name + " must be finite and >= 0");
+  }
+}
+
 }  // namespace
 
 void SimulatorConfig::validate() const {
@@ -47,6 +53,38 @@ void SimulatorConfig::validate() const {
   requirePerModule(odometry.radius_error, platform.moduleCount(), "odometry.radius_error");
   requirePerModule(odometry.steering_offset_error_rad, platform.moduleCount(),
                    "odometry.steering_offset_error");
+  requirePositive(gyro.scale, "gyro.scale");
+  if (!std::isfinite(gyro.drift_radps)) {
+    throw std::invalid_argument("simulator: gyro.drift must be finite");
+  }
+  requireNonNegative(gyro.time_variance_rad2_per_s, "gyro.time_variance");
+  requireNonNegative(gyro.rate_variance_rad2_per_rad, "gyro.rate_variance");
+  requireNonNegative(gyro.scale_asymmetry, "gyro.scale_asymmetry");
+  requirePositive(tracker.rate_hz, "tracker.rate");
+  requireNonNegative(tracker.delay_s, "tracker.delay");
+  requireNonNegative(tracker.noise_std_m, "tracker.noise_std");
+  if (!(std::abs(tracker.noise_correlation) < 1.0)) {
+    throw std::invalid_argument("simulator: tracker.noise_correlation must be in (-1, 1)");
+  }
+  requirePositive(tracker.survey_duration_s, "tracker.survey_duration");
+}
+
+DistortionSources defaultDistortionSources() {
+  DistortionSources sources;
+  sources[0] = {{5.6, 0.4}, {-0.05, 0.03}, 1.3};
+  sources[1] = {{-0.6, 4.2}, {0.04, 0.045}, 1.6};
+  sources[2] = {{2.2, 5.7}, {0.01, -0.05}, 1.2};
+  return sources;
+}
+
+Eigen::Vector2d TrackerDistortion::apply(const Eigen::Vector2d& p) const {
+  const Eigen::Vector2d r = p - centre_m;
+  Eigen::Vector2d d = scale_error * r + rotation_rad * Eigen::Vector2d(-r.y(), r.x());
+  for (const DistortionSource& source : sources) {
+    const double w2 = source.width_m * source.width_m;
+    d += source.amplitude_m * std::exp(-0.5 * (p - source.centre_m).squaredNorm() / w2);
+  }
+  return p + d;
 }
 
 std::string toString(WheelMode mode) { return mode == WheelMode::kAdmissible ? "awc" : "iwc"; }

@@ -6,9 +6,13 @@
 #include <vector>
 
 #include "omniloc/experiments/scenario.hpp"
+#include "omniloc/estimator/estimator.hpp"
 #include "omniloc/io/run_directory.hpp"
+#include "omniloc/io/sensor_files.hpp"
+#include "omniloc/io/tracker_calibration_file.hpp"
 #include "omniloc/io/yaml_config.hpp"
 #include "omniloc/odometry/dead_reckoning.hpp"
+#include "omniloc/sim/sensor_simulation.hpp"
 #include "omniloc/sim/simulator.hpp"
 
 namespace omniloc {
@@ -17,7 +21,15 @@ namespace omniloc {
 struct SimulatedRunFiles {
   SimulatedRun run;
   io::RunInfo info;
+  std::vector<GyroSample> gyro;
+  std::vector<TrackerSample> tracker;
+  /// The lab's calibration table (from a simulated survey of the same field), with a tracker.
+  std::optional<TrackerSurveyCalibration> tracker_calibration;
+  std::optional<io::SurveyFile> survey;  ///< the grid-survey scenario's readings
 };
+
+/// Sensors the simulator and the estimator know.
+std::vector<std::string> parseSensorList(const std::string& text, const char* option);
 
 SimulatedRunFiles simulateScenario(const ScenarioSpec& spec, const SimulatorConfig& config);
 
@@ -33,14 +45,39 @@ struct EstimateOptions {
   OdometryNoise odometry;
   Pose2 initial_pose;
   Eigen::Matrix3d initial_covariance = Eigen::Matrix3d::Zero();
+  FusionSettings fusion = odometryOnly();
+
+  static FusionSettings odometryOnly() {
+    FusionSettings f;
+    f.use_gyro = false;
+    f.use_tracker = false;
+    return f;
+  }
 };
 
 struct EstimateResult {
-  std::vector<EstimateRow> rows;  ///< one per sample with a finite, increasing time
-  SampleCounters counters;
+  std::vector<EstimateRow> rows;  ///< the initial pose, then one per odometry step
+  EstimatorCounters counters;
   KinematicsMethod kinematics = KinematicsMethod::kLeastSquares;
 };
 
+/// The recorded samples of a run, each stream in file order.
+struct RunSamples {
+  std::vector<OdometrySample> odometry;
+  std::vector<GyroSample> gyro;
+  std::vector<TrackerSample> tracker;
+};
+
+/// Replays a run through the Estimator in arrival order (streams merged by time; a sample
+/// whose time is not finite, goes back, or jumps more than a second ahead of its own stream is
+/// fed where it stands in the file, so the estimator sees it and rejects it). A row is written
+/// for every odometry step as the estimate stood when the step was done: the causal, online
+/// estimate.
+EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
+                           std::optional<TrackerCalibration> calibration,
+                           const EstimateOptions& options);
+
+/// Odometry only (the fusion settings' sensors switched off).
 EstimateResult estimateOdometry(const Platform& platform,
                                 const std::vector<OdometrySample>& samples,
                                 const EstimateOptions& options);

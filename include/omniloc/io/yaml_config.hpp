@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "omniloc/estimator/estimator.hpp"
 #include "omniloc/odometry/odometry_model.hpp"
 #include "omniloc/sim/simulator_config.hpp"
 
@@ -27,13 +28,18 @@ SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::strin
                                         SimulatorConfig defaults = {});
 YAML::Node simulatorConfigToYaml(const SimulatorConfig& config);
 
-/// Estimator settings (keys platform, kinematics, odometry, initial_pose, initial_covariance).
+/// Estimator settings (keys platform, kinematics, odometry, initial_pose, initial_covariance,
+/// gyro, tracker, absolute).
 struct EstimatorConfig {
   std::optional<Platform> platform;  ///< none: the run's own platform
   std::optional<KinematicsMethod> kinematics;  ///< none: averaging on the rectangle, else lsq
   OdometryNoise odometry;
   std::optional<Pose2> initial_pose;
   Eigen::Matrix3d initial_covariance = Eigen::Matrix3d::Zero();
+  FusionSettings fusion;  ///< keys gyro, tracker, absolute
+  /// tracker.systematic_std: overrides the residual the calibration table states (if any);
+  /// a table without one, and no key, gives the thesis's 3 cm.
+  std::optional<double> tracker_systematic_std_m;
 };
 EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::string& source);
 

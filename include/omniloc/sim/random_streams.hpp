@@ -9,6 +9,9 @@ namespace omniloc {
 /// Identifiers of the simulator's noise sources. Append only: values seed the streams.
 enum class NoiseSource : std::uint64_t {
   kWheelSlip = 1,
+  kGyro = 2,
+  kTrackerNoise = 3,
+  kTrackerSurvey = 4,
 };
 
 /// A reproducible normal generator for one noise source of one seed.

@@ -1,9 +1,12 @@
 #pragma once
 // Every true parameter of the simulated platform and its sensors.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "omniloc/geometry/pose2.hpp"
 #include "omniloc/platform/platform.hpp"
@@ -53,6 +56,53 @@ struct OdometryErrors {
   std::vector<double> steering_offset_error_rad{0.003, -0.002, 0.0015, -0.004};
 };
 
+/// The true gyro (3.15-3.16). Drift and noise apply with NoiseLevel random and default; the
+/// direction-dependent scale error (Table 3.3: Kg differs by about 0.5 % between ccw and cw)
+/// only with default.
+struct GyroTruth {
+  double scale = 0.9835;                       ///< Kg
+  double drift_radps = -160.9 * 3.14159265358979323846 / 180.0 / 3600.0;  ///< mean of 3.17
+  double time_variance_rad2_per_s = 9.475e-7;  ///< Vdot_g
+  double rate_variance_rad2_per_rad = 5e-4;    ///< Vbar_g
+  double scale_asymmetry = 0.0025;  ///< Kg (1 + a) turning ccw, Kg (1 - a) cw (default noise)
+};
+
+/// One metal-like source of the tracker's distortion: a Gaussian bump of displacement.
+struct DistortionSource {
+  Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();
+  Eigen::Vector2d amplitude_m = Eigen::Vector2d::Zero();  ///< zero: the source is off
+  double width_m = 1.0;
+};
+
+/// Three sources just outside the 5 m x 5 m area (metal in two walls and a corner). A fixed
+/// array: g++ 12 warns falsely (-Wmaybe-uninitialized) about a std::vector member here.
+using DistortionSources = std::array<DistortionSource, 3>;
+DistortionSources defaultDistortionSources();
+
+/// The tracker's smooth spatial distortion T(p) = p + d(p) (3.21): a scale and rotation about
+/// the lab centre (the transmitter) plus bumps near the walls and floor metal. Several cm at
+/// the edges of the 5 m x 5 m area, a few mm near its centre.
+struct TrackerDistortion {
+  Eigen::Vector2d centre_m{2.5, 2.5};
+  double scale_error = 0.008;
+  double rotation_rad = 0.005;
+  DistortionSources sources = defaultDistortionSources();
+  Eigen::Vector2d apply(const Eigen::Vector2d& p_world) const;
+};
+
+/// The true magnetic tracker. Distortion applies with NoiseLevel default, noise with random
+/// and default; the delay always (it is how the device works, not an error).
+struct TrackerTruth {
+  double rate_hz = 33.0;
+  double delay_s = 0.18;           ///< tau: a fix arrives this long after it was measured
+  double noise_std_m = 0.003;      ///< per axis (the thesis saw at most 4.02 mm)
+  double noise_correlation = 0.3;  ///< rho between the x and y noise
+  TrackerDistortion distortion;
+  std::vector<double> grid_xs{0.0, 0.5, 1.5, 2.5, 3.5, 4.5, 5.0};  ///< the lab's survey grid
+  std::vector<double> grid_ys{0.0, 0.5, 1.5, 2.5, 3.5, 4.5, 5.0};
+  double survey_duration_s = 30.0;  ///< per grid point, at rate_hz
+};
+
 struct SimulatorConfig {
   Platform platform = thesisPlatform();
   Pose2 T_world_platform_start;
@@ -64,6 +114,10 @@ struct SimulatorConfig {
   SteeringServo steering;
   FloorModel floor;
   OdometryErrors odometry;
+  GyroTruth gyro;
+  TrackerTruth tracker;
+  bool simulate_gyro = false;
+  bool simulate_tracker = false;
 
   /// Throws std::invalid_argument naming the field when a value is unusable.
   void validate() const;

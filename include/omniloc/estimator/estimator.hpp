@@ -1,0 +1,151 @@
+#pragma once
+// The embeddable estimator: odometry, gyro and tracker samples in, pose and covariance out.
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <optional>
+
+#include "omniloc/filters/absolute_filter.hpp"
+#include "omniloc/odometry/dead_reckoning.hpp"
+#include "omniloc/sensors/gyro_integrator.hpp"
+#include "omniloc/sensors/tracker_calibration.hpp"
+#include "omniloc/sensors/tracker_sample.hpp"
+
+namespace omniloc {
+
+struct FusionSettings {
+  bool use_gyro = true;
+  bool use_tracker = true;
+
+  GyroParameters gyro;
+  /// Measure the drift as the mean rate over the standstill before the first motion (the
+  /// thesis: 20 s before each run); needs at least min_standstill_s of it, else gyro.drift.
+  bool drift_from_standstill = true;
+  double min_standstill_s = 5.0;
+  /// An odometry sample waits at most this long for the gyro to cover it, then goes alone.
+  double gyro_max_wait_s = 0.05;
+
+  double tracker_delay_s = 0.18;   ///< tau: a fix arriving at t was measured at t - tau
+  bool delay_compensation = true;  ///< false: fixes are used as if measured on arrival
+  double tracker_min_interval_s = 0.0;  ///< use at most one fix per interval (1 / rate)
+  /// Without a calibration table the raw fix is used with this std per axis [m].
+  double uncalibrated_std_m = 0.05;
+  Eigen::Vector2d tracker_lever_arm = Eigen::Vector2d::Zero();  ///< in the platform frame [m]
+  /// A sample stamped more than this after the newest time seen is rejected as future [s].
+  double max_lead_s = 0.5;
+
+  AbsoluteFilterConfig absolute;  ///< a_max applies only when the tracker is used
+};
+
+struct GyroCounters {
+  std::uint64_t accepted = 0;
+  std::uint64_t rejected_non_finite = 0;
+  std::uint64_t rejected_time = 0;
+  std::uint64_t ignored = 0;  ///< gyro disabled
+};
+
+struct TrackerCounters {
+  std::uint64_t applied = 0;
+  std::uint64_t gated = 0;
+  std::uint64_t outside_calibration = 0;
+  std::uint64_t too_old = 0;
+  std::uint64_t future = 0;
+  std::uint64_t skipped_rate = 0;
+  std::uint64_t rejected_non_finite = 0;
+  std::uint64_t degenerate = 0;
+  std::uint64_t ignored = 0;  ///< tracker disabled
+  std::uint64_t pending = 0;  ///< waiting for odometry to reach their time (end of a replay)
+};
+
+struct EstimatorCounters {
+  SampleCounters odometry;
+  std::uint64_t odometry_with_gyro = 0;
+  std::uint64_t odometry_without_gyro = 0;  ///< gyro enabled but not covering the interval
+  GyroCounters gyro;
+  TrackerCounters tracker;
+  bool drift_measured = false;
+  double drift_radps = 0.0;  ///< in use
+  double standstill_s = 0.0;  ///< standstill the drift was measured over
+};
+
+enum class TrackerOutcome : std::uint8_t {
+  kApplied,
+  kPending,  ///< measured after the filter's time; applied when odometry gets there
+  kGated,
+  kOutsideCalibration,
+  kTooOld,
+  kFuture,
+  kSkippedRate,
+  kRejectedNonFinite,
+  kDegenerate,
+  kIgnored,
+};
+
+/// The two-stage filter of thesis Chapter 4 (Fig. 4.1): per odometry interval, EKF1 fuses the
+/// wheels' increment with the gyro's (fuseGyroIncrement), and EKF2 (AbsoluteFilter) integrates
+/// it and fuses calibrated tracker fixes at the time they were measured. Feed samples of any
+/// sensor in arrival order; each call does a bounded amount of work and allocates nothing
+/// (all buffers are sized at construction). Replay and online use are the same calls.
+class Estimator {
+ public:
+  Estimator(const OdometryModel& model, const FusionSettings& settings,
+            std::optional<TrackerCalibration> calibration, const Pose2& T_world_platform_initial,
+            const Eigen::Matrix3d& initial_covariance = Eigen::Matrix3d::Zero());
+
+  SampleOutcome addOdometry(const OdometrySample& sample);
+  SampleOutcome addGyro(const GyroSample& sample);
+  TrackerOutcome addTracker(const TrackerSample& sample);
+
+  /// Current estimate (at the newest processed odometry time).
+  const Pose2& pose() const { return filter_.pose(); }
+  const Eigen::Matrix3d& covariance() const { return filter_.covariance(); }
+  double time() const { return filter_.time(); }
+  /// The estimate at a past time, within the history (about 2 s by default).
+  std::optional<PoseEstimate> estimateAt(double t_s) const { return filter_.estimateAt(t_s); }
+  /// Odometry intervals processed so far; recentStep(0) is the newest one's estimate.
+  std::uint64_t stepCount() const { return filter_.stepCount(); }
+  PoseEstimate recentStep(std::size_t age) const { return filter_.recent(age); }
+  bool started() const { return reference_.has_value(); }
+
+  /// Counters, with pending fixes counted as pending.
+  EstimatorCounters counters() const;
+  const FusionSettings& settings() const { return settings_; }
+
+ private:
+  static constexpr std::size_t kOdometryQueue = 64;
+  static constexpr std::size_t kFixQueue = 16;
+
+  void processPending();
+  void processInterval(const OdometrySample& current);
+  void updateStandstill(const OdometryIncrement& step, double t_s);
+  void applyPendingFixes();
+  TrackerOutcome applyFix(const AbsoluteFix& fix);
+  void noteTime(double t_s);
+
+  OdometryModel model_;
+  FusionSettings settings_;
+  std::optional<TrackerCalibration> calibration_;
+  SteeringDirectionCache directions_;
+  GyroIntegrator gyro_;
+  AbsoluteFilter filter_;
+
+  std::optional<OdometrySample> reference_;  ///< last sample processed into the filter
+  std::optional<double> last_queued_t_;
+  std::array<OdometrySample, kOdometryQueue> odometry_queue_{};
+  std::size_t odometry_head_ = 0;
+  std::size_t odometry_count_ = 0;
+  std::array<AbsoluteFix, kFixQueue> fix_queue_{};
+  std::size_t fix_count_ = 0;
+
+  bool motion_started_ = false;
+  double standstill_end_t_ = 0.0;
+  double drift_radps_ = 0.0;
+  double smoothed_rate_radps_ = 0.0;
+  std::optional<double> last_gyro_t_;
+  std::optional<double> last_used_fix_t_;
+  double newest_t_ = -std::numeric_limits<double>::infinity();
+  EstimatorCounters counters_;
+};
+
+}  // namespace omniloc

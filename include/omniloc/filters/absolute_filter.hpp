@@ -1,0 +1,132 @@
+#pragma once
+// EKF2 of the thesis (4.15-4.17): the absolute pose, with a history for late fixes.
+
+#include <Eigen/Core>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "omniloc/filters/ekf_update.hpp"
+#include "omniloc/odometry/odometry_model.hpp"
+
+namespace omniloc {
+
+struct AbsoluteFilterConfig {
+  /// a_max per increment axis [m/s^2, m/s^2, rad/s^2]: the time update adds
+  /// sigma_a = a_max dt^2 / 2 per axis to the increment's covariance (4.16-4.17), for the
+  /// motion within an interval that the constant-curvature integration does not see.
+  Eigen::Vector3d max_acceleration{0.5, 0.5, 0.5};
+  bool acceleration_noise = true;
+  /// Fixes whose NIS exceeds the chi-square quantile (2 dof) at this probability are gated.
+  double gate_probability = 0.999;
+  /// Steps kept for late fixes: 256 steps at 125 Hz is about 2 s.
+  std::size_t history_steps = 256;
+};
+
+/// An absolute position fix of a sensor mounted at `lever_arm` in the platform frame,
+/// measured at t_s: z = p + R(psi) lever_arm + noise.
+struct AbsoluteFix {
+  double t_s = 0.0;
+  Eigen::Vector2d z_world = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d lever_arm = Eigen::Vector2d::Zero();
+};
+
+enum class FixOutcome : std::uint8_t {
+  kApplied,     ///< used
+  kGated,       ///< NIS above the gate: an outlier, not used
+  kTooOld,      ///< measured before the oldest step kept
+  kFuture,      ///< measured after the newest step (the caller holds it until the filter gets there)
+  kDegenerate,  ///< innovation covariance not positive definite
+  kStepFull,    ///< too many fixes at one step to keep for re-propagation
+};
+
+struct FixResult {
+  FixOutcome outcome = FixOutcome::kApplied;
+  double nis = 0.0;
+  Eigen::Vector2d innovation = Eigen::Vector2d::Zero();
+  std::size_t steps_repropagated = 0;
+};
+
+struct PoseEstimate {
+  double t_s = 0.0;
+  Pose2 T_world_platform;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+};
+
+/// State (x, y, psi) with covariance. Each time update records its input (the increment and its
+/// covariance) and result in a ring of the last history_steps steps. A fix measured at a past
+/// time is applied at the step nearest that time, and the steps after it are re-propagated from
+/// their recorded inputs, re-applying the fixes already used there: the result is exactly what
+/// the filter would have computed had the fix arrived on time (up to the step-time rounding of
+/// at most half an odometry interval). Cost of a late fix: one update plus one predict per step
+/// of lateness (23 steps for 180 ms at 125 Hz). Memory is allocated once, at construction.
+class AbsoluteFilter {
+ public:
+  static constexpr int kMaxFixesPerStep = 4;
+
+  AbsoluteFilter(const AbsoluteFilterConfig& config, double t0_s,
+                 const Pose2& T_world_platform, const Eigen::Matrix3d& covariance);
+
+  /// Sets the time of the initial state (when it is known only at the first sample).
+  void setInitialTime(double t0_s) {
+    if (count_ == 1) {
+      history_[head_].t_s = t0_s;
+    }
+  }
+
+  /// Time update to t_s (> time()) with one increment from EKF1.
+  void predict(double t_s, const OdometryIncrement& increment);
+
+  /// Measurement update with a fix; see FixOutcome. Applied fixes with t_s before the newest
+  /// step re-propagate the steps after them.
+  FixResult applyFix(const AbsoluteFix& fix);
+
+  double time() const { return newest().t_s; }
+  const Pose2& pose() const { return newest().pose; }
+  const Eigen::Matrix3d& covariance() const { return newest().P; }
+  double oldestTime() const { return entry(0).t_s; }
+  /// Number of steps since construction (the initial state is step 0).
+  std::uint64_t stepCount() const { return step_count_; }
+  /// Estimate at the step nearest t_s, within the history; nullopt outside it.
+  std::optional<PoseEstimate> estimateAt(double t_s) const;
+  /// Estimate `age` steps before the newest (0 = newest); age < stored steps.
+  PoseEstimate recent(std::size_t age) const;
+  std::size_t storedSteps() const { return count_; }
+  double gateNis() const { return gate_nis_; }
+
+ private:
+  struct StoredFix {
+    Eigen::Vector2d z;
+    Eigen::Matrix2d R;
+    Eigen::Vector2d lever;
+  };
+  struct Step {
+    double t_s = 0.0;
+    Increment2 increment;
+    Eigen::Matrix3d Q = Eigen::Matrix3d::Zero();  ///< increment covariance incl. a_max term
+    Pose2 pose;
+    Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+    int fix_count = 0;
+    std::array<StoredFix, kMaxFixesPerStep> fixes{};
+  };
+
+  Step& entry(std::size_t i) { return history_[(head_ + i) % history_.size()]; }
+  const Step& entry(std::size_t i) const { return history_[(head_ + i) % history_.size()]; }
+  const Step& newest() const { return entry(count_ - 1); }
+  /// Index (0 = oldest) of the stored step nearest t_s.
+  std::size_t nearestIndex(double t_s) const;
+  static void propagate(const Step& from, Step& to);
+  static EkfUpdate<3, 2> update(Step& step, const StoredFix& fix, double gate_nis);
+
+  AbsoluteFilterConfig config_;
+  double gate_nis_;
+  std::vector<Step> history_;
+  std::size_t head_ = 0;
+  std::size_t count_ = 0;
+  std::uint64_t step_count_ = 0;
+};
+
+}  // namespace omniloc

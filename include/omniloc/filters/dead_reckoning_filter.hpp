@@ -1,0 +1,17 @@
+#pragma once
+// EKF1 of the thesis (4.14): the platform increment from the wheels, corrected by the gyro.
+
+#include "omniloc/filters/ekf_update.hpp"
+#include "omniloc/odometry/odometry_model.hpp"
+
+namespace omniloc {
+
+/// One EKF1 cycle. The state is the increment (dPx, dPy, dpsi) over one odometry interval; the
+/// time update is the odometry itself (A = 0: nothing carries over between intervals, so
+/// x- = the wheels' increment and P- = its covariance, eqs. 3.5-3.7), and the measurement is
+/// the gyro's corrected heading increment over the same interval, H = [0 0 1], R = (3.16).
+/// Returns the fused increment; `report` (optional) receives the innovation and NIS.
+OdometryIncrement fuseGyroIncrement(const OdometryIncrement& odometry, double gyro_dpsi_rad,
+                                    double gyro_variance_rad2, EkfUpdate<3, 1>* report = nullptr);
+
+}  // namespace omniloc

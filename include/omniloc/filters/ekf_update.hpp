@@ -1,0 +1,58 @@
+#pragma once
+// The EKF measurement update shared by every filter: gain by solving, Joseph form, NIS gate.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <limits>
+
+namespace omniloc {
+
+/// What a measurement update did. The innovation and its covariance are reported whether or
+/// not the update was applied, so callers can log NIS or tune gates.
+template <int N, int M>
+struct EkfUpdate {
+  Eigen::Matrix<double, M, 1> innovation = Eigen::Matrix<double, M, 1>::Zero();
+  Eigen::Matrix<double, M, M> innovation_covariance = Eigen::Matrix<double, M, M>::Zero();
+  double nis = 0.0;  ///< normalised innovation squared, nu^T S^-1 nu (chi-square, M dof)
+  Eigen::Matrix<double, N, 1> correction = Eigen::Matrix<double, N, 1>::Zero();  ///< K nu
+  bool accepted = false;  ///< false: gated or S not positive definite; P untouched
+  bool degenerate = false;  ///< S was not positive definite
+};
+
+/// Corrects the covariance P (N x N) with a linearised measurement of innovation `nu`
+/// (already z - h(x), with any angle wrapped), Jacobian H and noise R. Returns the state
+/// correction K nu for the caller to apply (so it can wrap angles). The gain comes from an LDLT
+/// solve of S = H P H^T + R, never an inverse; the covariance from the Joseph form
+/// (I - K H) P (I - K H)^T + K R K^T, symmetrised, which stays positive semi-definite under
+/// rounding. With gate_nis finite, an innovation whose NIS exceeds it is rejected.
+template <int N, int M>
+EkfUpdate<N, M> ekfUpdate(Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<double, M, 1>& nu,
+                          const Eigen::Matrix<double, M, N>& H,
+                          const Eigen::Matrix<double, M, M>& R,
+                          double gate_nis = std::numeric_limits<double>::infinity()) {
+  EkfUpdate<N, M> out;
+  out.innovation = nu;
+  const Eigen::Matrix<double, N, M> PHt = P * H.transpose();
+  out.innovation_covariance = H * PHt + R;
+  const Eigen::LDLT<Eigen::Matrix<double, M, M>> S(out.innovation_covariance);
+  if (S.info() != Eigen::Success || !(S.vectorD().array() > 0.0).all()) {
+    out.degenerate = true;
+    out.nis = std::numeric_limits<double>::infinity();
+    return out;
+  }
+  out.nis = nu.dot(S.solve(nu));
+  if (!(out.nis <= gate_nis)) {
+    return out;
+  }
+  // K = P H^T S^-1, i.e. K^T = S^-1 (H P) with S symmetric.
+  const Eigen::Matrix<double, N, M> K = S.solve(PHt.transpose()).transpose();
+  out.correction = K * nu;
+  const Eigen::Matrix<double, N, N> I_KH = Eigen::Matrix<double, N, N>::Identity() - K * H;
+  const Eigen::Matrix<double, N, N> joseph =
+      I_KH * P * I_KH.transpose() + K * R * K.transpose();
+  P = 0.5 * (joseph + joseph.transpose());
+  out.accepted = true;
+  return out;
+}
+
+}  // namespace omniloc

@@ -1,0 +1,22 @@
+#pragma once
+// The tracker calibration table as YAML (docs/run-format.md, tracker_calibration.yaml).
+
+#include <optional>
+#include <string>
+
+#include "omniloc/calibration/tracker_survey_calibration.hpp"
+
+namespace omniloc::io {
+
+/// What the file holds: the grid and, when the survey had check points, the measured residual.
+struct TrackerCalibrationFile {
+  TrackerGrid grid;
+  std::optional<double> residual_std_m;
+  std::optional<double> rms_raw_m;
+  std::optional<double> rms_corrected_m;
+};
+
+TrackerCalibrationFile readTrackerCalibration(const std::string& path);
+void writeTrackerCalibration(const std::string& path, const TrackerSurveyCalibration& calibration);
+
+}  // namespace omniloc::io

@@ -1,0 +1,35 @@
+#pragma once
+// The yaw gyroscope as a sensor (thesis 3.2): scale, drift, and its two noise terms.
+
+namespace omniloc {
+
+/// One gyro reading: the mean yaw rate over the interval since the previous reading [rad/s],
+/// stamped at the end of that interval [s].
+struct GyroSample {
+  double t_s = 0.0;
+  double rate_radps = 0.0;
+};
+
+/// dpsi_g = Kg dpsi + drift dt + noise (3.15), var(noise) = Vdot_g dt + Vbar_g |dpsi| (3.16).
+struct GyroParameters {
+  double scale = 0.9835;                       ///< Kg; the correction factor is 1/Kg
+  double drift_radps = 0.0;                    ///< used when no standstill measures it
+  double time_variance_rad2_per_s = 9.475e-7;  ///< Vdot_g
+  double rate_variance_rad2_per_rad = 5e-4;    ///< Vbar_g
+};
+
+/// Heading increment corrected for drift and scale: (dpsi_g - drift dt) / Kg [rad].
+inline double correctedGyroIncrement(const GyroParameters& gyro, double raw_increment_rad,
+                                     double drift_radps, double dt_s) {
+  return (raw_increment_rad - drift_radps * dt_s) / gyro.scale;
+}
+
+/// Variance of a corrected increment over dt (3.16) [rad^2]. The noise is of the raw reading;
+/// dividing by Kg scales it by 1/Kg^2.
+inline double gyroIncrementVariance(const GyroParameters& gyro, double dt_s, double dpsi_rad) {
+  const double raw = gyro.time_variance_rad2_per_s * dt_s +
+                     gyro.rate_variance_rad2_per_rad * (dpsi_rad < 0.0 ? -dpsi_rad : dpsi_rad);
+  return raw / (gyro.scale * gyro.scale);
+}
+
+}  // namespace omniloc

@@ -1,0 +1,261 @@
+#include "omniloc/estimator/estimator.hpp"
+
+#include <cmath>
+
+#include "omniloc/filters/dead_reckoning_filter.hpp"
+
+namespace omniloc {
+
+namespace {
+
+AbsoluteFilterConfig absoluteConfig(const FusionSettings& settings) {
+  AbsoluteFilterConfig config = settings.absolute;
+  // Without absolute fixes the filter is the thesis's dead reckoning (3.8): no a_max term.
+  config.acceleration_noise = config.acceleration_noise && settings.use_tracker;
+  return config;
+}
+
+/// Below this every wheel rolled less than a micrometre: the platform is standing.
+constexpr double kStandstillDistance = 1e-6;
+
+/// Time constant of the yaw rate that sizes the gyro's rate-proportional noise [s].
+constexpr double kRateSmoothing_s = 0.25;
+
+}  // namespace
+
+Estimator::Estimator(const OdometryModel& model, const FusionSettings& settings,
+                     std::optional<TrackerCalibration> calibration,
+                     const Pose2& T_world_platform_initial,
+                     const Eigen::Matrix3d& initial_covariance)
+    : model_(model),
+      settings_(settings),
+      calibration_(std::move(calibration)),
+      filter_(absoluteConfig(settings), 0.0, T_world_platform_initial, initial_covariance),
+      drift_radps_(settings.gyro.drift_radps) {
+  counters_.drift_radps = drift_radps_;
+}
+
+void Estimator::noteTime(double t_s) { newest_t_ = std::max(newest_t_, t_s); }
+
+SampleOutcome Estimator::addOdometry(const OdometrySample& sample) {
+  SampleCounters& c = counters_.odometry;
+  if (sample.module_count != model_.platform().moduleCount()) {
+    ++c.rejected_module_count;
+    return SampleOutcome::kRejectedModuleCount;
+  }
+  if (!sample.allFinite()) {
+    ++c.rejected_non_finite;
+    return SampleOutcome::kRejectedNonFinite;
+  }
+  if (last_queued_t_ && !(sample.t_s > *last_queued_t_)) {
+    ++c.rejected_time;
+    return SampleOutcome::kRejectedTime;
+  }
+  ++c.accepted;
+  last_queued_t_ = sample.t_s;
+  noteTime(sample.t_s);
+  if (!reference_) {
+    reference_ = sample;
+    filter_.setInitialTime(sample.t_s);
+    standstill_end_t_ = sample.t_s;
+    return SampleOutcome::kInitialised;
+  }
+  if (odometry_count_ == kOdometryQueue) {
+    processInterval(odometry_queue_[odometry_head_]);  // full: the oldest cannot wait longer
+    odometry_head_ = (odometry_head_ + 1) % kOdometryQueue;
+    --odometry_count_;
+  }
+  odometry_queue_[(odometry_head_ + odometry_count_) % kOdometryQueue] = sample;
+  ++odometry_count_;
+  processPending();
+  return SampleOutcome::kPropagated;
+}
+
+SampleOutcome Estimator::addGyro(const GyroSample& sample) {
+  GyroCounters& c = counters_.gyro;
+  if (!settings_.use_gyro) {
+    ++c.ignored;
+    return SampleOutcome::kInitialised;
+  }
+  if (!std::isfinite(sample.t_s) || !std::isfinite(sample.rate_radps)) {
+    ++c.rejected_non_finite;
+    return SampleOutcome::kRejectedNonFinite;
+  }
+  if ((last_gyro_t_ && !(sample.t_s > *last_gyro_t_)) ||
+      (std::isfinite(newest_t_) && sample.t_s > newest_t_ + settings_.max_lead_s)) {
+    ++c.rejected_time;
+    return SampleOutcome::kRejectedTime;
+  }
+  ++c.accepted;
+  const bool first = gyro_.empty();
+  gyro_.add(sample);
+  last_gyro_t_ = sample.t_s;
+  noteTime(sample.t_s);
+  processPending();
+  return first ? SampleOutcome::kInitialised : SampleOutcome::kPropagated;
+}
+
+void Estimator::processPending() {
+  while (odometry_count_ > 0) {
+    const OdometrySample& next = odometry_queue_[odometry_head_];
+    const bool gyro_covers = !gyro_.empty() && gyro_.latestTime() >= next.t_s;
+    const bool waited_enough = *last_queued_t_ - next.t_s > settings_.gyro_max_wait_s;
+    if (settings_.use_gyro && !gyro_covers && !waited_enough) {
+      return;  // the gyro is expected shortly
+    }
+    processInterval(next);
+    odometry_head_ = (odometry_head_ + 1) % kOdometryQueue;
+    --odometry_count_;
+  }
+}
+
+void Estimator::updateStandstill(const OdometryIncrement& step, double t_s) {
+  if (motion_started_) {
+    return;
+  }
+  if (step.increment.vector().cwiseAbs().maxCoeff() < kStandstillDistance) {
+    standstill_end_t_ = t_s;
+    return;
+  }
+  motion_started_ = true;
+  if (!settings_.use_gyro || !settings_.drift_from_standstill || gyro_.empty()) {
+    return;
+  }
+  const double duration = standstill_end_t_ - gyro_.firstTime();
+  const std::optional<double> theta = gyro_.angleAt(standstill_end_t_);
+  if (theta && duration >= settings_.min_standstill_s) {
+    drift_radps_ = *theta / duration;
+    counters_.drift_measured = true;
+    counters_.drift_radps = drift_radps_;
+    counters_.standstill_s = duration;
+  }
+}
+
+void Estimator::processInterval(const OdometrySample& current) {
+  const OdometrySample& previous = *reference_;
+  OdometryIncrement step = model_.increment(previous, current, directions_);
+  updateStandstill(step, current.t_s);
+  if (settings_.use_gyro) {
+    const std::optional<double> theta0 = gyro_.angleAt(previous.t_s);
+    const std::optional<double> theta1 = gyro_.angleAt(current.t_s);
+    if (theta0 && theta1) {
+      const double dt = current.t_s - previous.t_s;
+      const double z = correctedGyroIncrement(settings_.gyro, *theta1 - *theta0, drift_radps_, dt);
+      // (3.16) needs |dpsi| of the interval. Per-sample increments are as noisy as they are
+      // large, and a variance computed from a noisy value biases the fusion (from the gyro's
+      // own z: readings that came out small weigh more, the heading runs low; from the
+      // odometry's: it runs high). A yaw rate smoothed over kRateSmoothing_s has a tenth of
+      // the noise and none of the correlation.
+      const double alpha = std::min(1.0, dt / kRateSmoothing_s);
+      smoothed_rate_radps_ += alpha * (z / dt - smoothed_rate_radps_);
+      const double R = gyroIncrementVariance(settings_.gyro, dt, smoothed_rate_radps_ * dt);
+      step = fuseGyroIncrement(step, z, R);
+      ++counters_.odometry_with_gyro;
+    } else {
+      ++counters_.odometry_without_gyro;
+    }
+  }
+  filter_.predict(current.t_s, step);
+  reference_ = current;
+  applyPendingFixes();
+}
+
+TrackerOutcome Estimator::addTracker(const TrackerSample& sample) {
+  TrackerCounters& c = counters_.tracker;
+  if (!settings_.use_tracker) {
+    ++c.ignored;
+    return TrackerOutcome::kIgnored;
+  }
+  if (!std::isfinite(sample.t_s) || !sample.p_raw.allFinite()) {
+    ++c.rejected_non_finite;
+    return TrackerOutcome::kRejectedNonFinite;
+  }
+  if (sample.t_s > newest_t_ + settings_.max_lead_s) {
+    ++c.future;
+    return TrackerOutcome::kFuture;
+  }
+  if (!started()) {
+    ++c.too_old;  // nothing to update yet
+    return TrackerOutcome::kTooOld;
+  }
+  const double t_measured = settings_.delay_compensation ? sample.t_s - settings_.tracker_delay_s
+                                                         : std::max(sample.t_s, time());
+  if (last_used_fix_t_ && settings_.tracker_min_interval_s > 0.0 &&
+      std::abs(t_measured - *last_used_fix_t_) < settings_.tracker_min_interval_s - 1e-9) {
+    ++c.skipped_rate;
+    return TrackerOutcome::kSkippedRate;
+  }
+  AbsoluteFix fix;
+  fix.t_s = t_measured;
+  fix.lever_arm = settings_.tracker_lever_arm;
+  if (calibration_) {
+    const std::optional<CorrectedFix> corrected = calibration_->correct(sample.p_raw);
+    if (!corrected) {
+      ++c.outside_calibration;
+      return TrackerOutcome::kOutsideCalibration;
+    }
+    fix.z_world = corrected->p_world;
+    fix.covariance = corrected->covariance;
+  } else {
+    fix.z_world = sample.p_raw;
+    fix.covariance = Eigen::Matrix2d::Identity() * settings_.uncalibrated_std_m *
+                     settings_.uncalibrated_std_m;
+  }
+  last_used_fix_t_ = t_measured;
+  if (!settings_.delay_compensation) {
+    fix.t_s = time();  // applied to the newest state, as the thesis did
+  }
+  if (fix.t_s > time()) {
+    if (fix_count_ == kFixQueue) {
+      ++c.future;
+      return TrackerOutcome::kFuture;
+    }
+    fix_queue_[fix_count_++] = fix;
+    return TrackerOutcome::kPending;
+  }
+  return applyFix(fix);
+}
+
+TrackerOutcome Estimator::applyFix(const AbsoluteFix& fix) {
+  TrackerCounters& c = counters_.tracker;
+  switch (filter_.applyFix(fix).outcome) {
+    case FixOutcome::kApplied:
+      ++c.applied;
+      return TrackerOutcome::kApplied;
+    case FixOutcome::kGated:
+      ++c.gated;
+      return TrackerOutcome::kGated;
+    case FixOutcome::kTooOld:
+    case FixOutcome::kStepFull:
+      ++c.too_old;
+      return TrackerOutcome::kTooOld;
+    case FixOutcome::kFuture:
+      ++c.future;
+      return TrackerOutcome::kFuture;
+    case FixOutcome::kDegenerate:
+      ++c.degenerate;
+      return TrackerOutcome::kDegenerate;
+  }
+  return TrackerOutcome::kDegenerate;
+}
+
+void Estimator::applyPendingFixes() {
+  std::size_t kept = 0;
+  const double half_step = 0.5 * (filter_.time() - filter_.recent(1).t_s);
+  for (std::size_t i = 0; i < fix_count_; ++i) {
+    if (fix_queue_[i].t_s <= filter_.time() + half_step) {
+      applyFix(fix_queue_[i]);
+    } else {
+      fix_queue_[kept++] = fix_queue_[i];
+    }
+  }
+  fix_count_ = kept;
+}
+
+EstimatorCounters Estimator::counters() const {
+  EstimatorCounters out = counters_;
+  out.tracker.pending = fix_count_;
+  return out;
+}
+
+}  // namespace omniloc

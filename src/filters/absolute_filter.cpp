@@ -1,0 +1,147 @@
+#include "omniloc/filters/absolute_filter.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "omniloc/filters/chi_square.hpp"
+#include "omniloc/odometry/pose_propagation.hpp"
+
+namespace omniloc {
+
+AbsoluteFilter::AbsoluteFilter(const AbsoluteFilterConfig& config, double t0_s,
+                               const Pose2& T_world_platform, const Eigen::Matrix3d& covariance)
+    : config_(config), gate_nis_(chiSquareQuantile(2, config.gate_probability)) {
+  if (config.history_steps < 2) {
+    throw std::invalid_argument("absolute filter: history_steps must be >= 2");
+  }
+  if (!(config.max_acceleration.array() >= 0.0).all() || !config.max_acceleration.allFinite()) {
+    throw std::invalid_argument("absolute filter: max_acceleration must be finite and >= 0");
+  }
+  history_.resize(config.history_steps);
+  Step& first = history_[0];
+  first.t_s = t0_s;
+  first.pose = T_world_platform;
+  first.P = covariance;
+  count_ = 1;
+}
+
+void AbsoluteFilter::propagate(const Step& from, Step& to) {
+  Eigen::Matrix3d J_pose;
+  Eigen::Matrix3d J_increment;
+  to.pose = propagatePose(from.pose, to.increment, &J_pose, &J_increment);
+  to.P = propagateCovariance(from.P, J_pose, J_increment, to.Q);
+}
+
+void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
+  const Step& last = newest();
+  const double dt = t_s - last.t_s;
+  Step next;
+  next.t_s = t_s;
+  next.increment = increment.increment;
+  next.Q = increment.covariance;
+  if (config_.acceleration_noise) {
+    const Eigen::Vector3d sigma_a = 0.5 * config_.max_acceleration * dt * dt;
+    next.Q.diagonal() += sigma_a.cwiseAbs2();
+  }
+  propagate(last, next);
+  if (count_ < history_.size()) {
+    entry(count_) = next;
+    ++count_;
+  } else {
+    history_[head_] = next;  // the oldest step is dropped
+    head_ = (head_ + 1) % history_.size();
+  }
+  ++step_count_;
+}
+
+std::size_t AbsoluteFilter::nearestIndex(double t_s) const {
+  // Binary search over the time-ordered ring.
+  std::size_t lo = 0;
+  std::size_t hi = count_ - 1;
+  while (lo < hi) {
+    const std::size_t mid = (lo + hi) / 2;
+    if (entry(mid).t_s < t_s) {
+      lo = mid + 1;
+    } else {
+      hi = mid;
+    }
+  }
+  // lo: first step at or after t_s (or the newest). Compare with its predecessor.
+  if (lo > 0 && std::abs(entry(lo - 1).t_s - t_s) <= std::abs(entry(lo).t_s - t_s)) {
+    return lo - 1;
+  }
+  return lo;
+}
+
+EkfUpdate<3, 2> AbsoluteFilter::update(Step& step, const StoredFix& fix, double gate_nis) {
+  // h(x) = p + R(psi) l; dh/dpsi = R(psi) [-l_y, l_x].
+  const Rotation2& R = step.pose.rotation();
+  const Eigen::Vector2d lever_world = R * fix.lever;
+  const Eigen::Vector2d predicted = step.pose.translation() + lever_world;
+  Eigen::Matrix<double, 2, 3> H;
+  H << 1.0, 0.0, -lever_world.y(), 0.0, 1.0, lever_world.x();
+  const Eigen::Vector2d nu = fix.z - predicted;
+  const EkfUpdate<3, 2> result = ekfUpdate<3, 2>(step.P, nu, H, fix.R, gate_nis);
+  if (result.accepted) {
+    step.pose = Pose2(step.pose.x() + result.correction.x(), step.pose.y() + result.correction.y(),
+                      step.pose.heading() + result.correction.z());
+  }
+  return result;
+}
+
+FixResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
+  FixResult result;
+  const double half_step =
+      count_ > 1 ? 0.5 * (newest().t_s - entry(count_ - 2).t_s) : 0.0;
+  if (fix.t_s < oldestTime() - half_step) {
+    result.outcome = FixOutcome::kTooOld;
+    return result;
+  }
+  if (fix.t_s > time() + half_step) {
+    result.outcome = FixOutcome::kFuture;
+    return result;
+  }
+  const std::size_t index = nearestIndex(fix.t_s);
+  Step& step = entry(index);
+  if (step.fix_count == kMaxFixesPerStep) {
+    result.outcome = FixOutcome::kStepFull;
+    return result;
+  }
+  const StoredFix stored{fix.z_world, fix.covariance, fix.lever_arm};
+  const EkfUpdate<3, 2> applied = update(step, stored, gate_nis_);
+  result.nis = applied.nis;
+  result.innovation = applied.innovation;
+  if (!applied.accepted) {
+    result.outcome = applied.degenerate ? FixOutcome::kDegenerate : FixOutcome::kGated;
+    return result;
+  }
+  step.fixes[step.fix_count++] = stored;
+  // Bring the later steps forward again from their recorded inputs.
+  const double no_gate = std::numeric_limits<double>::infinity();
+  for (std::size_t k = index + 1; k < count_; ++k) {
+    Step& later = entry(k);
+    propagate(entry(k - 1), later);
+    for (int f = 0; f < later.fix_count; ++f) {
+      update(later, later.fixes[f], no_gate);
+    }
+    ++result.steps_repropagated;
+  }
+  return result;
+}
+
+std::optional<PoseEstimate> AbsoluteFilter::estimateAt(double t_s) const {
+  const double half_step =
+      count_ > 1 ? 0.5 * (newest().t_s - entry(count_ - 2).t_s) : 0.0;
+  if (!(t_s >= oldestTime() - half_step && t_s <= time() + half_step)) {
+    return std::nullopt;
+  }
+  const Step& s = entry(nearestIndex(t_s));
+  return PoseEstimate{s.t_s, s.pose, s.P};
+}
+
+PoseEstimate AbsoluteFilter::recent(std::size_t age) const {
+  const Step& s = entry(count_ - 1 - age);
+  return {s.t_s, s.pose, s.P};
+}
+
+}  // namespace omniloc

@@ -1,0 +1,23 @@
+#include "omniloc/filters/dead_reckoning_filter.hpp"
+
+#include "omniloc/geometry/angle.hpp"
+
+namespace omniloc {
+
+OdometryIncrement fuseGyroIncrement(const OdometryIncrement& odometry, double gyro_dpsi_rad,
+                                    double gyro_variance_rad2, EkfUpdate<3, 1>* report) {
+  OdometryIncrement fused = odometry;
+  const Eigen::Matrix<double, 1, 3> H(0.0, 0.0, 1.0);
+  const Eigen::Matrix<double, 1, 1> nu(angleDifference(gyro_dpsi_rad, odometry.increment.dpsi_rad));
+  const Eigen::Matrix<double, 1, 1> R(gyro_variance_rad2);
+  const EkfUpdate<3, 1> update = ekfUpdate<3, 1>(fused.covariance, nu, H, R);
+  if (update.accepted) {
+    fused.increment = Increment2::fromVector(odometry.increment.vector() + update.correction);
+  }
+  if (report != nullptr) {
+    *report = update;
+  }
+  return fused;
+}
+
+}  // namespace omniloc

@@ -1,0 +1,142 @@
+#include "omniloc/io/sensor_files.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "omniloc/io/csv.hpp"
+#include "omniloc/io/input_error.hpp"
+
+namespace omniloc::io {
+
+namespace {
+
+void keepLines(const CsvTable& table, std::vector<int>* line_numbers) {
+  if (line_numbers != nullptr) {
+    *line_numbers = table.line_numbers;
+  }
+}
+
+}  // namespace
+
+std::vector<GyroSample> readGyro(const std::string& path, std::vector<int>* line_numbers) {
+  const CsvTable table = readCsv(path);
+  requireHeader(table, {"t", "rate"});
+  std::vector<GyroSample> out;
+  out.reserve(table.rows.size());
+  for (const std::vector<double>& row : table.rows) {
+    out.push_back({row[0], row[1]});
+  }
+  keepLines(table, line_numbers);
+  return out;
+}
+
+void writeGyro(const std::string& path, const std::vector<GyroSample>& samples) {
+  std::string text = "t,rate\n";
+  for (const GyroSample& s : samples) {
+    text += formatNumber(s.t_s) + "," + formatNumber(s.rate_radps) + "\n";
+  }
+  writeFileAtomically(path, text);
+}
+
+std::vector<TrackerSample> readTracker(const std::string& path, std::vector<int>* line_numbers) {
+  const CsvTable table = readCsv(path);
+  requireHeader(table, {"t", "x", "y"});
+  std::vector<TrackerSample> out;
+  out.reserve(table.rows.size());
+  for (const std::vector<double>& row : table.rows) {
+    out.push_back({row[0], {row[1], row[2]}});
+  }
+  keepLines(table, line_numbers);
+  return out;
+}
+
+void writeTracker(const std::string& path, const std::vector<TrackerSample>& samples) {
+  std::string text = "t,x,y\n";
+  for (const TrackerSample& s : samples) {
+    text += formatNumber(s.t_s) + "," + formatNumber(s.p_raw.x()) + "," +
+            formatNumber(s.p_raw.y()) + "\n";
+  }
+  writeFileAtomically(path, text);
+}
+
+SurveyFile readSurvey(const std::string& path) {
+  const CsvTable table = readCsv(path);
+  requireHeader(table, {"point", "check", "x_true", "y_true", "x", "y"});
+  std::map<int, SurveyReadings> grid;
+  std::map<int, SurveyReadings> check;
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    const std::vector<double>& row = table.rows[r];
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      if (!std::isfinite(row[c])) {
+        throw InputError(path, table.line_numbers[r], static_cast<int>(c) + 1, table.header[c],
+                         "non-finite value in a survey");
+      }
+    }
+    if (row[0] < 0 || row[0] != std::floor(row[0]) || (row[1] != 0.0 && row[1] != 1.0)) {
+      throw InputError(path, table.line_numbers[r], row[0] < 0 || row[0] != std::floor(row[0]) ? 1 : 2,
+                       row[0] < 0 || row[0] != std::floor(row[0]) ? "point" : "check",
+                       "point must be an index >= 0 and check 0 or 1");
+    }
+    SurveyReadings& point = (row[1] == 1.0 ? check : grid)[static_cast<int>(row[0])];
+    const Eigen::Vector2d p_true(row[2], row[3]);
+    if (!point.readings.empty() && (point.p_true - p_true).norm() > 1e-9) {
+      throw InputError(path, table.line_numbers[r], 3, "x_true",
+                       "point " + std::to_string(static_cast<int>(row[0])) +
+                           " changes its true position");
+    }
+    point.p_true = p_true;
+    point.readings.emplace_back(row[4], row[5]);
+  }
+  SurveyFile survey;
+  for (const auto& [index, point] : grid) {
+    survey.xs.push_back(point.p_true.x());
+    survey.ys.push_back(point.p_true.y());
+  }
+  auto distinct = [](std::vector<double>& v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+            v.end());
+  };
+  distinct(survey.xs);
+  distinct(survey.ys);
+  // Grid points in j * nx + i order, whatever their indices in the file; a missing one leaves
+  // a hole that calibrateTrackerSurvey reports.
+  survey.grid_points.assign(survey.xs.size() * survey.ys.size(), SurveyReadings{});
+  for (const auto& [index, point] : grid) {
+    const auto i = std::lower_bound(survey.xs.begin(), survey.xs.end(), point.p_true.x() - 1e-9) -
+                   survey.xs.begin();
+    const auto j = std::lower_bound(survey.ys.begin(), survey.ys.end(), point.p_true.y() - 1e-9) -
+                   survey.ys.begin();
+    survey.grid_points[j * survey.xs.size() + i] = point;
+  }
+  for (std::size_t k = 0; k < survey.grid_points.size(); ++k) {
+    SurveyReadings& p = survey.grid_points[k];
+    if (p.readings.empty()) {
+      p.p_true = {survey.xs[k % survey.xs.size()], survey.ys[k / survey.xs.size()]};
+    }
+  }
+  for (const auto& [index, point] : check) {
+    survey.check_points.push_back(point);
+  }
+  return survey;
+}
+
+void writeSurvey(const std::string& path, const SurveyFile& survey) {
+  std::string text = "point,check,x_true,y_true,x,y\n";
+  auto write = [&](const std::vector<SurveyReadings>& points, int check) {
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const std::string prefix = std::to_string(k) + "," + std::to_string(check) + "," +
+                                 formatNumber(points[k].p_true.x()) + "," +
+                                 formatNumber(points[k].p_true.y()) + ",";
+      for (const Eigen::Vector2d& r : points[k].readings) {
+        text += prefix + formatNumber(r.x()) + "," + formatNumber(r.y()) + "\n";
+      }
+    }
+  };
+  write(survey.grid_points, 0);
+  write(survey.check_points, 1);
+  writeFileAtomically(path, text);
+}
+
+}  // namespace omniloc::io

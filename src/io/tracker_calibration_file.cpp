@@ -1,0 +1,129 @@
+#include "omniloc/io/tracker_calibration_file.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <stdexcept>
+
+#include "omniloc/io/csv.hpp"
+#include "omniloc/io/input_error.hpp"
+#include "omniloc/io/yaml_config.hpp"
+
+namespace omniloc::io {
+
+namespace {
+
+std::vector<double> numbers(const YAML::Node& node, const std::string& path, const char* key,
+                            std::size_t size = 0) {
+  const YAML::Node n = node[key];
+  if (!n || !n.IsSequence() || (size != 0 && n.size() != size)) {
+    throw ConfigError(path, key,
+                      size ? "expected a list of " + std::to_string(size) + " numbers"
+                           : std::string("expected a list of numbers"));
+  }
+  std::vector<double> out;
+  for (const YAML::Node& v : n) {
+    try {
+      out.push_back(v.as<double>());
+    } catch (const YAML::Exception&) {
+      throw ConfigError(path, key, "expected numbers");
+    }
+  }
+  return out;
+}
+
+std::optional<double> optionalNumber(const YAML::Node& root, const std::string& path,
+                                     const char* key) {
+  if (!root[key]) {
+    return std::nullopt;
+  }
+  try {
+    return root[key].as<double>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError(path, key, "expected a number");
+  }
+}
+
+YAML::Node flow(const std::vector<double>& values) {
+  YAML::Node n;
+  for (double v : values) {
+    n.push_back(v);
+  }
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  return n;
+}
+
+}  // namespace
+
+TrackerCalibrationFile readTrackerCalibration(const std::string& path) {
+  const YAML::Node root = loadYamlFile(path);
+  for (const auto& entry : root) {
+    const std::string key = entry.first.as<std::string>();
+    if (key != "format_version" && key != "xs" && key != "ys" && key != "measured" &&
+        key != "covariance" && key != "residual_std" && key != "rms_raw" &&
+        key != "rms_corrected") {
+      throw ConfigError(path, key,
+                        "unknown key (known: format_version, xs, ys, measured, covariance, "
+                        "residual_std, rms_raw, rms_corrected)");
+    }
+  }
+  TrackerCalibrationFile file;
+  file.grid.xs = numbers(root, path, "xs");
+  file.grid.ys = numbers(root, path, "ys");
+  const YAML::Node measured = root["measured"];
+  const YAML::Node covariance = root["covariance"];
+  if (!measured || !measured.IsSequence() || !covariance || !covariance.IsSequence()) {
+    throw ConfigError(path, "measured", "expected lists 'measured' and 'covariance'");
+  }
+  for (std::size_t k = 0; k < measured.size(); ++k) {
+    YAML::Node holder;
+    holder["v"] = measured[k];
+    const std::vector<double> m = numbers(holder, path + ": measured[" + std::to_string(k) + "]", "v", 2);
+    file.grid.measured.emplace_back(m[0], m[1]);
+  }
+  for (std::size_t k = 0; k < covariance.size(); ++k) {
+    YAML::Node holder;
+    holder["v"] = covariance[k];
+    const std::vector<double> c =
+        numbers(holder, path + ": covariance[" + std::to_string(k) + "]", "v", 3);
+    Eigen::Matrix2d C;
+    C << c[0], c[1], c[1], c[2];
+    file.grid.covariance.push_back(C);
+  }
+  file.residual_std_m = optionalNumber(root, path, "residual_std");
+  file.rms_raw_m = optionalNumber(root, path, "rms_raw");
+  file.rms_corrected_m = optionalNumber(root, path, "rms_corrected");
+  try {
+    file.grid.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(path, "(grid)", e.what());
+  }
+  return file;
+}
+
+void writeTrackerCalibration(const std::string& path, const TrackerSurveyCalibration& calibration) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "format_version" << YAML::Value << 1;
+  out << YAML::Key << "xs" << YAML::Value << flow(calibration.grid.xs);
+  out << YAML::Key << "ys" << YAML::Value << flow(calibration.grid.ys);
+  out << YAML::Key << "measured" << YAML::Value << YAML::BeginSeq;
+  for (const Eigen::Vector2d& m : calibration.grid.measured) {
+    out << flow({m.x(), m.y()});
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "covariance" << YAML::Value << YAML::Comment("cxx, cxy, cyy [m^2]")
+      << YAML::BeginSeq;
+  for (const Eigen::Matrix2d& c : calibration.grid.covariance) {
+    out << flow({c(0, 0), c(0, 1), c(1, 1)});
+  }
+  out << YAML::EndSeq;
+  if (!calibration.check_residuals.empty()) {
+    out << YAML::Key << "residual_std" << YAML::Value << calibration.residual_std_m;
+    out << YAML::Key << "rms_corrected" << YAML::Value << calibration.rms_corrected_m;
+  }
+  out << YAML::Key << "rms_raw" << YAML::Value << calibration.rms_raw_m;
+  out << YAML::EndMap;
+  writeFileAtomically(path, std::string(out.c_str()) + "\n");
+}
+
+}  // namespace omniloc::io

@@ -1,0 +1,160 @@
+#include "omniloc/sensors/tracker_calibration.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace omniloc {
+
+namespace {
+
+void requireIncreasing(const std::vector<double>& axis, const char* name) {
+  if (axis.size() < 2) {
+    throw std::invalid_argument(std::string("tracker grid: ") + name + " needs >= 2 values");
+  }
+  for (std::size_t i = 0; i < axis.size(); ++i) {
+    if (!std::isfinite(axis[i]) || (i > 0 && !(axis[i] > axis[i - 1]))) {
+      throw std::invalid_argument(std::string("tracker grid: ") + name +
+                                  " must be finite and strictly increasing");
+    }
+  }
+}
+
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+}  // namespace
+
+std::vector<double> thesisGridAxis() { return {0.0, 0.5, 1.5, 2.5, 3.5, 4.5, 5.0}; }
+
+void TrackerGrid::validate() const {
+  requireIncreasing(xs, "xs");
+  requireIncreasing(ys, "ys");
+  const std::size_t n = xs.size() * ys.size();
+  if (measured.size() != n || covariance.size() != n) {
+    throw std::invalid_argument("tracker grid: expected " + std::to_string(n) +
+                                " measured points and covariances, got " +
+                                std::to_string(measured.size()) + " and " +
+                                std::to_string(covariance.size()));
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::string where = " at grid point (" + std::to_string(k % xs.size()) + ", " +
+                              std::to_string(k / xs.size()) + ")";
+    if (!measured[k].allFinite() || !covariance[k].allFinite()) {
+      throw std::invalid_argument("tracker grid: non-finite value" + where);
+    }
+    const Eigen::Matrix2d& C = covariance[k];
+    if (std::abs(C(0, 1) - C(1, 0)) > 1e-12 * (1.0 + C.norm()) || C(0, 0) < 0.0 ||
+        C.determinant() < -1e-18) {
+      throw std::invalid_argument("tracker grid: covariance not symmetric PSD" + where);
+    }
+  }
+  // Each measured cell must keep its orientation (the distortion may bend the mesh, not fold
+  // it), or the inverse map is not unique.
+  for (int j = 0; j + 1 < ny(); ++j) {
+    for (int i = 0; i + 1 < nx(); ++i) {
+      const Eigen::Vector2d& a = measured[j * nx() + i];
+      const Eigen::Vector2d& b = measured[j * nx() + i + 1];
+      const Eigen::Vector2d& d = measured[(j + 1) * nx() + i];
+      const Eigen::Vector2d& e = measured[(j + 1) * nx() + i + 1];
+      // The quad a -> b -> e -> d must stay convex and counter-clockwise.
+      if (cross(b - a, e - b) <= 0.0 || cross(e - b, d - e) <= 0.0 ||
+          cross(d - e, a - d) <= 0.0 || cross(a - d, b - a) <= 0.0) {
+        throw std::invalid_argument("tracker grid: measured cell (" + std::to_string(i) + ", " +
+                                    std::to_string(j) + ") is folded");
+      }
+    }
+  }
+}
+
+TrackerCalibration::TrackerCalibration(TrackerGrid grid, double systematic_std_m)
+    : grid_(std::move(grid)), systematic_std_m_(systematic_std_m) {
+  grid_.validate();
+  if (!(std::isfinite(systematic_std_m) && systematic_std_m >= 0.0)) {
+    throw std::invalid_argument("tracker calibration: systematic std must be finite and >= 0");
+  }
+  for (int j = 0; j + 1 < grid_.ny(); ++j) {
+    for (int i = 0; i + 1 < grid_.nx(); ++i) {
+      Eigen::Vector4d box(m(i, j).x(), m(i, j).y(), m(i, j).x(), m(i, j).y());
+      for (const Eigen::Vector2d* p : {&m(i + 1, j), &m(i, j + 1), &m(i + 1, j + 1)}) {
+        box(0) = std::min(box(0), p->x());
+        box(1) = std::min(box(1), p->y());
+        box(2) = std::max(box(2), p->x());
+        box(3) = std::max(box(3), p->y());
+      }
+      boxes_.push_back(box);
+    }
+  }
+}
+
+std::optional<TrackerCalibration::CellSolution> TrackerCalibration::solveInCell(
+    int i, int j, const Eigen::Vector2d& raw) const {
+  const Eigen::Vector2d& m00 = m(i, j);
+  const Eigen::Vector2d& m10 = m(i + 1, j);
+  const Eigen::Vector2d& m01 = m(i, j + 1);
+  const Eigen::Vector2d& m11 = m(i + 1, j + 1);
+  // m(s, t) = m00 + s a + t b + s t c, the bilinear map of the cell.
+  const Eigen::Vector2d a = m10 - m00;
+  const Eigen::Vector2d b = m01 - m00;
+  const Eigen::Vector2d c = m11 - m10 - m01 + m00;
+  double s = 0.5;
+  double t = 0.5;
+  Eigen::Matrix2d J;
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    const Eigen::Vector2d r = m00 + s * a + t * b + s * t * c - raw;
+    J.col(0) = a + t * c;
+    J.col(1) = b + s * c;
+    const Eigen::Vector2d step = J.partialPivLu().solve(r);
+    s -= step.x();
+    t -= step.y();
+    if (step.norm() < 1e-13) {
+      break;
+    }
+  }
+  constexpr double kEdge = 1e-9;  // a reading on a shared edge belongs to both cells
+  if (!(s >= -kEdge && s <= 1.0 + kEdge && t >= -kEdge && t <= 1.0 + kEdge)) {
+    return std::nullopt;
+  }
+  J.col(0) = a + t * c;
+  J.col(1) = b + s * c;
+  return CellSolution{s, t, J};
+}
+
+std::optional<CorrectedFix> TrackerCalibration::correct(const Eigen::Vector2d& raw) const {
+  if (!raw.allFinite()) {
+    return std::nullopt;
+  }
+  const int cells_x = grid_.nx() - 1;
+  for (int k = 0; k < static_cast<int>(boxes_.size()); ++k) {
+    const Eigen::Vector4d& box = boxes_[k];
+    if (raw.x() < box(0) || raw.y() < box(1) || raw.x() > box(2) || raw.y() > box(3)) {
+      continue;
+    }
+    const int i = k % cells_x;
+    const int j = k / cells_x;
+    const std::optional<CellSolution> cell = solveInCell(i, j, raw);
+    if (!cell) {
+      continue;
+    }
+    const double hx = grid_.xs[i + 1] - grid_.xs[i];
+    const double hy = grid_.ys[j + 1] - grid_.ys[j];
+    CorrectedFix fix;
+    fix.p_world = {grid_.xs[i] + cell->s * hx, grid_.ys[j] + cell->t * hy};
+    // Jacobian of T^-1 at the reading: d(p)/d(s,t) * (d(m)/d(s,t))^-1.
+    const Eigen::Matrix2d J_inverse =
+        Eigen::Vector2d(hx, hy).asDiagonal() * cell->dm_dst.inverse();
+    const double s = cell->s;
+    const double t = cell->t;
+    const Eigen::Matrix2d C_measured = (1 - s) * (1 - t) * c(i, j) + s * (1 - t) * c(i + 1, j) +
+                                       (1 - s) * t * c(i, j + 1) + s * t * c(i + 1, j + 1);
+    fix.covariance = J_inverse * C_measured * J_inverse.transpose() +
+                     systematic_std_m_ * systematic_std_m_ * Eigen::Matrix2d::Identity();
+    fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose());
+    return fix;
+  }
+  return std::nullopt;
+}
+
+}  // namespace omniloc

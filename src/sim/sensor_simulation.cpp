@@ -1,0 +1,126 @@
+#include "omniloc/sim/sensor_simulation.hpp"
+
+#include <cmath>
+
+#include "omniloc/geometry/angle.hpp"
+#include "omniloc/sim/random_streams.hpp"
+
+namespace omniloc {
+
+namespace {
+
+struct TrackerNoise {
+  double std_m;
+  double rho;
+  RandomStream stream;
+
+  Eigen::Vector2d draw() {
+    const double a = stream.normal(1.0);
+    const double b = stream.normal(1.0);
+    return std_m * Eigen::Vector2d(a, rho * a + std::sqrt(1.0 - rho * rho) * b);
+  }
+};
+
+Eigen::Vector2d reading(const SimulatorConfig& config, const Eigen::Vector2d& p_true,
+                        TrackerNoise& noise) {
+  const Eigen::Vector2d seen = trackerDistorted(config) ? config.tracker.distortion.apply(p_true)
+                                                        : p_true;
+  return config.noise == NoiseLevel::kNone ? seen : Eigen::Vector2d(seen + noise.draw());
+}
+
+Eigen::Vector2d positionAt(const std::vector<TimedPose>& truth, double t_s) {
+  // Ground truth is evenly spaced from t = truth[0].t_s.
+  const double dt = truth[1].t_s - truth[0].t_s;
+  const double k = (t_s - truth[0].t_s) / dt;
+  const std::size_t i = std::min(truth.size() - 2, static_cast<std::size_t>(std::max(0.0, k)));
+  const double w = std::clamp(k - static_cast<double>(i), 0.0, 1.0);
+  return (1.0 - w) * truth[i].T_world_platform.translation() +
+         w * truth[i + 1].T_world_platform.translation();
+}
+
+}  // namespace
+
+bool trackerDistorted(const SimulatorConfig& config) {
+  return config.noise == NoiseLevel::kDefault;
+}
+
+std::vector<GyroSample> simulateGyro(const SimulatorConfig& config,
+                                     const std::vector<TimedPose>& groundtruth) {
+  const GyroTruth& g = config.gyro;
+  const bool noisy = config.noise != NoiseLevel::kNone;
+  const double drift = noisy ? g.drift_radps : 0.0;
+  const double asymmetry = config.noise == NoiseLevel::kDefault ? g.scale_asymmetry : 0.0;
+  RandomStream stream(config.seed, NoiseSource::kGyro);
+  std::vector<GyroSample> out;
+  out.reserve(groundtruth.size());
+  for (std::size_t k = 0; k < groundtruth.size(); ++k) {
+    if (k == 0) {
+      out.push_back({groundtruth[0].t_s, drift});
+      continue;
+    }
+    const double dt = groundtruth[k].t_s - groundtruth[k - 1].t_s;
+    const double dpsi = angleDifference(groundtruth[k].T_world_platform.heading(),
+                                        groundtruth[k - 1].T_world_platform.heading());
+    const double scale = g.scale * (1.0 + (dpsi >= 0.0 ? asymmetry : -asymmetry));
+    const double variance =
+        noisy ? g.time_variance_rad2_per_s * dt + g.rate_variance_rad2_per_rad * std::abs(dpsi)
+              : 0.0;
+    const double angle = scale * dpsi + drift * dt + stream.normal(variance);
+    out.push_back({groundtruth[k].t_s, angle / dt});
+  }
+  return out;
+}
+
+std::vector<TrackerSample> simulateTracker(const SimulatorConfig& config,
+                                           const std::vector<TimedPose>& groundtruth) {
+  const TrackerTruth& tr = config.tracker;
+  TrackerNoise noise{tr.noise_std_m, tr.noise_correlation,
+                     RandomStream(config.seed, NoiseSource::kTrackerNoise)};
+  std::vector<TrackerSample> out;
+  if (groundtruth.size() < 2) {
+    return out;
+  }
+  const double t0 = groundtruth.front().t_s;
+  const double t_end = groundtruth.back().t_s;
+  for (int j = 0;; ++j) {
+    const double t_measured = t0 + j / tr.rate_hz;
+    const double t_arrival = t_measured + tr.delay_s;
+    if (t_arrival > t_end) {
+      break;
+    }
+    out.push_back({t_arrival, reading(config, positionAt(groundtruth, t_measured), noise)});
+  }
+  return out;
+}
+
+TrackerSurvey simulateTrackerSurvey(const SimulatorConfig& config) {
+  const TrackerTruth& tr = config.tracker;
+  TrackerNoise noise{tr.noise_std_m, tr.noise_correlation,
+                     RandomStream(config.seed, NoiseSource::kTrackerSurvey)};
+  TrackerSurvey survey;
+  survey.xs = tr.grid_xs;
+  survey.ys = tr.grid_ys;
+  const int readings = std::max(1, static_cast<int>(std::lround(tr.survey_duration_s * tr.rate_hz)));
+  auto stand = [&](const Eigen::Vector2d& p, bool check) {
+    SurveyPoint point{p, {}, check};
+    point.readings.reserve(readings);
+    for (int r = 0; r < readings; ++r) {
+      point.readings.push_back(reading(config, p, noise));
+    }
+    survey.points.push_back(std::move(point));
+  };
+  for (double y : tr.grid_ys) {
+    for (double x : tr.grid_xs) {
+      stand({x, y}, false);
+    }
+  }
+  for (std::size_t j = 0; j + 1 < tr.grid_ys.size(); ++j) {
+    for (std::size_t i = 0; i + 1 < tr.grid_xs.size(); ++i) {
+      stand({0.5 * (tr.grid_xs[i] + tr.grid_xs[i + 1]), 0.5 * (tr.grid_ys[j] + tr.grid_ys[j + 1])},
+            true);
+    }
+  }
+  return survey;
+}
+
+}  // namespace omniloc
