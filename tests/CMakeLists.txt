@@ -12,6 +12,11 @@ add_executable(omniloc_tests
   odometry/pose_propagation_test.cpp
   odometry/odometry_model_test.cpp
   odometry/dead_reckoning_test.cpp
+  filters/ekf_update_test.cpp
+  filters/absolute_filter_test.cpp
+  sensors/gyro_test.cpp
+  sensors/tracker_calibration_test.cpp
+  estimator/estimator_test.cpp
   sim/simulator_test.cpp
   sim/odometry_statistics_test.cpp
   eval/trajectory_metrics_test.cpp

@@ -73,14 +73,19 @@ std::size_t AbsoluteFilter::nearestIndex(double t_s) const {
   return lo;
 }
 
+Eigen::Vector2d predictFix(const Pose2& T_world_platform, const Eigen::Vector2d& lever_arm,
+                           Eigen::Matrix<double, 2, 3>* H) {
+  const Eigen::Vector2d lever_world = T_world_platform.rotation() * lever_arm;
+  if (H != nullptr) {
+    // dh/dpsi = dR/dpsi l = (-(R l)_y, (R l)_x).
+    *H << 1.0, 0.0, -lever_world.y(), 0.0, 1.0, lever_world.x();
+  }
+  return T_world_platform.translation() + lever_world;
+}
+
 EkfUpdate<3, 2> AbsoluteFilter::update(Step& step, const StoredFix& fix, double gate_nis) {
-  // h(x) = p + R(psi) l; dh/dpsi = R(psi) [-l_y, l_x].
-  const Rotation2& R = step.pose.rotation();
-  const Eigen::Vector2d lever_world = R * fix.lever;
-  const Eigen::Vector2d predicted = step.pose.translation() + lever_world;
   Eigen::Matrix<double, 2, 3> H;
-  H << 1.0, 0.0, -lever_world.y(), 0.0, 1.0, lever_world.x();
-  const Eigen::Vector2d nu = fix.z - predicted;
+  const Eigen::Vector2d nu = fix.z - predictFix(step.pose, fix.lever, &H);
   const EkfUpdate<3, 2> result = ekfUpdate<3, 2>(step.P, nu, H, fix.R, gate_nis);
   if (result.accepted) {
     step.pose = Pose2(step.pose.x() + result.correction.x(), step.pose.y() + result.correction.y(),

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "omniloc/estimator/estimator.hpp"
 #include "omniloc/odometry/dead_reckoning.hpp"
 
 namespace {
@@ -41,6 +42,40 @@ TEST(NoAllocation, DeadReckoningPerSample) {
     }
     EXPECT_EQ(g_allocations.load() - before, 0) << toString(method);
   }
+}
+
+TEST(NoAllocation, FusedEstimatorPerSampleIncludingLateFixes) {
+  // A 7 x 7 grid with no distortion, so fixes are calibrated (and the table is used).
+  TrackerGrid grid;
+  grid.xs = thesisGridAxis();
+  grid.ys = thesisGridAxis();
+  for (double y : grid.ys) {
+    for (double x : grid.xs) {
+      grid.measured.emplace_back(x, y);
+      grid.covariance.push_back(Eigen::Matrix2d::Identity() * 1e-5);
+    }
+  }
+  Estimator estimator(OdometryModel(thesisPlatform(), KinematicsMethod::kLeastSquares, {}),
+                      FusionSettings{}, TrackerCalibration(grid, 0.01), Pose2(2.0, 2.0, 0.0));
+  OdometrySample s;
+  s.module_count = 4;
+  estimator.addGyro({0.0, 0.0});
+  estimator.addOdometry(s);
+  const long before = g_allocations.load();
+  for (int k = 1; k <= 3000; ++k) {
+    s.t_s = k * 0.008;
+    for (int i = 0; i < 4; ++i) {
+      s.drive_rad[i] += 0.01;
+    }
+    estimator.addGyro({s.t_s, 0.0});
+    ASSERT_EQ(estimator.addOdometry(s), SampleOutcome::kPropagated);
+    if (k % 4 == 0 && k > 40) {  // fixes 180 ms late, as the tracker delivers them
+      const double x = 2.0 + 0.0005 * (k - 22);
+      estimator.addTracker({s.t_s, Eigen::Vector2d(x, 2.0)});
+    }
+  }
+  EXPECT_GT(estimator.counters().tracker.applied, 500u);
+  EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
 }  // namespace omniloc

@@ -34,6 +34,11 @@ struct AbsoluteFix {
   Eigen::Vector2d lever_arm = Eigen::Vector2d::Zero();
 };
 
+/// The fix a sensor at `lever_arm` (platform frame) should read at pose T_world_platform,
+/// h(x) = p + R(psi) l, and optionally its Jacobian with respect to (x, y, psi).
+Eigen::Vector2d predictFix(const Pose2& T_world_platform, const Eigen::Vector2d& lever_arm,
+                           Eigen::Matrix<double, 2, 3>* H = nullptr);
+
 enum class FixOutcome : std::uint8_t {
   kApplied,     ///< used
   kGated,       ///< NIS above the gate: an outlier, not used

@@ -1,0 +1,154 @@
+#include "omniloc/estimator/estimator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "omniloc/experiments/run_pipeline.hpp"
+#include "support/statistics.hpp"
+
+namespace omniloc {
+
+namespace {
+
+struct FusedRun {
+  SimulatedRunFiles files;
+  RunSamples samples;
+};
+
+FusedRun simulateCircle(std::uint64_t seed, NoiseLevel noise, WheelMode wheels = WheelMode::kInadmissible,
+                        double radius = 1.75) {
+  ScenarioSpec spec;
+  spec.kind = "circle";
+  spec.radius_m = radius;
+  SimulatorConfig config;
+  config.seed = seed;
+  config.noise = noise;
+  config.wheels = wheels;
+  config.simulate_gyro = true;
+  config.simulate_tracker = true;
+  FusedRun run{simulateScenario(spec, config), {}};
+  run.samples = {run.files.run.odometry, run.files.gyro, run.files.tracker};
+  return run;
+}
+
+TrackerCalibration table(const FusedRun& run) {
+  return {run.files.tracker_calibration->grid, run.files.tracker_calibration->residual_std_m};
+}
+
+EstimateResult estimate(const FusedRun& run, bool gyro, bool tracker, bool compensate = true) {
+  EstimateOptions options;
+  options.initial_pose = run.files.info.initial_pose;
+  options.fusion = FusionSettings{};
+  options.fusion.use_gyro = gyro;
+  options.fusion.use_tracker = tracker;
+  options.fusion.delay_compensation = compensate;
+  return estimateRun(run.files.info.platform, run.samples, table(run), options);
+}
+
+TrajectoryEvaluation evaluate(const FusedRun& run, const EstimateResult& result) {
+  return evaluateTrajectory(run.files.run.groundtruth, result.rows);
+}
+
+double endPositionError(const TrajectoryEvaluation& e) {
+  return std::hypot(e.end_error.longitudinal_m, e.end_error.lateral_m);
+}
+
+}  // namespace
+
+TEST(Estimator, FusionPaysOnTheIwcCircle) {
+  const FusedRun run = simulateCircle(11, NoiseLevel::kDefault);
+  const TrajectoryEvaluation odometry = evaluate(run, estimate(run, false, false));
+  const TrajectoryEvaluation gyro = evaluate(run, estimate(run, true, false));
+  const TrajectoryEvaluation all = evaluate(run, estimate(run, true, true));
+  EXPECT_LT(std::abs(gyro.end_error.heading_rad), std::abs(odometry.end_error.heading_rad));
+  EXPECT_LT(10.0 * endPositionError(all), endPositionError(odometry))
+      << endPositionError(all) << " vs " << endPositionError(odometry);
+}
+
+TEST(Estimator, DelayCompensationAtLeastHalvesThePositionRmse) {
+  const FusedRun run = simulateCircle(12, NoiseLevel::kDefault);
+  const double compensated = evaluate(run, estimate(run, true, true, true)).rmse_position_m;
+  const double naive = evaluate(run, estimate(run, true, true, false)).rmse_position_m;
+  EXPECT_LT(2.0 * compensated, naive) << compensated << " vs " << naive;
+}
+
+TEST(Estimator, OutlierFixesAreGatedAndMoveNothing) {
+  FusedRun clean = simulateCircle(13, NoiseLevel::kRandom);
+  FusedRun dirty = clean;
+  std::vector<TrackerSample> kept;
+  int outliers = 0;
+  for (std::size_t k = 0; k < clean.samples.tracker.size(); ++k) {
+    if (k % 50 == 25) {
+      const double direction = 0.7 * static_cast<double>(k);
+      dirty.samples.tracker[k].p_raw += Eigen::Vector2d(std::cos(direction), std::sin(direction));
+      ++outliers;
+    } else {
+      kept.push_back(clean.samples.tracker[k]);
+    }
+  }
+  clean.samples.tracker = kept;  // the same run with the outliers never received
+  const EstimateResult with = estimate(dirty, true, true);
+  const EstimateResult without = estimate(clean, true, true);
+  // Displaced out of the surveyed area, an outlier is refused by the table before the gate.
+  EXPECT_EQ(with.counters.tracker.gated + with.counters.tracker.outside_calibration -
+                without.counters.tracker.gated - without.counters.tracker.outside_calibration,
+            static_cast<std::uint64_t>(outliers));
+  ASSERT_EQ(with.rows.size(), without.rows.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < with.rows.size(); ++k) {
+    worst = std::max(worst, (with.rows[k].T_world_platform.translation() -
+                             without.rows[k].T_world_platform.translation())
+                                .norm());
+  }
+  EXPECT_LT(worst, 0.01);
+}
+
+TEST(Estimator, BadSamplesAreRejectedCountedAndNeverPropagated) {
+  FusedRun run = simulateCircle(14, NoiseLevel::kRandom);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  run.samples.gyro[3000].rate_radps = nan;
+  run.samples.gyro[3001].t_s = run.samples.gyro[2990].t_s;  // back in time
+  run.samples.tracker[700].t_s += 50.0;                      // far in the future
+  run.samples.tracker[701].t_s -= 30.0;                      // far in the past
+  run.samples.tracker[702].p_raw.x() = std::numeric_limits<double>::infinity();
+  const EstimateResult result = estimate(run, true, true);
+  EXPECT_EQ(result.counters.gyro.rejected_non_finite, 1u);
+  EXPECT_EQ(result.counters.gyro.rejected_time, 1u);
+  EXPECT_EQ(result.counters.tracker.future, 1u);
+  EXPECT_EQ(result.counters.tracker.too_old, 1u);
+  EXPECT_EQ(result.counters.tracker.rejected_non_finite, 1u);
+  for (const EstimateRow& row : result.rows) {
+    ASSERT_TRUE(row.T_world_platform.vector().allFinite() && row.covariance.allFinite());
+  }
+  EXPECT_LT(endPositionError(evaluate(run, result)), 0.01);
+}
+
+TEST(Estimator, DriftIsMeasuredFromTheStandstill) {
+  const FusedRun run = simulateCircle(15, NoiseLevel::kRandom);
+  const EstimateResult result = estimate(run, true, false);
+  ASSERT_TRUE(result.counters.drift_measured);
+  // The mean of 20 s of rate noise of variance Vdot_g / dt: std sqrt(Vdot_g / 20 s).
+  const double sigma = std::sqrt(GyroTruth{}.time_variance_rad2_per_s / 20.0);
+  EXPECT_NEAR(result.counters.drift_radps, GyroTruth{}.drift_radps, testing::kZ999 * sigma);
+}
+
+/// Mean NEES of the final estimate over seeds, all three sensors, random errors: within the
+/// two-sided 99.9 % chi-square band of 3 * seeds degrees of freedom.
+TEST(Estimator, FinalEstimateIsConsistentWithAllThreeSensors) {
+  constexpr int kSeeds = 30;
+  double sum = 0.0;
+  for (int s = 0; s < kSeeds; ++s) {
+    const FusedRun run = simulateCircle(1000 + s, NoiseLevel::kRandom, WheelMode::kAdmissible, 1.0);
+    const EstimateResult result = estimate(run, true, true);
+    const EstimateRow& last = result.rows.back();
+    const TimedPose& truth = run.files.run.groundtruth.back();
+    sum += nees(truth.T_world_platform, last);
+  }
+  const double dof = 3.0 * kSeeds;
+  EXPECT_GT(sum, testing::chiSquareQuantile(dof, -testing::kZ999));
+  EXPECT_LT(sum, testing::chiSquareQuantile(dof, testing::kZ999));
+}
+
+}  // namespace omniloc

@@ -1,0 +1,92 @@
+#include "omniloc/filters/absolute_filter.hpp"
+
+#include <gtest/gtest.h>
+
+#include "support/numerical_jacobian.hpp"
+
+namespace omniloc {
+
+namespace {
+
+OdometryIncrement turnStep(int k) {
+  OdometryIncrement inc;
+  inc.increment = {0.0024, 0.0001 * std::sin(0.1 * k), 0.0015};
+  inc.covariance = Eigen::Vector3d(3e-7, 1e-7, 6e-7).asDiagonal();
+  return inc;
+}
+
+AbsoluteFix fixAt(double t, const Eigen::Vector2d& z) {
+  AbsoluteFix fix;
+  fix.t_s = t;
+  fix.z_world = z;
+  fix.covariance = Eigen::Matrix2d::Identity() * 1e-3;
+  fix.lever_arm = {0.1, -0.05};
+  return fix;
+}
+
+}  // namespace
+
+TEST(AbsoluteFilter, LateFixGivesExactlyTheOnTimeResult) {
+  const Eigen::Matrix3d P0 = Eigen::Vector3d(1e-4, 1e-4, 1e-3).asDiagonal();
+  AbsoluteFilter on_time({}, 0.0, Pose2(1.0, 2.0, 0.3), P0);
+  AbsoluteFilter late({}, 0.0, Pose2(1.0, 2.0, 0.3), P0);
+  const AbsoluteFix a = fixAt(0.08, {1.14, 2.03});
+  const AbsoluteFix b = fixAt(0.16, {1.16, 2.04});
+  for (int k = 1; k <= 40; ++k) {
+    on_time.predict(0.008 * k, turnStep(k));
+    late.predict(0.008 * k, turnStep(k));
+    if (k == 10) {
+      on_time.applyFix(a);
+    }
+    if (k == 20) {
+      on_time.applyFix(b);
+    }
+  }
+  // b arrives first, then a: out of order, both late.
+  const FixResult rb = late.applyFix(b);
+  const FixResult ra = late.applyFix(a);
+  EXPECT_EQ(rb.outcome, FixOutcome::kApplied);
+  EXPECT_EQ(ra.outcome, FixOutcome::kApplied);
+  EXPECT_EQ(ra.steps_repropagated, 30u);
+  EXPECT_NEAR((late.pose().vector() - on_time.pose().vector()).norm(), 0.0, 1e-12);
+  EXPECT_TRUE(testing::matricesNear(late.covariance(), on_time.covariance(), 1e-15));
+  EXPECT_NEAR((late.estimateAt(0.08)->T_world_platform.vector() -
+               on_time.estimateAt(0.08)->T_world_platform.vector())
+                  .norm(),
+              0.0, 1e-12);
+}
+
+TEST(AbsoluteFilter, FixesOutsideTheHistoryAreRefused) {
+  AbsoluteFilterConfig config;
+  config.history_steps = 16;
+  AbsoluteFilter filter(config, 0.0, Pose2(), Eigen::Matrix3d::Identity() * 1e-4);
+  for (int k = 1; k <= 40; ++k) {
+    filter.predict(0.008 * k, turnStep(k));
+  }
+  EXPECT_EQ(filter.applyFix(fixAt(0.1, {0.0, 0.0})).outcome, FixOutcome::kTooOld);
+  EXPECT_EQ(filter.applyFix(fixAt(0.5, {0.0, 0.0})).outcome, FixOutcome::kFuture);
+  EXPECT_FALSE(filter.estimateAt(0.05).has_value());
+}
+
+TEST(AbsoluteFilter, OutlierIsGatedAndChangesNothing) {
+  AbsoluteFilter filter({}, 0.0, Pose2(), Eigen::Matrix3d::Identity() * 1e-4);
+  filter.predict(0.008, turnStep(1));
+  const Pose2 before = filter.pose();
+  const FixResult r = filter.applyFix(fixAt(0.008, {1.0, 0.0}));
+  EXPECT_EQ(r.outcome, FixOutcome::kGated);
+  EXPECT_GT(r.nis, filter.gateNis());
+  EXPECT_EQ(filter.pose().vector(), before.vector());
+}
+
+TEST(AbsoluteFilter, MeasurementJacobianMatchesCentralDifferences) {
+  const Eigen::Vector2d lever(0.3, -0.2);
+  const auto h = [&](const Eigen::Vector3d& x) -> Eigen::Vector2d {
+    return predictFix(Pose2(x.x(), x.y(), x.z()), lever);
+  };
+  const Eigen::Vector3d x(1.0, 2.0, 0.7);
+  Eigen::Matrix<double, 2, 3> H;
+  predictFix(Pose2(x.x(), x.y(), x.z()), lever, &H);
+  EXPECT_TRUE(testing::matricesNear(H, testing::numericalJacobian<2, 3>(h, x), 1e-9));
+}
+
+}  // namespace omniloc
