@@ -70,6 +70,7 @@ add_library(omniloc_experiments
   src/experiments/scenario.cpp
   src/experiments/run_pipeline.cpp
   src/experiments/table_2_1.cpp
+  src/experiments/chapter_6.cpp
 )
 add_library(omniloc::experiments ALIAS omniloc_experiments)
 target_link_libraries(omniloc_experiments PUBLIC omniloc_io PRIVATE omniloc_warnings)

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "omniloc/commands.hpp"
+#include "omniloc/experiments/chapter_6.hpp"
 #include "omniloc/experiments/table_2_1.hpp"
 #include "omniloc/geometry/angle.hpp"
 #include "omniloc/io/csv.hpp"
@@ -161,6 +162,84 @@ std::string htmlPage(const std::string& table_text, const Findings& f,
   return h.str();
 }
 
+void printChapter6(const std::vector<FusionRow>& rows, const std::vector<TrackerRatePoint>& fig,
+                   std::ostream& out) {
+  char line[256];
+  std::string table;
+  for (const FusionRow& r : rows) {
+    if (r.table != table) {
+      table = r.table;
+      out << "\nTable " << r.table << ": " << r.label << " (" << r.runs
+          << " runs, mean |error| at the end, platform frame)\n";
+      std::snprintf(line, sizeof line, "  %-24s %10s %10s %10s %12s\n", "sensors", "e_long mm",
+                    "e_lat mm", "e_psi deg", "RMSE pos mm");
+      out << line;
+    }
+    std::snprintf(line, sizeof line, "  %-24s %10.1f %10.1f %10.2f %12.1f\n", r.sensors.c_str(),
+                  r.mean_abs_e_long_m * 1e3, r.mean_abs_e_lat_m * 1e3,
+                  radToDeg(r.mean_abs_e_psi_rad), r.mean_rmse_position_m * 1e3);
+    out << line;
+  }
+  out << "\nFig. 6.1: position error against tracker rate (circle R = 1.75 m, IWC)\n";
+  for (const TrackerRatePoint& p : fig) {
+    std::snprintf(line, sizeof line, "  %5.1f Hz: RMSE %7.2f mm, end %7.2f mm\n", p.rate_hz,
+                  p.mean_rmse_position_m * 1e3, p.mean_end_position_m * 1e3);
+    out << line;
+  }
+}
+
+std::string chapter6Json(const std::vector<FusionRow>& rows,
+                         const std::vector<TrackerRatePoint>& fig) {
+  std::ostringstream j;
+  j << "  \"chapter_6\": [\n";
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const FusionRow& r = rows[k];
+    j << "    {\"table\": \"" << r.table << "\", \"case\": \"" << r.label
+      << "\", \"sensors\": \"" << r.sensors << "\", \"runs\": " << r.runs
+      << ", \"mean_abs_e_long\": " << io::formatNumber(r.mean_abs_e_long_m)
+      << ", \"mean_abs_e_lat\": " << io::formatNumber(r.mean_abs_e_lat_m)
+      << ", \"mean_abs_e_psi\": " << io::formatNumber(r.mean_abs_e_psi_rad)
+      << ", \"mean_rmse_position\": " << io::formatNumber(r.mean_rmse_position_m) << "}"
+      << (k + 1 < rows.size() ? "," : "") << "\n";
+  }
+  j << "  ],\n  \"figure_6_1\": [";
+  for (std::size_t k = 0; k < fig.size(); ++k) {
+    j << (k ? ", " : "") << "{\"tracker_rate\": " << io::formatNumber(fig[k].rate_hz)
+      << ", \"mean_rmse_position\": " << io::formatNumber(fig[k].mean_rmse_position_m)
+      << ", \"mean_end_position\": " << io::formatNumber(fig[k].mean_end_position_m) << "}";
+  }
+  j << "]\n";
+  return j.str();
+}
+
+/// Fig. 6.1 as an SVG: RMSE [mm] against rate on a log axis.
+std::string svgRatePlot(const std::vector<TrackerRatePoint>& fig) {
+  double top = 1e-9;
+  for (const TrackerRatePoint& p : fig) {
+    top = std::max(top, p.mean_rmse_position_m * 1e3);
+  }
+  const double w = 420.0;
+  const double h = 240.0;
+  const double m = 40.0;
+  std::ostringstream s;
+  s << "<svg width='" << w + 2 * m << "' height='" << h + 2 * m << "'>"
+    << "<rect x='" << m << "' y='" << m << "' width='" << w << "' height='" << h
+    << "' fill='none' stroke='#999'/><polyline fill='none' stroke='#c33' stroke-width='2' points='";
+  auto px = [&](double rate) { return m + std::log(rate / 0.5) / std::log(60.0) * w; };
+  auto py = [&](double mm) { return m + h - mm / top * h; };
+  for (const TrackerRatePoint& p : fig) {
+    s << px(p.rate_hz) << "," << py(p.mean_rmse_position_m * 1e3) << " ";
+  }
+  s << "'/>";
+  for (const TrackerRatePoint& p : fig) {
+    s << "<text x='" << px(p.rate_hz) - 8 << "' y='" << m + h + 15 << "' font-size='11'>"
+      << io::formatNumber(p.rate_hz) << "</text>";
+  }
+  s << "<text x='" << m << "' y='" << m - 8 << "' font-size='12'>position RMSE [mm], max "
+    << io::formatNumber(std::round(top * 10) / 10) << "; x: tracker rate [Hz], log</text></svg>";
+  return s.str();
+}
+
 }  // namespace
 
 int runReport(const ReportOptions& o) {
@@ -203,8 +282,25 @@ int runReport(const ReportOptions& o) {
     std::cout << "IWC: lsq better than averaging (|e_long|, |e_psi|): "
               << (f.iwc_lsq_better ? "yes" : "no")
               << "; AWC: largest lsq/averaging ratio " << f.awc_worst_ratio << "\n";
-    io::writeFileAtomically((out / "results.json").string(), resultsJson(rows, f));
-    io::writeFileAtomically((out / "index.html").string(), htmlPage(table.str(), f, plots));
+    const int fusion_runs = o.quick ? 3 : o.runs;
+    std::cerr << "omniloc report: Chapter 6 (Tables 6.1, 6.2a/b, Fig. 6.1), " << fusion_runs
+              << " runs per case\n";
+    const std::vector<FusionRow> fusion = runChapter6Tables(fusion_runs);
+    const std::vector<TrackerRatePoint> fig61 = runFigure61(fusion_runs);
+    std::ostringstream chapter6;
+    printChapter6(fusion, fig61, chapter6);
+    std::cout << chapter6.str();
+    std::string json = resultsJson(rows, f);
+    json.replace(json.rfind("\n}"), 3, ",\n" + chapter6Json(fusion, fig61) + "}");
+    io::writeFileAtomically((out / "results.json").string(), json);
+    std::string html = htmlPage(table.str(), f, plots);
+    html.replace(html.rfind("</body>"), 7,
+                 "<h2>Chapter 6: odometry, gyro and tracker fused (Tables 6.1, 6.2a/b)</h2>"
+                 "<p>The two-stage filter of Chapter 4 on the simulated platform with the default "
+                 "(thesis-measured) errors; tracker fixes 180 ms late, compensated.</p><pre>" +
+                     chapter6.str() + "</pre><h2>Fig. 6.1: tracker rate</h2>" +
+                     svgRatePlot(fig61) + "</body>");
+    io::writeFileAtomically((out / "index.html").string(), html);
     std::cout << "report: " << (out / "index.html").string() << "\n";
     return 0;
   } catch (const std::exception& e) {

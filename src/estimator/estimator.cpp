@@ -180,10 +180,16 @@ TrackerOutcome Estimator::addTracker(const TrackerSample& sample) {
   }
   const double t_measured = settings_.delay_compensation ? sample.t_s - settings_.tracker_delay_s
                                                          : std::max(sample.t_s, time());
-  if (last_used_fix_t_ && settings_.tracker_min_interval_s > 0.0 &&
-      std::abs(t_measured - *last_used_fix_t_) < settings_.tracker_min_interval_s - 1e-9) {
-    ++c.skipped_rate;
-    return TrackerOutcome::kSkippedRate;
+  // Decimation to tracker_min_interval_s on a schedule of due times, so a 33 Hz tracker asked
+  // for 30 Hz delivers 30 fixes a second (not every other one).
+  const double interval = settings_.tracker_min_interval_s;
+  if (interval > 0.0) {
+    if (next_fix_due_t_ && t_measured < *next_fix_due_t_ - 1e-9) {
+      ++c.skipped_rate;
+      return TrackerOutcome::kSkippedRate;
+    }
+    const bool behind = !next_fix_due_t_ || t_measured - *next_fix_due_t_ > interval;
+    next_fix_due_t_ = behind ? t_measured + interval : *next_fix_due_t_ + interval;
   }
   AbsoluteFix fix;
   fix.t_s = t_measured;
@@ -201,7 +207,6 @@ TrackerOutcome Estimator::addTracker(const TrackerSample& sample) {
     fix.covariance = Eigen::Matrix2d::Identity() * settings_.uncalibrated_std_m *
                      settings_.uncalibrated_std_m;
   }
-  last_used_fix_t_ = t_measured;
   if (!settings_.delay_compensation) {
     fix.t_s = time();  // applied to the newest state, as the thesis did
   }

@@ -63,6 +63,40 @@ fs::path scratchWithStraightRun(const std::string& name) {
   return dir;
 }
 
+TEST(Cli, FusedRunFromSimulateToEvaluateWithDelayOptions) {
+  const fs::path dir = scratch("fused");
+  const std::string runDir = (dir / "run").string();
+  ASSERT_EQ(run("simulate --scenario circle --radius 1.75 --sensors odometry,gyro,tracker "
+                "--set gyro.scale=0.9835 --set tracker.delay=0.18 --set tracker.rate=33 --out " +
+                runDir)
+                .status,
+            0);
+  for (const char* file : {"gyro.csv", "tracker.csv", "tracker_calibration.yaml"}) {
+    EXPECT_TRUE(fs::exists(dir / "run" / file)) << file;
+  }
+  const std::string est = (dir / "e.csv").string();
+  const Result e = run("estimate " + runDir + " --out " + est);  // every sensor of the run
+  ASSERT_EQ(e.status, 0) << e.output;
+  EXPECT_NE(e.output.find("tracker"), std::string::npos);
+  const Result j = run("evaluate " + runDir + " " + est + " --json");
+  const double rmse = std::stod(j.output.substr(j.output.find("\"rmse_position\": ") + 17));
+  EXPECT_LT(rmse, 0.01);
+  const Result naive =
+      run("estimate " + runDir + " --no-delay-compensation --tracker-rate 10 --out " + est);
+  EXPECT_EQ(naive.status, 0) << naive.output;
+  EXPECT_NE(naive.output.find("skipped (rate)"), std::string::npos);
+  const Result missing = run("estimate " + runDir + " --sensors odometry,sonar --out " + est);
+  EXPECT_NE(missing.status, 0);
+}
+
+TEST(Cli, GridSurveyWritesTheSurveyAndItsTable) {
+  const fs::path dir = scratch("survey");
+  const Result r = run("simulate --scenario grid-survey --out " + (dir / "s").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "s" / "survey.csv"));
+  EXPECT_TRUE(fs::exists(dir / "s" / "tracker_calibration.yaml"));
+}
+
 }  // namespace
 
 TEST(Cli, SimulateEstimateEvaluateNoiseFreeCircle) {

@@ -143,7 +143,7 @@ class Estimator {
   double drift_radps_ = 0.0;
   double smoothed_rate_radps_ = 0.0;
   std::optional<double> last_gyro_t_;
-  std::optional<double> last_used_fix_t_;
+  std::optional<double> next_fix_due_t_;
   double newest_t_ = -std::numeric_limits<double>::infinity();
   EstimatorCounters counters_;
 };

@@ -1,0 +1,189 @@
+// The two-stage filter: ns per odometry+gyro sample, per tracker fix (on time and 180 ms late),
+// and the whole 60 s workload (7,500 odometry, 7,500 gyro, 1,800 tracker events) beside a
+// textbook fixed-size 3-state EKF doing the same number of predicts and updates.
+// Run: build/release/bench/omniloc_bench --benchmark_filter=Fusion --benchmark_repetitions=5
+//        --benchmark_report_aggregates_only=true
+
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "omniloc/estimator/estimator.hpp"
+
+namespace {
+
+using namespace omniloc;
+
+constexpr int kOdometry = 7500;  // 60 s at 125 Hz
+constexpr int kFixEvery = 4;     // 1,800 fixes in 60 s (30 Hz)
+
+TrackerGrid flatGrid() {
+  TrackerGrid grid;
+  grid.xs = thesisGridAxis();
+  grid.ys = thesisGridAxis();
+  for (double y : grid.ys) {
+    for (double x : grid.xs) {
+      grid.measured.emplace_back(x + 0.01 * std::sin(y), y + 0.01 * std::cos(x));
+      grid.covariance.push_back(Eigen::Matrix2d::Identity() * 1e-5);
+    }
+  }
+  return grid;
+}
+
+/// A 60 s circle of R = 1.75 m at 0.3 m/s: odometry, gyro and tracker events in arrival order.
+struct Workload {
+  struct Event {
+    enum Kind { kOdometry, kGyro, kTracker } kind;
+    OdometrySample odometry;
+    GyroSample gyro;
+    TrackerSample fix;
+  };
+  std::vector<Event> events;
+
+  explicit Workload(double delay_s) {
+    const Platform platform = thesisPlatform();
+    const double v = 0.3;
+    const double omega = v / 1.75;
+    OdometrySample s;
+    s.module_count = 4;
+    for (int k = 0; k < kOdometry; ++k) {
+      const double t = 0.008 * k;
+      s.t_s = t;
+      for (int i = 0; i < 4; ++i) {
+        const Eigen::Vector2d p = platform.modules[i].p_contact_in_platform;
+        const Eigen::Vector2d wheel(v - omega * p.y(), omega * p.x());
+        s.steer_rad[i] = std::atan2(wheel.y(), wheel.x()) + 0.002 * std::sin(3.0 * t + i);
+        s.drive_rad[i] = wheel.norm() * t / platform.modules[i].wheel_radius_m;
+      }
+      events.push_back({Event::kGyro, {}, {t, 0.9835 * omega}, {}});
+      events.push_back({Event::kOdometry, s, {}, {}});
+      if (k % kFixEvery == 0 && t >= delay_s) {
+        const double a = omega * (t - delay_s);
+        const Eigen::Vector2d p(2.5 + 1.75 * std::sin(a), 0.75 + 1.75 * (1.0 - std::cos(a)));
+        events.push_back({Event::kTracker, {}, {}, {t, p}});
+      }
+    }
+  }
+};
+
+FusionSettings settings(double delay_s) {
+  FusionSettings f;
+  f.tracker_delay_s = delay_s;
+  f.drift_from_standstill = false;
+  return f;
+}
+
+void feed(Estimator& e, const Workload::Event& ev) {
+  switch (ev.kind) {
+    case Workload::Event::kOdometry:
+      e.addOdometry(ev.odometry);
+      break;
+    case Workload::Event::kGyro:
+      e.addGyro(ev.gyro);
+      break;
+    case Workload::Event::kTracker:
+      e.addTracker(ev.fix);
+      break;
+  }
+}
+
+void BM_FusionWorkload60s(benchmark::State& state) {
+  const double delay = static_cast<double>(state.range(0)) / 1000.0;
+  const Workload w(delay);
+  const TrackerCalibration table(flatGrid(), 0.01);
+  for (auto _ : state) {
+    Estimator e(OdometryModel(thesisPlatform(), KinematicsMethod::kLeastSquares, {}),
+                settings(delay), table, Pose2(2.5, 0.75, 0.0));
+    for (const Workload::Event& ev : w.events) {
+      feed(e, ev);
+    }
+    benchmark::DoNotOptimize(e.pose());
+  }
+  state.counters["events"] = static_cast<double>(w.events.size());
+}
+BENCHMARK(BM_FusionWorkload60s)->Arg(0)->Arg(180)->ArgNames({"delay_ms"})->Unit(benchmark::kMicrosecond);
+
+/// Per event kind, with the latency distribution of each call (p50, p99) as counters.
+void BM_FusionPerEvent(benchmark::State& state) {
+  const double delay = static_cast<double>(state.range(0)) / 1000.0;
+  const Workload w(delay);
+  const TrackerCalibration table(flatGrid(), 0.01);
+  std::vector<double> odometry_ns;
+  std::vector<double> fix_ns;
+  odometry_ns.reserve(kOdometry);
+  fix_ns.reserve(kOdometry);
+  for (auto _ : state) {
+    Estimator e(OdometryModel(thesisPlatform(), KinematicsMethod::kLeastSquares, {}),
+                settings(delay), table, Pose2(2.5, 0.75, 0.0));
+    for (const Workload::Event& ev : w.events) {
+      const auto start = std::chrono::steady_clock::now();
+      feed(e, ev);
+      const double ns =
+          std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count();
+      if (ev.kind == Workload::Event::kTracker) {
+        fix_ns.push_back(ns);
+      } else if (ev.kind == Workload::Event::kOdometry) {
+        odometry_ns.push_back(ns);
+      }
+    }
+  }
+  auto quantile = [](std::vector<double>& v, double q) {
+    const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+    return v[k];
+  };
+  state.counters["odo_gyro_p50_ns"] = quantile(odometry_ns, 0.5);
+  state.counters["odo_gyro_p99_ns"] = quantile(odometry_ns, 0.99);
+  state.counters["fix_p50_ns"] = quantile(fix_ns, 0.5);
+  state.counters["fix_p99_ns"] = quantile(fix_ns, 0.99);
+}
+BENCHMARK(BM_FusionPerEvent)->Arg(0)->Arg(180)->ArgNames({"delay_ms"})->Unit(benchmark::kMicrosecond)->Iterations(20);
+
+/// Yardstick: a textbook 3-state EKF doing 7,500 predicts, 7,500 scalar (gyro) updates and
+/// 1,800 position updates, fixed-size Eigen, gain by LDLT solve, Joseph form.
+void BM_FusionYardstick60s(benchmark::State& state) {
+  for (auto _ : state) {
+    Eigen::Vector3d x(2.5, 0.75, 0.0);
+    Eigen::Matrix3d P = Eigen::Matrix3d::Identity() * 1e-4;
+    for (int k = 0; k < kOdometry; ++k) {
+      const double ds = 0.0024;
+      const double dth = 0.0014;
+      const double a = x(2) + 0.5 * dth;
+      const double c = std::cos(a);
+      const double s = std::sin(a);
+      x += Eigen::Vector3d(ds * c, ds * s, dth);
+      Eigen::Matrix3d F;
+      F << 1, 0, -ds * s, 0, 1, ds * c, 0, 0, 1;
+      const Eigen::Matrix3d Q = Eigen::Vector3d(3e-7, 1e-7, 6e-7).asDiagonal();
+      P = F * P * F.transpose() + Q;
+      {  // heading update (gyro)
+        const Eigen::Matrix<double, 1, 3> H(0, 0, 1);
+        const double S = P(2, 2) + 7e-7;
+        const Eigen::Vector3d K = P.col(2) / S;
+        x += K * (dth - dth);
+        const Eigen::Matrix3d IKH = Eigen::Matrix3d::Identity() - K * H;
+        P = IKH * P * IKH.transpose() + K * 7e-7 * K.transpose();
+      }
+      if (k % kFixEvery == 0) {
+        Eigen::Matrix<double, 2, 3> H;
+        H << 1, 0, 0, 0, 1, 0;
+        const Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * 1e-4;
+        const Eigen::Matrix2d S = H * P * H.transpose() + R;
+        const Eigen::Matrix<double, 3, 2> K =
+            Eigen::LDLT<Eigen::Matrix2d>(S).solve(H * P).transpose();
+        x += K * (Eigen::Vector2d(x(0), x(1)) + Eigen::Vector2d(1e-3, 0) - H * x);
+        const Eigen::Matrix3d IKH = Eigen::Matrix3d::Identity() - K * H;
+        P = IKH * P * IKH.transpose() + K * R * K.transpose();
+      }
+    }
+    benchmark::DoNotOptimize(x);
+    benchmark::DoNotOptimize(P);
+  }
+}
+BENCHMARK(BM_FusionYardstick60s)->Unit(benchmark::kMicrosecond);
+
+}  // namespace

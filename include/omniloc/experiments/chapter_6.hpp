@@ -1,0 +1,37 @@
+#pragma once
+// The thesis's Chapter 6 experiments in simulation: Tables 6.1, 6.2a/b and Fig. 6.1.
+
+#include <string>
+#include <vector>
+
+#include "omniloc/experiments/run_pipeline.hpp"
+
+namespace omniloc {
+
+/// Mean absolute end-pose error (platform frame) and position RMSE over the runs of one case
+/// with one sensor set.
+struct FusionRow {
+  std::string table;    ///< "6.1", "6.2a", "6.2b"
+  std::string label;    ///< the case
+  std::string sensors;  ///< "odometry", "odometry+gyro", "odometry+gyro+tracker"
+  int runs = 0;
+  double mean_abs_e_long_m = 0.0;
+  double mean_abs_e_lat_m = 0.0;
+  double mean_abs_e_psi_rad = 0.0;
+  double mean_rmse_position_m = 0.0;
+};
+
+/// Table 6.1 (4000 mm straight at 1 m/s, IWC), 6.2a (circle R = 1.75 m IWC, 0.3 m/s) and 6.2b
+/// (R = 1 m AWC): each with odometry alone, + gyro, + tracker; default noise, seeds 1..runs.
+std::vector<FusionRow> runChapter6Tables(int runs);
+
+struct TrackerRatePoint {
+  double rate_hz = 0.0;
+  double mean_rmse_position_m = 0.0;
+  double mean_end_position_m = 0.0;
+};
+
+/// Fig. 6.1: pose error against the tracker update rate (0.5 to 30 Hz), circle R = 1.75 m IWC.
+std::vector<TrackerRatePoint> runFigure61(int runs);
+
+}  // namespace omniloc
