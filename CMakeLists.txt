@@ -37,6 +37,10 @@ add_library(omniloc_core
   src/sensors/tracker_calibration.cpp
   src/estimator/estimator.cpp
   src/calibration/tracker_survey_calibration.cpp
+  src/calibration/error_moments.cpp
+  src/calibration/gyro_calibration.cpp
+  src/calibration/odometry_calibration.cpp
+  src/calibration/tracker_delay.cpp
   src/kinematics/kinematic_solver.cpp
   src/kinematics/inverse_kinematics.cpp
   src/odometry/pose_propagation.cpp
@@ -71,6 +75,7 @@ add_library(omniloc_experiments
   src/experiments/run_pipeline.cpp
   src/experiments/table_2_1.cpp
   src/experiments/chapter_6.cpp
+  src/experiments/calibration_runs.cpp
 )
 add_library(omniloc::experiments ALIAS omniloc_experiments)
 target_link_libraries(omniloc_experiments PUBLIC omniloc_io PRIVATE omniloc_warnings)
@@ -84,6 +89,7 @@ add_executable(omniloc
   apps/omniloc/main.cpp
   apps/omniloc/commands.cpp
   apps/omniloc/report.cpp
+  apps/omniloc/calibrate.cpp
 )
 target_include_directories(omniloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
 target_link_libraries(omniloc PRIVATE omniloc_experiments omniloc_warnings)

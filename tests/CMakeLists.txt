@@ -17,6 +17,7 @@ add_executable(omniloc_tests
   sensors/gyro_test.cpp
   sensors/tracker_calibration_test.cpp
   estimator/estimator_test.cpp
+  calibration/calibration_test.cpp
   sim/simulator_test.cpp
   sim/odometry_statistics_test.cpp
   eval/trajectory_metrics_test.cpp

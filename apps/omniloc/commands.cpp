@@ -64,6 +64,7 @@ SimulatorConfig simulatorConfig(const SimulateOptions& o) {
   const auto has = [&](const char* s) {
     return std::find(sensors.begin(), sensors.end(), s) != sensors.end();
   };
+  config.simulate_odometry = has("odometry");
   config.simulate_gyro = has("gyro");
   config.simulate_tracker = has("tracker");
   config.wheels = parseWheelMode(o.wheels);
@@ -142,6 +143,11 @@ int runSimulate(const SimulateOptions& o) {
   return guarded([&] {
     const SimulatedRunFiles files = simulateScenario(scenarioSpec(o), simulatorConfig(o));
     writeRunDirectory(o.out, files);
+    if (files.run.odometry.empty() && !files.survey) {
+      std::cerr << "omniloc simulate: gyro standstill, " << files.gyro.size() << " readings, "
+                << files.gyro.back().t_s << " s -> " << o.out << "\n";
+      return 0;
+    }
     if (files.run.odometry.empty()) {
       std::cerr << "omniloc simulate: tracker survey, "
                 << files.survey->grid_points.size() << " grid points and "
@@ -185,10 +191,12 @@ void rejectNonFiniteRows(const std::string& path, const std::vector<Sample>& sam
 std::optional<TrackerCalibration> loadCalibration(const std::string& run_dir,
                                                   const io::EstimatorConfig& config) {
   const fs::path path = fs::path(run_dir) / "tracker_calibration.yaml";
-  if (!fs::exists(path)) {
+  if (!config.tracker_calibration && !fs::exists(path)) {
     return std::nullopt;
   }
-  const io::TrackerCalibrationFile file = io::readTrackerCalibration(path.string());
+  const io::TrackerCalibrationFile file = config.tracker_calibration
+                                              ? *config.tracker_calibration
+                                              : io::readTrackerCalibration(path.string());
   constexpr double kThesisSystematicStd = 0.03;
   const double systematic = config.tracker_systematic_std_m.value_or(
       file.residual_std_m.value_or(kThesisSystematicStd));
@@ -244,7 +252,17 @@ int runEstimate(const EstimateCliOptions& o) {
     }
     io::EstimatorConfig config;
     if (!o.config.empty()) {
-      config = io::estimatorConfigFromYaml(io::loadYamlFile(o.config), o.config);
+      // Several files merge in order (later keys win): e.g. one per calibration.
+      YAML::Node merged(YAML::NodeType::Map);
+      std::string source;
+      for (const std::string& file : o.config) {
+        const YAML::Node tree = io::loadYamlFile(file);
+        if (!tree.IsNull()) {
+          io::mergeYaml(merged, tree);
+        }
+        source += (source.empty() ? "" : " + ") + file;
+      }
+      config = io::estimatorConfigFromYaml(merged, source);
     }
     const Platform platform = config.platform.value_or(run.platform);
     EstimateOptions options;

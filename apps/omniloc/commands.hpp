@@ -24,7 +24,7 @@ struct EstimateCliOptions {
   std::string run_dir;
   std::string sensors;
   std::string kinematics;
-  std::string config;
+  std::vector<std::string> config;
   std::string initial_pose;
   std::optional<double> tracker_rate;
   bool no_delay_compensation = false;
@@ -55,5 +55,26 @@ int runEstimate(const EstimateCliOptions& options);
 int runEvaluate(const EvaluateOptions& options);
 int runReport(const ReportOptions& options);
 int runExportTum(const ExportOptions& options);
+
+}  // namespace omniloc::cli
+
+namespace omniloc::cli {
+
+struct CalibrateOptions {
+  std::string what;
+  std::vector<std::string> inputs;
+  std::string out;
+  std::string report;
+  std::string config;
+  std::string kinematics;
+  std::string model = "independent";
+  double segment_s = 3600.0;
+  double warmup_s = 3600.0;
+  double delay_min_s = 0.0;
+  double delay_max_s = 0.5;
+  bool json = false;
+};
+
+int runCalibrate(const CalibrateOptions& options);
 
 }  // namespace omniloc::cli

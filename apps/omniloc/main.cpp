@@ -43,7 +43,8 @@ void addEstimate(CLI::App& app, EstimateCliOptions& o) {
   cmd->add_option("--sensors", o.sensors, "sensors to use (default: every sensor of the run)");
   cmd->add_option("--kinematics", o.kinematics,
                   "lsq | averaging (default: averaging on the 4-module rectangle, else lsq)");
-  cmd->add_option("--config", o.config, "estimator YAML (docs/configuration.md)");
+  cmd->add_option("--config", o.config,
+                  "estimator YAML (docs/configuration.md); repeatable, merged in order");
   cmd->add_option("--initial-pose", o.initial_pose, "X,Y,PSI [m, m, rad] (default: run.yaml)");
   cmd->add_option("--tracker-rate", o.tracker_rate, "use at most this many tracker fixes per second");
   cmd->add_flag("--no-delay-compensation", o.no_delay_compensation,
@@ -70,6 +71,29 @@ void addReport(CLI::App& app, ReportOptions& o) {
   cmd->callback([&o] { g_status = runReport(o); });
 }
 
+void addCalibrate(CLI::App& app, CalibrateOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate", "Estimate a sensor model's parameters from recorded runs (thesis Chapter 3)");
+  cmd->add_option("what", o.what,
+                  "odometry | gyro-static | gyro-scale | gyro-noise | tracker | tracker-delay")
+      ->required();
+  cmd->add_option("inputs", o.inputs, "run directories")->required();
+  cmd->add_option("--out", o.out, "estimator YAML to write (estimate --config reads it)")
+      ->required();
+  cmd->add_option("--report", o.report, "also write the report as Markdown");
+  cmd->add_flag("--json", o.json, "print one JSON object instead of the report");
+  cmd->add_option("--config", o.config, "estimator YAML with known parameters (gyro-noise: Vdot_g)");
+  cmd->add_option("--kinematics", o.kinematics, "odometry: lsq | averaging (default as estimate)");
+  cmd->add_option("--model", o.model,
+                  "odometry: write the independent (thesis) or the correlated wheel model")
+      ->capture_default_str();
+  cmd->add_option("--segment", o.segment_s, "gyro-static: segment length [s]")->capture_default_str();
+  cmd->add_option("--warmup", o.warmup_s, "gyro-static: warm-up to discard [s]")->capture_default_str();
+  cmd->add_option("--delay-min", o.delay_min_s, "tracker-delay: search from [s]")->capture_default_str();
+  cmd->add_option("--delay-max", o.delay_max_s, "tracker-delay: search to [s]")->capture_default_str();
+  cmd->callback([&o] { g_status = runCalibrate(o); });
+}
+
 void addExport(CLI::App& app, ExportOptions& o) {
   CLI::App* cmd = app.add_subcommand(
       "export-tum", "Convert groundtruth.csv or an estimate CSV to a TUM trajectory (for evo)");
@@ -88,11 +112,13 @@ int main(int argc, char** argv) {
   EvaluateOptions evaluate;
   ReportOptions report;
   ExportOptions export_tum;
+  CalibrateOptions calibrate;
   addSimulate(app, simulate);
   addEstimate(app, estimate);
   addEvaluate(app, evaluate);
   addReport(app, report);
   addExport(app, export_tum);
+  addCalibrate(app, calibrate);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

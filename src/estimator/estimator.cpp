@@ -223,7 +223,14 @@ TrackerOutcome Estimator::addTracker(const TrackerSample& sample) {
 
 TrackerOutcome Estimator::applyFix(const AbsoluteFix& fix) {
   TrackerCounters& c = counters_.tracker;
-  switch (filter_.applyFix(fix).outcome) {
+  const FixResult result = filter_.applyFix(fix);
+  if (result.outcome == FixOutcome::kApplied || result.outcome == FixOutcome::kGated) {
+    ++c.innovations;
+    c.innovation_sum_sq_m2 += result.innovation.squaredNorm();
+    c.innovation_dot_velocity += result.innovation.dot(result.velocity_world);
+    c.velocity_sum_sq += result.velocity_world.squaredNorm();
+  }
+  switch (result.outcome) {
     case FixOutcome::kApplied:
       ++c.applied;
       return TrackerOutcome::kApplied;

@@ -67,6 +67,23 @@ SimulatedRunFiles simulateScenario(const ScenarioSpec& spec, const SimulatorConf
     files.info.extra = extra;
     return files;
   }
+  if (!placed.simulate_odometry) {
+    if (spec.kind != "standstill" || !placed.simulate_gyro || placed.simulate_tracker) {
+      throw std::invalid_argument(
+          "--sensors without odometry: only 'gyro' with --scenario standstill (a drift log)");
+    }
+    files.gyro = simulateStandstillGyro(placed, spec.standstill_s);
+    files.info.platform = placed.platform;
+    files.info.sensors = {"gyro"};
+    extra["producer"] = "omniloc simulate";
+    extra["scenario"] = scenarioToYaml(spec);
+    extra["noise"] = toString(placed.noise);
+    extra["seed"] = placed.seed;
+    extra["rates"]["gyro"] = placed.odometry_rate_hz;
+    extra["truth"] = io::simulatorConfigToYaml(placed);
+    files.info.extra = extra;
+    return files;
+  }
   ScenarioSpec timed = spec;
   if (placed.simulate_gyro && timed.kind != "standstill" && timed.standstill_s <= 0.0) {
     timed.standstill_s = kDriftStandstill_s;

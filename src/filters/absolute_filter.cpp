@@ -112,6 +112,12 @@ FixResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
     result.outcome = FixOutcome::kStepFull;
     return result;
   }
+  if (index > 0) {
+    const double dt = step.t_s - entry(index - 1).t_s;
+    result.velocity_world =
+        entry(index - 1).pose.rotation() *
+        Eigen::Vector2d(step.increment.dx_m, step.increment.dy_m) / dt;
+  }
   const StoredFix stored{fix.z_world, fix.covariance, fix.lever_arm};
   const EkfUpdate<3, 2> applied = update(step, stored, gate_nis_);
   result.nis = applied.nis;

@@ -55,7 +55,13 @@ YAML::Node flow(const std::vector<double>& values) {
 }  // namespace
 
 TrackerCalibrationFile readTrackerCalibration(const std::string& path) {
-  const YAML::Node root = loadYamlFile(path);
+  return trackerCalibrationFromYaml(loadYamlFile(path), path);
+}
+
+TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const std::string& path) {
+  if (!root.IsMap()) {
+    throw ConfigError(path, "(table)", "expected a mapping with xs, ys, measured, covariance");
+  }
   for (const auto& entry : root) {
     const std::string key = entry.first.as<std::string>();
     if (key != "format_version" && key != "xs" && key != "ys" && key != "measured" &&

@@ -239,8 +239,9 @@ SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::strin
   r.read("rate", config.odometry_rate_hz);
   r.read("substeps", config.substeps);
   const MapReader odo = r.map("odometry");
-  odo.requireOnly({"variance_basis", "radius_error", "steering_offset_error"});
+  odo.requireOnly({"variance_basis", "slip_correlation", "radius_error", "steering_offset_error"});
   odo.read("variance_basis", config.odometry.variance_basis_m2_per_m);
+  odo.read("slip_correlation", config.odometry.slip_correlation);
   if (odo.has("radius_error")) {
     config.odometry.radius_error = odo.numbers("radius_error");
   }
@@ -300,6 +301,7 @@ YAML::Node simulatorConfigToYaml(const SimulatorConfig& config) {
   node["rate"] = config.odometry_rate_hz;
   node["substeps"] = config.substeps;
   node["odometry"]["variance_basis"] = config.odometry.variance_basis_m2_per_m;
+  node["odometry"]["slip_correlation"] = config.odometry.slip_correlation;
   node["odometry"]["radius_error"] = config.odometry.radius_error;
   node["odometry"]["radius_error"].SetStyle(YAML::EmitterStyle::Flow);
   node["odometry"]["steering_offset_error"] = config.odometry.steering_offset_error_rad;
@@ -354,7 +356,13 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   }
   const MapReader tracker = r.map("tracker");
   tracker.requireOnly({"delay", "delay_compensation", "rate", "systematic_std", "uncalibrated_std",
-                       "lever_arm", "max_lead"});
+                       "lever_arm", "max_lead", "calibration"});
+  if (tracker.has("calibration")) {
+    const YAML::Node table = root["tracker"]["calibration"];
+    config.tracker_calibration =
+        table.IsScalar() ? readTrackerCalibration(table.as<std::string>())
+                         : trackerCalibrationFromYaml(table, source + ": tracker.calibration");
+  }
   tracker.read("delay", f.tracker_delay_s);
   tracker.read("delay_compensation", f.delay_compensation);
   if (tracker.has("rate")) {
@@ -407,7 +415,8 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
     }
   }
   const MapReader odo = r.map("odometry");
-  odo.requireOnly({"variance_basis"});
+  odo.requireOnly({"variance_basis", "wheel_correlation"});
+  odo.read("wheel_correlation", config.odometry.wheel_correlation);
   odo.read("variance_basis", config.odometry.variance_basis_m2_per_m);
   if (config.odometry.variance_basis_m2_per_m < 0.0) {
     throw ConfigError(source, "odometry.variance_basis", "must be >= 0");

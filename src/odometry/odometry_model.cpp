@@ -11,6 +11,11 @@ OdometryModel::OdometryModel(const Platform& platform, KinematicsMethod method,
   if (!std::isfinite(noise.variance_basis_m2_per_m) || noise.variance_basis_m2_per_m < 0.0) {
     throw std::invalid_argument("odometry variance_basis must be a finite number >= 0 [m^2/m]");
   }
+  const double rho_min = -1.0 / std::max(1, platform.moduleCount() - 1);
+  if (!(noise.wheel_correlation >= rho_min && noise.wheel_correlation <= 1.0)) {
+    throw std::invalid_argument("odometry wheel_correlation must be within [" +
+                                std::to_string(rho_min) + ", 1]");
+  }
 }
 
 Eigen::Matrix<double, 3, kMaxModules> OdometryModel::incrementJacobian(
@@ -36,12 +41,21 @@ OdometryIncrement OdometryModel::increment(const OdometrySample& previous,
   // C_inc = J C_ds J^T, C_ds = Vo diag(|ds_i|) (3.5-3.7), without forming d.
   Eigen::Vector3d increment = Eigen::Vector3d::Zero();
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  // With correlation rho: C = (1 - rho) sum_i v_i J_i J_i^T + rho g g^T, g = sum_i sqrt(v_i) J_i.
+  const double rho = noise_.wheel_correlation;
+  Eigen::Vector3d common = Eigen::Vector3d::Zero();
   for (int i = 0; i < platform_.moduleCount(); ++i) {
     const ModuleChord chord = moduleChord(platform_.modules[i], previous, current, i, directions);
     const Eigen::Vector3d J_i = jacobianColumn(i, chord.ux, chord.uy);
     increment.noalias() += J_i * chord.rolled_m;
-    C.noalias() += (noise_.variance_basis_m2_per_m * std::abs(chord.rolled_m)) * J_i *
-                   J_i.transpose();
+    const double v_i = noise_.variance_basis_m2_per_m * std::abs(chord.rolled_m);
+    C.noalias() += v_i * J_i * J_i.transpose();
+    if (rho != 0.0) {
+      common.noalias() += std::sqrt(v_i) * J_i;
+    }
+  }
+  if (rho != 0.0) {
+    C = (1.0 - rho) * C + rho * common * common.transpose();
   }
   OdometryIncrement out;
   out.increment = Increment2::fromVector(increment);

@@ -71,6 +71,23 @@ std::vector<GyroSample> simulateGyro(const SimulatorConfig& config,
   return out;
 }
 
+std::vector<GyroSample> simulateStandstillGyro(const SimulatorConfig& config, double duration_s) {
+  const GyroTruth& g = config.gyro;
+  const bool noisy = config.noise != NoiseLevel::kNone;
+  const double drift = noisy ? g.drift_radps : 0.0;
+  const double dt = 1.0 / config.odometry_rate_hz;
+  const double variance = noisy ? g.time_variance_rad2_per_s * dt : 0.0;
+  RandomStream stream(config.seed, NoiseSource::kGyro);
+  const auto n = static_cast<std::size_t>(std::floor(duration_s * config.odometry_rate_hz)) + 1;
+  std::vector<GyroSample> out;
+  out.reserve(n);
+  out.push_back({0.0, drift});
+  for (std::size_t k = 1; k < n; ++k) {
+    out.push_back({static_cast<double>(k) * dt, drift + stream.normal(variance) / dt});
+  }
+  return out;
+}
+
 std::vector<TrackerSample> simulateTracker(const SimulatorConfig& config,
                                            const std::vector<TimedPose>& groundtruth) {
   const TrackerTruth& tr = config.tracker;

@@ -73,6 +73,7 @@ class PlatformSimulation {
         plan_(plan),
         errors_(activeErrors(config)),
         slip_(config.seed, NoiseSource::kWheelSlip),
+        slip_common_(config.seed, NoiseSource::kWheelSlipCommon),
         pose_(config.T_world_platform_start),
         dt_(1.0 / (config.odometry_rate_hz * config.substeps)) {
     if (config.wheels == WheelMode::kAdmissible) {
@@ -144,6 +145,8 @@ class PlatformSimulation {
     const Twist2 command = plan_.twistAt(t_mid);
     std::array<double, kMaxModules> true_angle{};
     std::array<double, kMaxModules> rolling_speed{};
+    const double rho = config_.odometry.slip_correlation;
+    const double common = rho > 0.0 ? slip_common_.normal(1.0) : 0.0;  // shared by all wheels
     for (int i = 0; i < moduleCount(); ++i) {
       const ModuleCommand cmd = moduleCommand(module(i), command, believedAngle(i));
       moveSteering(i, cmd.angle_rad);
@@ -154,7 +157,13 @@ class PlatformSimulation {
       true_angle[i] = believedAngle(i) + errors_.angle_error[i];
       // Random slip: the encoder's distance differs from the floor's by N(0, Vo |ds|).
       const double ds = std::abs(rolling_speed[i]) * dt_;
-      states_[i].slip_rad += slip_.normal(errors_.variance_basis * ds) / r;
+      // (Drawn only when the variance is positive, as before the common part existed, so
+      // seeds keep their runs.)
+      const double variance = errors_.variance_basis * ds;
+      if (variance > 0.0) {
+        const double own = std::sqrt(1.0 - rho) * slip_.normal(1.0);
+        states_[i].slip_rad += std::sqrt(variance) * (own + std::sqrt(rho) * common) / r;
+      }
     }
     const Twist2 truth = floorTwist(config_.platform, config_.floor, true_angle.data(),
                                     rolling_speed.data());
@@ -182,6 +191,7 @@ class PlatformSimulation {
   const MotionPlan& plan_;
   ActiveErrors errors_;
   RandomStream slip_;
+  RandomStream slip_common_;
   Pose2 pose_;
   double dt_;
   std::array<ModuleState, kMaxModules> states_{};

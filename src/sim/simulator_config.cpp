@@ -53,6 +53,9 @@ void SimulatorConfig::validate() const {
   requirePerModule(odometry.radius_error, platform.moduleCount(), "odometry.radius_error");
   requirePerModule(odometry.steering_offset_error_rad, platform.moduleCount(),
                    "odometry.steering_offset_error");
+  if (!(odometry.slip_correlation >= 0.0 && odometry.slip_correlation <= 1.0)) {
+    throw std::invalid_argument("simulator: odometry.slip_correlation must be within [0, 1]");
+  }
   requirePositive(gyro.scale, "gyro.scale");
   if (!std::isfinite(gyro.drift_radps)) {
     throw std::invalid_argument("simulator: gyro.drift must be finite");
@@ -71,9 +74,9 @@ void SimulatorConfig::validate() const {
 
 DistortionSources defaultDistortionSources() {
   DistortionSources sources;
-  sources[0] = {{5.6, 0.4}, {-0.05, 0.03}, 1.3};
-  sources[1] = {{-0.6, 4.2}, {0.04, 0.045}, 1.6};
-  sources[2] = {{2.2, 5.7}, {0.01, -0.05}, 1.2};
+  sources[0] = {{5.6, 0.4}, {-0.07, 0.045}, 1.3};
+  sources[1] = {{-0.6, 4.2}, {0.06, 0.065}, 1.6};
+  sources[2] = {{2.2, 5.7}, {0.015, -0.07}, 1.2};
   return sources;
 }
 

@@ -52,6 +52,8 @@ struct FixResult {
   FixOutcome outcome = FixOutcome::kApplied;
   double nis = 0.0;
   Eigen::Vector2d innovation = Eigen::Vector2d::Zero();
+  /// World-frame platform velocity over the step the fix was applied at [m/s].
+  Eigen::Vector2d velocity_world = Eigen::Vector2d::Zero();
   std::size_t steps_repropagated = 0;
 };
 

@@ -4,6 +4,8 @@
 #include <optional>
 #include <string>
 
+#include <yaml-cpp/yaml.h>
+
 #include "omniloc/calibration/tracker_survey_calibration.hpp"
 
 namespace omniloc::io {
@@ -17,6 +19,9 @@ struct TrackerCalibrationFile {
 };
 
 TrackerCalibrationFile readTrackerCalibration(const std::string& path);
+/// The same from a YAML node (the `tracker.calibration` map of an estimator config); `source`
+/// names it in errors.
+TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const std::string& source);
 void writeTrackerCalibration(const std::string& path, const TrackerSurveyCalibration& calibration);
 
 }  // namespace omniloc::io

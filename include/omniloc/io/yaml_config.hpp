@@ -10,6 +10,7 @@
 #include <string>
 
 #include "omniloc/estimator/estimator.hpp"
+#include "omniloc/io/tracker_calibration_file.hpp"
 #include "omniloc/odometry/odometry_model.hpp"
 #include "omniloc/sim/simulator_config.hpp"
 
@@ -40,6 +41,9 @@ struct EstimatorConfig {
   /// tracker.systematic_std: overrides the residual the calibration table states (if any);
   /// a table without one, and no key, gives the thesis's 3 cm.
   std::optional<double> tracker_systematic_std_m;
+  /// tracker.calibration: a table (as in tracker_calibration.yaml) or the path of one; it
+  /// replaces the run's own table.
+  std::optional<TrackerCalibrationFile> tracker_calibration;
 };
 EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::string& source);
 

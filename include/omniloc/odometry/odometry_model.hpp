@@ -7,10 +7,14 @@
 
 namespace omniloc {
 
-/// Random error of the rolled distances (eq. 3.4): var(ds_i) = variance_basis * |ds_i|,
-/// independent between wheels (3.5).
+/// Random error of the rolled distances (eq. 3.4): var(ds_i) = variance_basis * |ds_i|.
+/// The thesis took the wheels as independent (3.5); its own data said they are not (Tables 3.1,
+/// 3.2). wheel_correlation rho gives every pair of wheels the correlation rho:
+/// C_ds = Vo D^1/2 ((1 - rho) I + rho 1 1^T) D^1/2, D = diag(|ds_i|). rho = 0 is (3.5); it must
+/// lie in [-1/(N-1), 1] for C_ds to be a covariance.
 struct OdometryNoise {
   double variance_basis_m2_per_m = 1.4e-4;  ///< Vo [m^2/m], the thesis's implemented value
+  double wheel_correlation = 0.0;           ///< rho, common-mode correlation between wheels
 };
 
 struct OdometryIncrement {

@@ -12,6 +12,7 @@ enum class NoiseSource : std::uint64_t {
   kGyro = 2,
   kTrackerNoise = 3,
   kTrackerSurvey = 4,
+  kWheelSlipCommon = 5,
 };
 
 /// A reproducible normal generator for one noise source of one seed.

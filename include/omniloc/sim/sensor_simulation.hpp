@@ -15,6 +15,10 @@ namespace omniloc {
 std::vector<GyroSample> simulateGyro(const SimulatorConfig& config,
                                      const std::vector<TimedPose>& groundtruth);
 
+/// A gyro standing still for duration_s at the odometry rate, without simulating the platform:
+/// what a multi-hour drift log needs.
+std::vector<GyroSample> simulateStandstillGyro(const SimulatorConfig& config, double duration_s);
+
 /// Tracker fixes at rate_hz: the distorted true position plus correlated noise, stamped with
 /// the arrival time (measurement time + delay); fixes arriving after the run are dropped.
 std::vector<TrackerSample> simulateTracker(const SimulatorConfig& config,

@@ -48,6 +48,8 @@ struct FloorModel {
 /// Odometry errors. Systematic terms apply only with NoiseLevel::kDefault.
 struct OdometryErrors {
   double variance_basis_m2_per_m = 1.4e-4;  ///< Vo of the random slip (3.4)
+  /// rho: the slips of all wheels share this correlation (a common-mode part), in [0, 1].
+  double slip_correlation = 0.0;
   /// True radius = nominal * (1 + radius_error[i]); one entry per module (or empty: none).
   /// The default puts the right-hand modules (WM1, WM4) 0.3 % above the left-hand ones: the
   /// heading drift of about 0.5 deg per metre that the thesis's AWC circles show (Table 2.1b).
@@ -84,8 +86,8 @@ DistortionSources defaultDistortionSources();
 /// the edges of the 5 m x 5 m area, a few mm near its centre.
 struct TrackerDistortion {
   Eigen::Vector2d centre_m{2.5, 2.5};
-  double scale_error = 0.008;
-  double rotation_rad = 0.005;
+  double scale_error = 0.012;
+  double rotation_rad = 0.008;
   DistortionSources sources = defaultDistortionSources();
   Eigen::Vector2d apply(const Eigen::Vector2d& p_world) const;
 };
@@ -116,6 +118,7 @@ struct SimulatorConfig {
   OdometryErrors odometry;
   GyroTruth gyro;
   TrackerTruth tracker;
+  bool simulate_odometry = true;  ///< false: a gyro-only standstill (fast, for long logs)
   bool simulate_gyro = false;
   bool simulate_tracker = false;
 

@@ -1,0 +1,323 @@
+// `omniloc calibrate WHAT INPUTS...`: the thesis's Chapter 3 procedures as tools. Each prints a
+// report laid out like the thesis's tables, writes an estimator YAML (--out) that
+// `omniloc estimate --config` reads, and with --json prints one JSON object.
+
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "omniloc/calibration/tracker_delay.hpp"
+#include "omniloc/commands.hpp"
+#include "omniloc/experiments/calibration_runs.hpp"
+#include "omniloc/geometry/angle.hpp"
+#include "omniloc/io/csv.hpp"
+#include "omniloc/io/tracker_calibration_file.hpp"
+
+namespace omniloc::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string num(double v) { return std::isfinite(v) ? io::formatNumber(v) : "null"; }
+
+std::string line(const char* format, ...) __attribute__((format(printf, 1, 2)));
+std::string line(const char* format, ...) {
+  char buffer[512];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buffer, sizeof buffer, format, args);
+  va_end(args);
+  return buffer;
+}
+
+struct Output {
+  YAML::Node yaml{YAML::NodeType::Map};
+  std::string json;
+  std::string report;  ///< markdown
+};
+
+void requireInputs(const CalibrateOptions& o, std::size_t at_least, const char* what) {
+  if (o.inputs.size() < at_least) {
+    throw std::invalid_argument("calibrate " + o.what + ": needs at least " +
+                                std::to_string(at_least) + " " + what + ", got " +
+                                std::to_string(o.inputs.size()));
+  }
+}
+
+Output calibrateOdometryRuns(const CalibrateOptions& o) {
+  requireInputs(o, 2, "run directories");
+  std::optional<KinematicsMethod> kinematics;
+  if (!o.kinematics.empty()) {
+    kinematics = parseKinematicsMethod(o.kinematics);
+  }
+  std::vector<OdometryRun> runs;
+  int modules = 4;
+  for (const std::string& dir : o.inputs) {
+    runs.push_back(odometryRunFromDirectory(dir, kinematics));
+    modules = io::readRunInfo(dir).platform.moduleCount();
+  }
+  const OdometryCalibration c = calibrateOdometry(runs, modules);
+  Output out;
+  std::ostringstream r;
+  r << "# Odometry calibration (thesis Tables 3.1, 3.2)\n\n"
+    << "End-pose errors, true minus dead reckoning, in the platform frame (Appendix A).\n\n"
+    << "| series | runs | axis | mean | variance | std | m2 | Vo from axis |\n"
+       "|---|---|---|---|---|---|---|---|\n";
+  for (const OdometrySeriesResult& s : c.series) {
+    const ErrorMoments* m[] = {&s.e_long, &s.e_lat, &s.e_psi};
+    const char* axis[] = {"e_long [m]", "e_lat [m]", "e_psi [rad]"};
+    for (int a = 0; a < 3; ++a) {
+      r << line("| %s | %d | %s | %.4g | %.4g | %.4g | %.4g | %.4g |\n", s.series.c_str(), s.runs,
+                axis[a], m[a]->mean, m[a]->variance, m[a]->std, m[a]->m2, s.Vo_axis(a));
+    }
+  }
+  r << "\nMeasured m2 against the model's variance: diagonal model (3.5) with Vo = "
+    << num(c.Vo) << ", and the correlated model fitted to all axes (Vo = " << num(c.Vo_correlated)
+    << ", wheel correlation rho = " << num(c.wheel_correlation) << ").\n\n"
+    << "| series | axis | measured m2 | diagonal model | ratio | correlated model | ratio |\n"
+       "|---|---|---|---|---|---|---|\n";
+  for (const OdometrySeriesResult& s : c.series) {
+    const char* axis[] = {"long", "lat", "psi"};
+    for (int a = 0; a < 3; ++a) {
+      r << line("| %s | %s | %.4g | %.4g | %.3g | %.4g | %.3g |\n", s.series.c_str(), axis[a],
+                s.measured_m2(a), s.model_independent(a),
+                s.model_independent(a) / s.measured_m2(a), s.model_correlated(a),
+                s.model_correlated(a) / s.measured_m2(a));
+    }
+  }
+  r << "\nVo pooled over all runs: from e_long " << num(c.Vo_long) << ", from e_lat "
+    << num(c.Vo_lat) << ", from e_psi " << num(c.Vo_psi)
+    << " m^2/m. The thesis chose the lateral value; so does this tool.\n";
+  out.report = r.str();
+  const bool correlated = o.model == "correlated";
+  if (!correlated && o.model != "independent") {
+    throw std::invalid_argument("--model must be independent or correlated");
+  }
+  out.yaml["odometry"]["variance_basis"] = correlated ? c.Vo_correlated : c.Vo;
+  out.yaml["odometry"]["wheel_correlation"] = correlated ? c.wheel_correlation : 0.0;
+  out.json = "{\"Vo\": " + num(c.Vo) + ", \"Vo_long\": " + num(c.Vo_long) + ", \"Vo_lat\": " +
+             num(c.Vo_lat) + ", \"Vo_psi\": " + num(c.Vo_psi) + ", \"Vo_correlated\": " +
+             num(c.Vo_correlated) + ", \"wheel_correlation\": " + num(c.wheel_correlation) +
+             ", \"runs\": " + std::to_string(runs.size()) + "}";
+  return out;
+}
+
+Output calibrateGyroStaticLog(const CalibrateOptions& o) {
+  requireInputs(o, 1, "run directory");
+  std::vector<GyroSample> samples = io::readGyro((fs::path(o.inputs[0]) / "gyro.csv").string());
+  const GyroStaticCalibration c = calibrateGyroStatic(samples, o.segment_s, o.warmup_s);
+  Output out;
+  std::ostringstream r;
+  r << "# Gyro standstill (thesis eq. 3.17)\n\nOmega = alpha + beta t + eps per segment of "
+    << num(o.segment_s) << " s after a warm-up of " << num(o.warmup_s) << " s; dt_g = "
+    << num(c.sample_interval_s) << " s.\n\n| segment | start [s] | samples | alpha [deg/h] | "
+       "beta [deg/h^2] | sigma^2 [(rad/s)^2] |\n|---|---|---|---|---|---|\n";
+  for (std::size_t k = 0; k < c.segments.size(); ++k) {
+    const GyroSegment& s = c.segments[k];
+    r << line("| %zu | %.0f | %zu | %.2f | %.3g | %.4g |\n", k + 1, s.t_start_s, s.samples,
+              radToDeg(s.alpha_radps) * 3600.0, radToDeg(s.beta_radps2) * 3600.0 * 3600.0,
+              s.sigma2);
+  }
+  r << "\nDrift " << num(radToDeg(c.drift_radps) * 3600.0) << " deg/h (" << num(c.drift_radps)
+    << " rad/s); Vdot_g = sigma^2 dt_g = " << num(c.time_variance_rad2_per_s) << " rad^2/s.\n";
+  out.report = r.str();
+  out.yaml["gyro"]["drift"] = c.drift_radps;
+  out.yaml["gyro"]["time_variance"] = c.time_variance_rad2_per_s;
+  out.json = "{\"drift\": " + num(c.drift_radps) + ", \"time_variance\": " +
+             num(c.time_variance_rad2_per_s) + ", \"segments\": " +
+             std::to_string(c.segments.size()) + "}";
+  return out;
+}
+
+GyroScaleCalibration gyroTurns(const CalibrateOptions& o, double time_variance, int min_runs) {
+  std::vector<GyroTurn> turns;
+  for (const std::string& dir : o.inputs) {
+    turns.push_back(gyroTurnFromDirectory(dir));
+  }
+  return calibrateGyroScale(turns, time_variance, min_runs);
+}
+
+Output calibrateGyroScaleRuns(const CalibrateOptions& o) {
+  requireInputs(o, 1, "circle run");
+  const GyroScaleCalibration c = gyroTurns(o, GyroParameters{}.time_variance_rad2_per_s, 1);
+  Output out;
+  std::ostringstream r;
+  r << "# Gyro scale (thesis eq. 3.18, Table 3.3)\n\nKg = gyro heading change (drift removed, "
+       "drift from the standstill before each run) / true heading change.\n\n"
+       "| series | runs | Kg mean | Kg std |\n|---|---|---|---|\n";
+  for (const GyroScaleSeries& s : c.series) {
+    r << line("| %s | %d | %.5f | %.2g |\n", s.label.c_str(), s.runs, s.mean_scale, s.std_scale);
+  }
+  r << "\nKg = " << num(c.scale) << ", correction factor CF = 1/Kg = " << num(c.correction_factor)
+    << ".\n";
+  out.report = r.str();
+  out.yaml["gyro"]["scale"] = c.scale;
+  out.json = "{\"scale\": " + num(c.scale) + ", \"correction_factor\": " +
+             num(c.correction_factor) + "}";
+  return out;
+}
+
+Output calibrateGyroNoiseRuns(const CalibrateOptions& o, const io::EstimatorConfig& config) {
+  requireInputs(o, 2, "circle runs");
+  const double vdot = config.fusion.gyro.time_variance_rad2_per_s;
+  const GyroScaleCalibration c = gyroTurns(o, vdot, 2);
+  bool any = false;
+  for (const GyroScaleSeries& s : c.series) {
+    any = any || s.runs >= 2;
+  }
+  if (!any) {
+    throw std::invalid_argument("calibrate gyro-noise: every series has a single run; a variance "
+                                "needs at least 2 runs of one direction and yaw rate");
+  }
+  Output out;
+  std::ostringstream r;
+  r << "# Gyro rate noise (thesis eqs. 3.19-3.20, Table 3.4)\n\nEnd-heading error of the gyro "
+       "alone, scale corrected by each series' mean Kg; Vbar_g = (V_g - Vdot_g (T + T^2 / "
+       "T_standstill)) / |dpsi| with Vdot_g = "
+    << num(vdot) << " rad^2/s.\n\n| series | runs | mean [rad] | variance | std [rad] | Vbar_g |\n"
+                    "|---|---|---|---|---|---|\n";
+  for (const GyroScaleSeries& s : c.series) {
+    r << line("| %s | %d | %.4g | %.4g | %.4g | %.4g |\n", s.label.c_str(), s.runs,
+              s.mean_heading_error_rad, s.heading_error_variance, s.heading_error_std,
+              s.rate_variance_rad2_per_rad);
+  }
+  r << "\nVbar_g = " << num(c.rate_variance_rad2_per_rad) << " rad^2/rad.\n";
+  out.report = r.str();
+  out.yaml["gyro"]["rate_variance"] = c.rate_variance_rad2_per_rad;
+  out.json = "{\"rate_variance\": " + num(c.rate_variance_rad2_per_rad) + "}";
+  return out;
+}
+
+Output calibrateTrackerSurvey(const CalibrateOptions& o) {
+  requireInputs(o, 1, "survey run directory");
+  const io::SurveyFile survey = io::readSurvey((fs::path(o.inputs[0]) / "survey.csv").string());
+  const TrackerSurveyCalibration c =
+      calibrateTrackerSurvey(survey.xs, survey.ys, survey.grid_points, survey.check_points);
+  Output out;
+  std::ostringstream r;
+  r << "# Tracker calibration table (thesis 3.3)\n\n" << survey.xs.size() << " x "
+    << survey.ys.size() << " grid, " << survey.check_points.size()
+    << " check points. RMS error of the readings: raw " << num(c.rms_raw_m) << " m, corrected "
+    << num(c.rms_corrected_m) << " m; residual systematic error per axis " << num(c.residual_std_m)
+    << " m.\n\nResidual error map (mean corrected reading minus true position at each check "
+       "point, mm):\n\n| x [m] | y [m] | dx [mm] | dy [mm] |\n|---|---|---|---|\n";
+  for (std::size_t k = 0; k < c.check_residuals.size(); ++k) {
+    r << line("| %.2f | %.2f | %.2f | %.2f |\n", survey.check_points[k].p_true.x(),
+              survey.check_points[k].p_true.y(), c.check_residuals[k].x() * 1e3,
+              c.check_residuals[k].y() * 1e3);
+  }
+  out.report = r.str();
+  YAML::Node table;
+  for (double x : c.grid.xs) {
+    table["xs"].push_back(x);
+  }
+  for (double y : c.grid.ys) {
+    table["ys"].push_back(y);
+  }
+  table["xs"].SetStyle(YAML::EmitterStyle::Flow);
+  table["ys"].SetStyle(YAML::EmitterStyle::Flow);
+  for (std::size_t k = 0; k < c.grid.measured.size(); ++k) {
+    YAML::Node m;
+    m.push_back(c.grid.measured[k].x());
+    m.push_back(c.grid.measured[k].y());
+    m.SetStyle(YAML::EmitterStyle::Flow);
+    table["measured"].push_back(m);
+    const Eigen::Matrix2d& C = c.grid.covariance[k];
+    YAML::Node cov;
+    cov.push_back(C(0, 0));
+    cov.push_back(C(0, 1));
+    cov.push_back(C(1, 1));
+    cov.SetStyle(YAML::EmitterStyle::Flow);
+    table["covariance"].push_back(cov);
+  }
+  if (!c.check_residuals.empty()) {
+    table["residual_std"] = c.residual_std_m;
+  }
+  out.yaml["tracker"]["calibration"] = table;
+  out.json = "{\"rms_raw\": " + num(c.rms_raw_m) + ", \"rms_corrected\": " +
+             num(c.rms_corrected_m) + ", \"residual_std\": " + num(c.residual_std_m) + "}";
+  return out;
+}
+
+Output calibrateTrackerDelayRun(const CalibrateOptions& o) {
+  requireInputs(o, 1, "run directory with odometry, gyro and tracker");
+  const fs::path dir(o.inputs[0]);
+  const io::RunInfo info = io::readRunInfo(dir.string());
+  RunSamples samples;
+  samples.odometry =
+      io::readOdometry((dir / "odometry.csv").string(), info.platform.moduleCount());
+  samples.gyro = io::readGyro((dir / "gyro.csv").string());
+  samples.tracker = io::readTracker((dir / "tracker.csv").string());
+  std::optional<TrackerCalibration> table;
+  if (fs::exists(dir / "tracker_calibration.yaml")) {
+    const io::TrackerCalibrationFile f =
+        io::readTrackerCalibration((dir / "tracker_calibration.yaml").string());
+    table.emplace(f.grid, f.residual_std_m.value_or(0.03));
+  }
+  const TrackerDelayEstimate d =
+      trackerDelayFromRun(info, samples, table, o.delay_min_s, o.delay_max_s);
+  Output out;
+  std::ostringstream r;
+  r << "# Tracker delay\n\nThe calibrated tracker track aligned with the odometry + gyro dead "
+       "reckoning around each start and stop of the platform, under the best similarity "
+       "transform per window (which absorbs drift, heading and scale errors); tau scanned over ["
+    << num(o.delay_min_s) << ", " << num(o.delay_max_s) << "] s: tau = " << num(d.delay_s)
+    << " s (" << d.windows_used << " windows, " << d.fixes_used << " fixes, RMS residual "
+    << num(d.rms_residual_m) << " m).\n";
+  out.report = r.str();
+  out.yaml["tracker"]["delay"] = d.delay_s;
+  out.json = "{\"delay\": " + num(d.delay_s) + "}";
+  return out;
+}
+
+}  // namespace
+
+int runCalibrate(const CalibrateOptions& o) {
+  try {
+    io::EstimatorConfig config;
+    if (!o.config.empty()) {
+      config = io::estimatorConfigFromYaml(io::loadYamlFile(o.config), o.config);
+    }
+    Output out;
+    if (o.what == "odometry") {
+      out = calibrateOdometryRuns(o);
+    } else if (o.what == "gyro-static") {
+      out = calibrateGyroStaticLog(o);
+    } else if (o.what == "gyro-scale") {
+      out = calibrateGyroScaleRuns(o);
+    } else if (o.what == "gyro-noise") {
+      out = calibrateGyroNoiseRuns(o, config);
+    } else if (o.what == "tracker") {
+      out = calibrateTrackerSurvey(o);
+    } else if (o.what == "tracker-delay") {
+      out = calibrateTrackerDelayRun(o);
+    } else {
+      throw std::invalid_argument("unknown calibration '" + o.what +
+                                  "' (odometry, gyro-static, gyro-scale, gyro-noise, tracker, "
+                                  "tracker-delay)");
+    }
+    YAML::Emitter emitter;
+    emitter << YAML::Comment("omniloc calibrate " + o.what + ": read by omniloc estimate --config")
+            << out.yaml;
+    io::writeFileAtomically(o.out, std::string(emitter.c_str()) + "\n");
+    if (!o.report.empty()) {
+      io::writeFileAtomically(o.report, out.report);
+    }
+    if (o.json) {
+      std::cout << out.json << "\n";
+    } else {
+      std::cout << out.report;
+    }
+    std::cerr << "omniloc calibrate " << o.what << " -> " << o.out << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "omniloc: error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace omniloc::cli

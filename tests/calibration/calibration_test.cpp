@@ -1,0 +1,192 @@
+// The calibration procedures recover what the simulator was given.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "omniloc/calibration/gyro_calibration.hpp"
+#include "omniloc/calibration/odometry_calibration.hpp"
+#include "omniloc/calibration/tracker_delay.hpp"
+#include "omniloc/experiments/calibration_runs.hpp"
+#include "omniloc/geometry/angle.hpp"
+#include "support/statistics.hpp"
+
+namespace omniloc {
+
+namespace {
+
+SimulatedRunFiles simulateRun(const ScenarioSpec& spec, SimulatorConfig config, std::uint64_t seed) {
+  config.seed = seed;
+  return simulateScenario(spec, config);
+}
+
+/// The calibration input of one simulated run, through the same code as run directories.
+OdometryRun odometryRun(const SimulatedRunFiles& files) {
+  EstimateOptions options;
+  options.initial_pose = files.info.initial_pose;
+  options.odometry = {1.0, 0.0};
+  const EstimateResult ind = estimateOdometry(files.info.platform, files.run.odometry, options);
+  options.odometry = {1.0, 1.0};
+  const EstimateResult com = estimateOdometry(files.info.platform, files.run.odometry, options);
+  const PlatformFrameError e = platformFrameError(files.run.groundtruth.back().T_world_platform,
+                                                  ind.rows.back().T_world_platform);
+  OdometryRun run;
+  run.series = seriesLabel(files.info);
+  run.straight = run.series.rfind("straight", 0) == 0;
+  run.end_error = {e.longitudinal_m, e.lateral_m, e.heading_rad};
+  const double heading = ind.rows.back().T_world_platform.heading();
+  run.P_independent = covarianceInPlatformFrame(ind.rows.back().covariance, heading);
+  run.P_common = covarianceInPlatformFrame(com.rows.back().covariance, heading);
+  return run;
+}
+
+}  // namespace
+
+TEST(OdometryCalibration, RecoversVoFromTheLateralMomentsOfStraightRuns) {
+  ScenarioSpec spec;
+  spec.kind = "straight";
+  spec.length_m = 4.0;
+  spec.speed_mps = 0.2;
+  SimulatorConfig config;
+  config.noise = NoiseLevel::kRandom;
+  config.wheels = WheelMode::kAdmissible;
+  constexpr int kRuns = 200;
+  std::vector<OdometryRun> runs;
+  for (int s = 0; s < kRuns; ++s) {
+    runs.push_back(odometryRun(simulateRun(spec, config, 5000 + s)));
+  }
+  const OdometryCalibration c = calibrateOdometry(runs, 4);
+  // m2 of n normal errors: relative std sqrt(2 / n).
+  const double bound = testing::kZ999 * std::sqrt(2.0 / kRuns);
+  EXPECT_NEAR(c.Vo_lat / 1.4e-4, 1.0, bound) << c.Vo_lat;
+  EXPECT_NEAR(c.Vo_psi / 1.4e-4, 1.0, bound) << c.Vo_psi;
+  EXPECT_NEAR(c.Vo_long / 1.4e-4, 1.0, bound) << c.Vo_long;
+  EXPECT_DOUBLE_EQ(c.Vo, c.Vo_lat);
+}
+
+TEST(OdometryCalibration, FindsCorrelatedWheelErrorsAndTheirModelFitsTheCircle) {
+  // The slip shares a common-mode part: the diagonal model mispredicts the axes, the
+  // correlated fit recovers rho and predicts them.
+  SimulatorConfig config;
+  config.noise = NoiseLevel::kRandom;
+  config.wheels = WheelMode::kAdmissible;
+  config.odometry.slip_correlation = 0.6;
+  ScenarioSpec straight;
+  straight.kind = "straight";
+  straight.length_m = 4.0;
+  ScenarioSpec circle;
+  circle.kind = "circle";
+  circle.radius_m = 1.0;
+  std::vector<OdometryRun> runs;
+  constexpr int kRuns = 120;
+  for (int s = 0; s < kRuns; ++s) {
+    runs.push_back(odometryRun(simulateRun(straight, config, 7000 + s)));
+    runs.push_back(odometryRun(simulateRun(circle, config, 8000 + s)));
+  }
+  const OdometryCalibration c = calibrateOdometry(runs, 4);
+  EXPECT_NEAR(c.wheel_correlation, 0.6, 0.15);
+  EXPECT_NEAR(c.Vo_correlated / 1.4e-4, 1.0, 0.25);
+  const double bound = testing::kZ999 * std::sqrt(2.0 / kRuns);
+  for (const OdometrySeriesResult& s : c.series) {
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_NEAR(s.model_correlated(a) / s.measured_m2(a), 1.0, 1.5 * bound) << s.series << " " << a;
+    }
+  }
+  // On the straight, the diagonal model (Vo from the lateral moment) under-predicts the
+  // longitudinal errors by (1 + 3 rho): the thesis's Table 3.1 finding, the other way round.
+  const auto straight_series = std::find_if(c.series.begin(), c.series.end(), [](const auto& s) {
+    return s.series.rfind("straight", 0) == 0;
+  });
+  ASSERT_NE(straight_series, c.series.end());
+  EXPECT_LT(straight_series->model_independent(0), 0.6 * straight_series->measured_m2(0));
+}
+
+TEST(OdometryCalibration, OneRunIsAnErrorNotANumber) {
+  OdometryRun run;
+  run.series = "one";
+  run.P_independent = Eigen::Matrix3d::Identity();
+  EXPECT_THROW(calibrateOdometry({run}, 4), std::invalid_argument);
+}
+
+TEST(GyroCalibration, StandstillRecoversDriftAndTimeVariance) {
+  SimulatorConfig config;
+  config.noise = NoiseLevel::kRandom;
+  config.seed = 21;
+  const std::vector<GyroSample> log = simulateStandstillGyro(config, 3.0 * 3600.0);
+  const GyroStaticCalibration c = calibrateGyroStatic(log, 1800.0, 1800.0);
+  ASSERT_EQ(c.segments.size(), 5u);
+  // Mean of n readings of variance Vdot/dt: std sqrt(Vdot / T).
+  const double T = 2.5 * 3600.0;
+  EXPECT_NEAR(c.drift_radps, config.gyro.drift_radps,
+              testing::kZ999 * std::sqrt(config.gyro.time_variance_rad2_per_s / T));
+  EXPECT_NEAR(c.time_variance_rad2_per_s / config.gyro.time_variance_rad2_per_s, 1.0, 0.01);
+  EXPECT_THROW(calibrateGyroStatic(log, 4.0 * 3600.0, 0.0), std::invalid_argument);
+}
+
+TEST(GyroCalibration, CirclesRecoverTheScale) {
+  SimulatorConfig config;
+  config.noise = NoiseLevel::kRandom;
+  config.wheels = WheelMode::kAdmissible;
+  config.simulate_gyro = true;
+  config.gyro.scale = 0.97;
+  ScenarioSpec circle;
+  circle.kind = "circle";
+  circle.radius_m = 1.0;
+  std::vector<GyroTurn> turns;
+  for (int s = 0; s < 10; ++s) {
+    circle.ccw = s % 2 == 0;
+    const SimulatedRunFiles f = simulateRun(circle, config, 300 + s);
+    // The same arithmetic gyroTurnFromDirectory does, on the in-memory run.
+    GyroTurn t;
+    double still = 0.0;
+    int n = 0;
+    const double t_motion = f.run.groundtruth[2500].t_s;  // 20 s standstill at 125 Hz
+    for (std::size_t k = 1; k < f.gyro.size(); ++k) {
+      if (f.gyro[k].t_s <= t_motion) {
+        still += f.gyro[k].rate_radps;
+        ++n;
+      } else {
+        t.raw_change_rad += f.gyro[k].rate_radps * (f.gyro[k].t_s - f.gyro[k - 1].t_s);
+      }
+    }
+    t.motion_s = f.gyro.back().t_s - t_motion;
+    t.raw_change_rad -= still / n * t.motion_s;
+    t.standstill_s = t_motion;
+    for (std::size_t k = 1; k < f.run.groundtruth.size(); ++k) {
+      t.true_change_rad += angleDifference(f.run.groundtruth[k].T_world_platform.heading(),
+                                           f.run.groundtruth[k - 1].T_world_platform.heading());
+    }
+    t.ccw = circle.ccw;
+    t.label = circle.ccw ? "ccw" : "cw";
+    turns.push_back(t);
+  }
+  const GyroScaleCalibration c = calibrateGyroScale(turns, config.gyro.time_variance_rad2_per_s);
+  // Per run Kg error: sqrt(Vbar 2 pi) / (2 pi) ~ 0.009; mean of 10 ~ 0.003.
+  EXPECT_NEAR(c.scale, 0.97, 0.01);
+  EXPECT_NEAR(c.correction_factor, 1.0 / c.scale, 1e-12);
+}
+
+TEST(TrackerDelay, RecoveredFromOneCircleWithinTenMilliseconds) {
+  SimulatorConfig config;
+  config.simulate_gyro = true;
+  config.simulate_tracker = true;
+  config.tracker.delay_s = 0.18;
+  ScenarioSpec circle;
+  circle.kind = "circle";
+  circle.radius_m = 1.75;
+  const SimulatedRunFiles f = simulateRun(circle, config, 31);
+  const RunSamples samples{f.run.odometry, f.gyro, f.tracker};
+  const TrackerCalibration table(f.tracker_calibration->grid, f.tracker_calibration->residual_std_m);
+  const TrackerDelayEstimate d = trackerDelayFromRun(f.info, samples, table, 0.0, 0.5);
+  EXPECT_NEAR(d.delay_s, 0.18, 0.01);
+  EXPECT_EQ(d.windows_used, 2);
+}
+
+TEST(TrackerDelay, RunWithoutStartOrStopCannotTell) {
+  std::vector<TimedPoint> track{{0.0, {0, 0}}, {10.0, {1, 0}}};
+  std::vector<TimedPoint> fixes{{5.0, {0.5, 0}}};
+  EXPECT_THROW(estimateTrackerDelay(track, fixes, {{4.0, 6.0}}, 0.0, 0.5), std::invalid_argument);
+}
+
+}  // namespace omniloc
