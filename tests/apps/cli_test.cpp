@@ -97,6 +97,83 @@ TEST(Cli, GridSurveyWritesTheSurveyAndItsTable) {
   EXPECT_TRUE(fs::exists(dir / "s" / "tracker_calibration.yaml"));
 }
 
+TEST(Cli, CalibrateWritesConfigsThatEstimateReads) {
+  const fs::path dir = scratch("calibrate");
+  std::string runs;
+  for (int s = 1; s <= 6; ++s) {
+    const std::string run_dir = (dir / ("r" + std::to_string(s))).string();
+    ASSERT_EQ(run("simulate --scenario circle --radius 1 --wheels awc --noise random --sensors "
+                  "odometry,gyro,tracker --seed " + std::to_string(s) + " --direction " +
+                  (s % 2 ? "ccw" : "cw") + " --out " + run_dir)
+                  .status,
+              0);
+    runs += " " + run_dir;
+  }
+  const std::string odo = (dir / "odometry.yaml").string();
+  const Result o = run("calibrate odometry" + runs + " --json --out " + odo + " --report " +
+                       (dir / "odometry.md").string());
+  ASSERT_EQ(o.status, 0) << o.output;
+  EXPECT_NE(o.output.find("\"Vo_lat\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "odometry.md"));
+  const std::string scale = (dir / "scale.yaml").string();
+  const Result g = run("calibrate gyro-scale" + runs + " --json --out " + scale);
+  ASSERT_EQ(g.status, 0) << g.output;
+  EXPECT_NE(g.output.find("\"correction_factor\""), std::string::npos);
+  const std::string noise = (dir / "noise.yaml").string();
+  ASSERT_EQ(run("calibrate gyro-noise" + runs + " --json --out " + noise).status, 0);
+  const std::string delay = (dir / "delay.yaml").string();
+  const Result d = run("calibrate tracker-delay " + (dir / "r1").string() + " --json --out " + delay);
+  ASSERT_EQ(d.status, 0) << d.output;
+  ASSERT_EQ(run("simulate --scenario grid-survey --out " + (dir / "survey").string()).status, 0);
+  const std::string table = (dir / "tracker.yaml").string();
+  const Result t = run("calibrate tracker " + (dir / "survey").string() + " --json --out " + table);
+  ASSERT_EQ(t.status, 0) << t.output;
+  EXPECT_NE(t.output.find("\"rms_corrected\""), std::string::npos);
+  // Every file at once, merged, into an estimate.
+  const std::string est = (dir / "e.csv").string();
+  const Result e = run("estimate " + (dir / "r2").string() + " --config " + odo + " --config " +
+                       scale + " --config " + noise + " --config " + delay + " --config " + table +
+                       " --out " + est);
+  ASSERT_EQ(e.status, 0) << e.output;
+  const Result j = run("evaluate " + (dir / "r2").string() + " " + est + " --json");
+  EXPECT_LT(std::stod(j.output.substr(j.output.find("\"rmse_position\": ") + 17)), 0.01);
+}
+
+TEST(Cli, CalibrationInputsThatCannotSupportAnEstimateAreErrors) {
+  const fs::path dir = scratch("calibrate_bad");
+  const std::string one = (dir / "one").string();
+  ASSERT_EQ(run("simulate --scenario straight --noise random --out " + one).status, 0);
+  const Result single = run("calibrate odometry " + one + " " + one + "_missing --out " +
+                            (dir / "x.yaml").string());
+  EXPECT_NE(single.status, 0);
+  const Result r1 = run("calibrate odometry " + one + " --out " + (dir / "x.yaml").string());
+  EXPECT_NE(r1.status, 0);
+  EXPECT_NE(r1.output.find("at least 2"), std::string::npos) << r1.output;
+  const std::string still = (dir / "still").string();
+  ASSERT_EQ(run("simulate --scenario standstill --duration 600 --sensors gyro --out " + still).status, 0);
+  const Result short_log = run("calibrate gyro-static " + still + " --out " + (dir / "g.yaml").string());
+  EXPECT_NE(short_log.status, 0);
+  EXPECT_NE(short_log.output.find("segment"), std::string::npos) << short_log.output;
+  const std::string survey = (dir / "survey").string();
+  ASSERT_EQ(run("simulate --scenario grid-survey --set tracker.survey_duration=1 --out " + survey).status, 0);
+  {
+    // Drop every reading of one grid point.
+    std::ifstream in(survey + "/survey.csv");
+    std::string text;
+    std::string l;
+    while (std::getline(in, l)) {
+      if (l.rfind("3,0,", 0) != 0) {
+        text += l + "\n";
+      }
+    }
+    in.close();
+    std::ofstream(survey + "/survey.csv") << text;
+  }
+  const Result hole = run("calibrate tracker " + survey + " --out " + (dir / "t.yaml").string());
+  EXPECT_NE(hole.status, 0);
+  EXPECT_NE(hole.output.find("grid point"), std::string::npos) << hole.output;
+}
+
 }  // namespace
 
 TEST(Cli, SimulateEstimateEvaluateNoiseFreeCircle) {
