@@ -154,8 +154,10 @@ GyroScaleCalibration calibrateGyroScale(const std::vector<GyroTurn>& turns,
       s.mean_heading_error_rad = e.mean;
       s.heading_error_variance = e.variance;
       s.heading_error_std = e.std;
+      // The errors are of corrected increments (raw / Kg); (3.16) is of raw ones: times Kg^2.
+      const double raw_variance = e.variance * s.mean_scale * s.mean_scale;
       s.rate_variance_rad2_per_rad =
-          (e.variance - time_variance_rad2_per_s * (mean_motion + mean_drift_term)) / mean_change;
+          (raw_variance - time_variance_rad2_per_s * (mean_motion + mean_drift_term)) / mean_change;
       vbar_weighted += s.rate_variance_rad2_per_rad * s.runs;
       vbar_runs += s.runs;
     }

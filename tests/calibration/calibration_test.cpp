@@ -124,47 +124,66 @@ TEST(GyroCalibration, StandstillRecoversDriftAndTimeVariance) {
   EXPECT_THROW(calibrateGyroStatic(log, 4.0 * 3600.0, 0.0), std::invalid_argument);
 }
 
-TEST(GyroCalibration, CirclesRecoverTheScale) {
+namespace {
+
+/// The same arithmetic gyroTurnFromDirectory does, on an in-memory run with 20 s of standstill.
+GyroTurn turnOf(const SimulatedRunFiles& f, bool ccw) {
+  GyroTurn t;
+  double still = 0.0;
+  int n = 0;
+  const double t_motion = f.run.groundtruth[2500].t_s;  // 20 s at 125 Hz
+  for (std::size_t k = 1; k < f.gyro.size(); ++k) {
+    if (f.gyro[k].t_s <= t_motion) {
+      still += f.gyro[k].rate_radps;
+      ++n;
+    } else {
+      t.raw_change_rad += f.gyro[k].rate_radps * (f.gyro[k].t_s - f.gyro[k - 1].t_s);
+    }
+  }
+  t.motion_s = f.gyro.back().t_s - t_motion;
+  t.raw_change_rad -= still / n * t.motion_s;
+  t.standstill_s = t_motion;
+  for (std::size_t k = 1; k < f.run.groundtruth.size(); ++k) {
+    t.true_change_rad += angleDifference(f.run.groundtruth[k].T_world_platform.heading(),
+                                         f.run.groundtruth[k - 1].T_world_platform.heading());
+  }
+  t.ccw = ccw;
+  t.label = ccw ? "ccw" : "cw";
+  return t;
+}
+
+std::vector<GyroTurn> circles(int count, double scale, std::uint64_t first_seed) {
   SimulatorConfig config;
   config.noise = NoiseLevel::kRandom;
   config.wheels = WheelMode::kAdmissible;
   config.simulate_gyro = true;
-  config.gyro.scale = 0.97;
+  config.gyro.scale = scale;
   ScenarioSpec circle;
   circle.kind = "circle";
   circle.radius_m = 1.0;
   std::vector<GyroTurn> turns;
-  for (int s = 0; s < 10; ++s) {
+  for (int s = 0; s < count; ++s) {
     circle.ccw = s % 2 == 0;
-    const SimulatedRunFiles f = simulateRun(circle, config, 300 + s);
-    // The same arithmetic gyroTurnFromDirectory does, on the in-memory run.
-    GyroTurn t;
-    double still = 0.0;
-    int n = 0;
-    const double t_motion = f.run.groundtruth[2500].t_s;  // 20 s standstill at 125 Hz
-    for (std::size_t k = 1; k < f.gyro.size(); ++k) {
-      if (f.gyro[k].t_s <= t_motion) {
-        still += f.gyro[k].rate_radps;
-        ++n;
-      } else {
-        t.raw_change_rad += f.gyro[k].rate_radps * (f.gyro[k].t_s - f.gyro[k - 1].t_s);
-      }
-    }
-    t.motion_s = f.gyro.back().t_s - t_motion;
-    t.raw_change_rad -= still / n * t.motion_s;
-    t.standstill_s = t_motion;
-    for (std::size_t k = 1; k < f.run.groundtruth.size(); ++k) {
-      t.true_change_rad += angleDifference(f.run.groundtruth[k].T_world_platform.heading(),
-                                           f.run.groundtruth[k - 1].T_world_platform.heading());
-    }
-    t.ccw = circle.ccw;
-    t.label = circle.ccw ? "ccw" : "cw";
-    turns.push_back(t);
+    turns.push_back(turnOf(simulateRun(circle, config, first_seed + s), circle.ccw));
   }
-  const GyroScaleCalibration c = calibrateGyroScale(turns, config.gyro.time_variance_rad2_per_s);
-  // Per run Kg error: sqrt(Vbar 2 pi) / (2 pi) ~ 0.009; mean of 10 ~ 0.003.
+  return turns;
+}
+
+}  // namespace
+
+TEST(GyroCalibration, CirclesRecoverTheScale) {
+  const GyroScaleCalibration c = calibrateGyroScale(circles(10, 0.97, 300), 9.475e-7);
+  // Per run Kg error: sqrt(Vbar 2 pi) / (2 pi) ~ 0.009; the mean of 10 ~ 0.003.
   EXPECT_NEAR(c.scale, 0.97, 0.01);
   EXPECT_NEAR(c.correction_factor, 1.0 / c.scale, 1e-12);
+}
+
+TEST(GyroCalibration, EndHeadingErrorsRecoverTheRateVariance) {
+  constexpr int kRuns = 60;
+  const GyroScaleCalibration c = calibrateGyroScale(circles(kRuns, 0.9835, 400), 9.475e-7);
+  ASSERT_EQ(c.series.size(), 2u);
+  // Two variances of 30 runs each, pooled: relative std sqrt(2 / (kRuns - 2)).
+  EXPECT_NEAR(c.rate_variance_rad2_per_rad / 5e-4, 1.0, testing::kZ999 * std::sqrt(2.0 / (kRuns - 2)));
 }
 
 TEST(TrackerDelay, RecoveredFromOneCircleWithinTenMilliseconds) {

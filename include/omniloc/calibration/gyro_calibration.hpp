@@ -61,7 +61,7 @@ struct GyroScaleCalibration {
   double rate_variance_rad2_per_rad = 0.0;  ///< Vbar_g, runs-weighted over series with >= 2 runs
 };
 
-/// Kg_i = raw / true per run (3.18), grouped by label; Vbar_g = (V_g - Vdot_g T - Vdot_g T^2 /
+/// Kg_i = raw / true per run (3.18), grouped by label; Vbar_g = (Kg^2 V_g - Vdot_g T - Vdot_g T^2 /
 /// T_standstill) / |dpsi| per series (3.19; the last term is the heading variance the drift's
 /// own error adds). Throws std::invalid_argument with fewer than `min_runs` runs in all.
 GyroScaleCalibration calibrateGyroScale(const std::vector<GyroTurn>& turns,
