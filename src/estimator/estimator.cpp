@@ -133,7 +133,7 @@ void Estimator::updateStandstill(const OdometryIncrement& step, double t_s) {
 
 void Estimator::processInterval(const OdometrySample& current) {
   const OdometrySample& previous = *reference_;
-  OdometryIncrement step = model_.increment(previous, current, directions_);
+  OdometryIncrement step = model_.increment(previous, current, directions_, distances_);
   updateStandstill(step, current.t_s);
   if (settings_.use_gyro) {
     const std::optional<double> theta0 = gyro_.angleAt(previous.t_s);
@@ -146,10 +146,11 @@ void Estimator::processInterval(const OdometrySample& current) {
       // own z: readings that came out small weigh more, the heading runs low; from the
       // odometry's: it runs high). A yaw rate smoothed over kRateSmoothing_s has a tenth of
       // the noise and none of the correlation.
-      const double alpha = std::min(1.0, dt / kRateSmoothing_s);
-      smoothed_rate_radps_ += alpha * (z / dt - smoothed_rate_radps_);
+      // Smoothed before this sample is added, so R is independent of its noise.
       const double R = gyroIncrementVariance(settings_.gyro, dt, smoothed_rate_radps_ * dt);
       step = fuseGyroIncrement(step, z, R);
+      const double alpha = std::min(1.0, dt / kRateSmoothing_s);
+      smoothed_rate_radps_ += alpha * (z / dt - smoothed_rate_radps_);
       ++counters_.odometry_with_gyro;
     } else {
       ++counters_.odometry_without_gyro;

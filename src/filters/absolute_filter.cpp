@@ -39,7 +39,10 @@ void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
   next.t_s = t_s;
   next.increment = increment.increment;
   next.Q = increment.covariance;
-  if (config_.acceleration_noise) {
+  // A step in which no wheel turned is a standstill: the platform did not move, so there is no
+  // unmodelled motion to cover (zero-velocity update).
+  const bool moved = increment.increment.vector().cwiseAbs().maxCoeff() > 0.0;
+  if (config_.acceleration_noise && moved) {
     const Eigen::Vector3d sigma_a = 0.5 * config_.max_acceleration * dt * dt;
     next.Q.diagonal() += sigma_a.cwiseAbs2();
   }
@@ -112,13 +115,20 @@ FixResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
     result.outcome = FixOutcome::kStepFull;
     return result;
   }
-  if (index > 0) {
-    const double dt = step.t_s - entry(index - 1).t_s;
-    result.velocity_world =
-        entry(index - 1).pose.rotation() *
-        Eigen::Vector2d(step.increment.dx_m, step.increment.dy_m) / dt;
+  // The velocity over the interval holding the fix's time, to carry the fix from its time to
+  // the step's (at most half an interval): without it the rounding to a step is a position
+  // error of up to v dt / 2 along the track.
+  const std::size_t interval_end =
+      fix.t_s > step.t_s && index + 1 < count_ ? index + 1 : std::max<std::size_t>(index, 1);
+  if (count_ > 1) {
+    const Step& from = entry(interval_end - 1);
+    const Step& to = entry(interval_end);
+    result.velocity_world = from.pose.rotation() *
+                            Eigen::Vector2d(to.increment.dx_m, to.increment.dy_m) /
+                            (to.t_s - from.t_s);
   }
-  const StoredFix stored{fix.z_world, fix.covariance, fix.lever_arm};
+  const Eigen::Vector2d z_at_step = fix.z_world + result.velocity_world * (step.t_s - fix.t_s);
+  const StoredFix stored{z_at_step, fix.covariance, fix.lever_arm};
   const EkfUpdate<3, 2> applied = update(step, stored, gate_nis_);
   result.nis = applied.nis;
   result.innovation = applied.innovation;

@@ -10,7 +10,9 @@ OdometryIncrement fuseGyroIncrement(const OdometryIncrement& odometry, double gy
   const Eigen::Matrix<double, 1, 3> H(0.0, 0.0, 1.0);
   const Eigen::Matrix<double, 1, 1> nu(angleDifference(gyro_dpsi_rad, odometry.increment.dpsi_rad));
   const Eigen::Matrix<double, 1, 1> R(gyro_variance_rad2);
-  const EkfUpdate<3, 1> update = ekfUpdate<3, 1>(fused.covariance, nu, H, R);
+  const EkfUpdate<3, 1> update = ekfUpdate<3, 1>(
+      fused.covariance, odometry.gain_covariance.value_or(odometry.covariance), nu, H, R,
+      std::numeric_limits<double>::infinity());
   if (update.accepted) {
     fused.increment = Increment2::fromVector(odometry.increment.vector() + update.correction);
   }

@@ -36,6 +36,20 @@ OdometryIncrement OdometryModel::increment(const OdometrySample& previous,
 OdometryIncrement OdometryModel::increment(const OdometrySample& previous,
                                            const OdometrySample& current,
                                            SteeringDirectionCache& directions) const {
+  return compute(previous, current, directions, nullptr);
+}
+
+OdometryIncrement OdometryModel::increment(const OdometrySample& previous,
+                                           const OdometrySample& current,
+                                           SteeringDirectionCache& directions,
+                                           RolledDistanceSmoother& smoother) const {
+  return compute(previous, current, directions, &smoother);
+}
+
+OdometryIncrement OdometryModel::compute(const OdometrySample& previous,
+                                         const OdometrySample& current,
+                                         SteeringDirectionCache& directions,
+                                         RolledDistanceSmoother* smoother) const {
   // The chords are d_i = ds_i u_i, so G d = sum_i J_i ds_i with J_i = G_i u_i: one pass per
   // module yields the increment, its Jacobian column and its covariance term
   // C_inc = J C_ds J^T, C_ds = Vo diag(|ds_i|) (3.5-3.7), without forming d.
@@ -44,6 +58,8 @@ OdometryIncrement OdometryModel::increment(const OdometrySample& previous,
   // With correlation rho: C = (1 - rho) sum_i v_i J_i J_i^T + rho g g^T, g = sum_i sqrt(v_i) J_i.
   const double rho = noise_.wheel_correlation;
   Eigen::Vector3d common = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d C_gain = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d common_gain = Eigen::Vector3d::Zero();
   for (int i = 0; i < platform_.moduleCount(); ++i) {
     const ModuleChord chord = moduleChord(platform_.modules[i], previous, current, i, directions);
     const Eigen::Vector3d J_i = jacobianColumn(i, chord.ux, chord.uy);
@@ -53,13 +69,25 @@ OdometryIncrement OdometryModel::increment(const OdometrySample& previous,
     if (rho != 0.0) {
       common.noalias() += std::sqrt(v_i) * J_i;
     }
+    if (smoother != nullptr) {
+      const double g_i = noise_.variance_basis_m2_per_m * smoother->value(i);
+      C_gain.noalias() += g_i * J_i * J_i.transpose();
+      if (rho != 0.0) {
+        common_gain.noalias() += std::sqrt(g_i) * J_i;
+      }
+      smoother->update(i, chord.rolled_m, current.t_s - previous.t_s);
+    }
   }
   if (rho != 0.0) {
     C = (1.0 - rho) * C + rho * common * common.transpose();
+    C_gain = (1.0 - rho) * C_gain + rho * common_gain * common_gain.transpose();
   }
   OdometryIncrement out;
   out.increment = Increment2::fromVector(increment);
   out.covariance = C;
+  if (smoother != nullptr) {
+    out.gain_covariance = C_gain;
+  }
   return out;
 }
 

@@ -74,9 +74,9 @@ void SimulatorConfig::validate() const {
 
 DistortionSources defaultDistortionSources() {
   DistortionSources sources;
-  sources[0] = {{5.6, 0.4}, {-0.07, 0.045}, 1.3};
-  sources[1] = {{-0.6, 4.2}, {0.06, 0.065}, 1.6};
-  sources[2] = {{2.2, 5.7}, {0.015, -0.07}, 1.2};
+  sources[0] = {{5.6, 0.4}, {-0.05, 0.03}, 1.5};
+  sources[1] = {{-0.6, 4.2}, {0.04, 0.045}, 1.8};
+  sources[2] = {{2.2, 5.7}, {0.01, -0.05}, 1.4};
   return sources;
 }
 

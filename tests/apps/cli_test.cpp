@@ -124,7 +124,10 @@ TEST(Cli, CalibrateWritesConfigsThatEstimateReads) {
   const std::string delay = (dir / "delay.yaml").string();
   const Result d = run("calibrate tracker-delay " + (dir / "r1").string() + " --json --out " + delay);
   ASSERT_EQ(d.status, 0) << d.output;
-  ASSERT_EQ(run("simulate --scenario grid-survey --out " + (dir / "survey").string()).status, 0);
+  // The lab's survey of the same tracker (random errors: noise, no distortion).
+  ASSERT_EQ(run("simulate --scenario grid-survey --noise random --out " + (dir / "survey").string())
+                .status,
+            0);
   const std::string table = (dir / "tracker.yaml").string();
   const Result t = run("calibrate tracker " + (dir / "survey").string() + " --json --out " + table);
   ASSERT_EQ(t.status, 0) << t.output;
@@ -135,8 +138,14 @@ TEST(Cli, CalibrateWritesConfigsThatEstimateReads) {
                        scale + " --config " + noise + " --config " + delay + " --config " + table +
                        " --out " + est);
   ASSERT_EQ(e.status, 0) << e.output;
-  const Result j = run("evaluate " + (dir / "r2").string() + " " + est + " --json");
-  EXPECT_LT(std::stod(j.output.substr(j.output.find("\"rmse_position\": ") + 17)), 0.01);
+  const auto rmse = [&](const std::string& estimate) {
+    const Result j = run("evaluate " + (dir / "r2").string() + " " + estimate + " --json");
+    return std::stod(j.output.substr(j.output.find("\"rmse_position\": ") + 17));
+  };
+  const std::string reference = (dir / "e_true.csv").string();
+  ASSERT_EQ(run("estimate " + (dir / "r2").string() + " --out " + reference).status, 0);
+  // Parameters from six runs are rough; the estimate must stay close to the true-parameter one.
+  EXPECT_LT(rmse(est), 2.0 * rmse(reference) + 0.001);
 }
 
 TEST(Cli, CalibrationInputsThatCannotSupportAnEstimateAreErrors) {

@@ -135,6 +135,7 @@ class Estimator {
   FusionSettings settings_;
   std::optional<TrackerCalibration> calibration_;
   SteeringDirectionCache directions_;
+  RolledDistanceSmoother distances_;
   GyroIntegrator gyro_;
   AbsoluteFilter filter_;
 

@@ -17,7 +17,7 @@ struct AbsoluteFilterConfig {
   /// a_max per increment axis [m/s^2, m/s^2, rad/s^2]: the time update adds
   /// sigma_a = a_max dt^2 / 2 per axis to the increment's covariance (4.16-4.17), for the
   /// motion within an interval that the constant-curvature integration does not see.
-  Eigen::Vector3d max_acceleration{0.5, 0.5, 0.5};
+  Eigen::Vector3d max_acceleration{1.0, 1.0, 1.0};
   bool acceleration_noise = true;
   /// Fixes whose NIS exceeds the chi-square quantile (2 dof) at this probability are gated.
   double gate_probability = 0.999;

@@ -10,7 +10,9 @@ namespace omniloc {
 /// time update is the odometry itself (A = 0: nothing carries over between intervals, so
 /// x- = the wheels' increment and P- = its covariance, eqs. 3.5-3.7), and the measurement is
 /// the gyro's corrected heading increment over the same interval, H = [0 0 1], R = (3.16).
-/// Returns the fused increment; `report` (optional) receives the innovation and NIS.
+/// The gain comes from odometry.gain_covariance (set it equal to covariance for the textbook
+/// filter), the covariance from Joseph's form with the actual one. Returns the fused increment;
+/// `report` (optional) receives the innovation and NIS.
 OdometryIncrement fuseGyroIncrement(const OdometryIncrement& odometry, double gyro_dpsi_rad,
                                     double gyro_variance_rad2, EkfUpdate<3, 1>* report = nullptr);
 

@@ -25,15 +25,19 @@ struct EkfUpdate {
 /// solve of S = H P H^T + R, never an inverse; the covariance from the Joseph form
 /// (I - K H) P (I - K H)^T + K R K^T, symmetrised, which stays positive semi-definite under
 /// rounding. With gate_nis finite, an innovation whose NIS exceeds it is rejected.
+///
+/// This overload computes the gain from `P_gain` instead of P. Joseph's form is the covariance
+/// for any gain, so P stays exact; this serves when P is built from noisy quantities (per-sample
+/// distances) whose noise is correlated with the innovation, which would bias an optimal gain.
+/// The NIS and gate use P.
 template <int N, int M>
-EkfUpdate<N, M> ekfUpdate(Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<double, M, 1>& nu,
+EkfUpdate<N, M> ekfUpdate(Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<double, N, N>& P_gain,
+                          const Eigen::Matrix<double, M, 1>& nu,
                           const Eigen::Matrix<double, M, N>& H,
-                          const Eigen::Matrix<double, M, M>& R,
-                          double gate_nis = std::numeric_limits<double>::infinity()) {
+                          const Eigen::Matrix<double, M, M>& R, double gate_nis) {
   EkfUpdate<N, M> out;
   out.innovation = nu;
-  const Eigen::Matrix<double, N, M> PHt = P * H.transpose();
-  out.innovation_covariance = H * PHt + R;
+  out.innovation_covariance = H * P * H.transpose() + R;
   const Eigen::LDLT<Eigen::Matrix<double, M, M>> S(out.innovation_covariance);
   if (S.info() != Eigen::Success || !(S.vectorD().array() > 0.0).all()) {
     out.degenerate = true;
@@ -44,8 +48,19 @@ EkfUpdate<N, M> ekfUpdate(Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<do
   if (!(out.nis <= gate_nis)) {
     return out;
   }
-  // K = P H^T S^-1, i.e. K^T = S^-1 (H P) with S symmetric.
-  const Eigen::Matrix<double, N, M> K = S.solve(PHt.transpose()).transpose();
+  // K = P_g H^T S_g^-1, i.e. K^T = S_g^-1 (H P_g) with S_g symmetric.
+  const Eigen::Matrix<double, N, M> PgHt = P_gain * H.transpose();
+  Eigen::Matrix<double, N, M> K;
+  if (&P_gain == &P) {
+    K = S.solve(PgHt.transpose()).transpose();
+  } else {
+    const Eigen::LDLT<Eigen::Matrix<double, M, M>> S_gain(H * PgHt + R);
+    if (S_gain.info() != Eigen::Success || !(S_gain.vectorD().array() > 0.0).all()) {
+      out.degenerate = true;
+      return out;
+    }
+    K = S_gain.solve(PgHt.transpose()).transpose();
+  }
   out.correction = K * nu;
   const Eigen::Matrix<double, N, N> I_KH = Eigen::Matrix<double, N, N>::Identity() - K * H;
   const Eigen::Matrix<double, N, N> joseph =
@@ -53,6 +68,16 @@ EkfUpdate<N, M> ekfUpdate(Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<do
   P = 0.5 * (joseph + joseph.transpose());
   out.accepted = true;
   return out;
+}
+
+
+/// The textbook update: the gain from P itself.
+template <int N, int M>
+EkfUpdate<N, M> ekfUpdate(Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<double, M, 1>& nu,
+                          const Eigen::Matrix<double, M, N>& H,
+                          const Eigen::Matrix<double, M, M>& R,
+                          double gate_nis = std::numeric_limits<double>::infinity()) {
+  return ekfUpdate<N, M>(P, P, nu, H, R, gate_nis);
 }
 
 }  // namespace omniloc

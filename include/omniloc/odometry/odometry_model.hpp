@@ -2,6 +2,8 @@
 // Wheel odometry as a sensor: two encoder readings -> platform increment and its covariance.
 
 #include <Eigen/Core>
+#include <array>
+#include <optional>
 
 #include "omniloc/kinematics/kinematic_solver.hpp"
 
@@ -20,6 +22,28 @@ struct OdometryNoise {
 struct OdometryIncrement {
   Increment2 increment;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< of (dPx, dPy, dpsi)
+  /// The same model evaluated at smoothed distances (when asked for; none: use covariance), for
+  /// gains: see RolledDistanceSmoother and ekfUpdate.
+  std::optional<Eigen::Matrix3d> gain_covariance;
+};
+
+/// Per-module |ds| smoothed over time. (3.4) evaluates var(ds_i) at the rolled distance, and the
+/// measured |ds_i| carries the very slip whose effect the covariance describes: a gain built
+/// from it weighs the odometry less exactly when its reading came out large, which biases a
+/// fused heading (by about 1 % of the turn with the thesis's gyro). The smoothed value, updated
+/// only after use, is independent of the current sample's noise.
+class RolledDistanceSmoother {
+ public:
+  explicit RolledDistanceSmoother(double time_constant_s = 0.25) : tau_s_(time_constant_s) {}
+  double value(int i) const { return smoothed_m_[i]; }
+  void update(int i, double rolled_m, double dt_s) {
+    const double alpha = dt_s >= tau_s_ ? 1.0 : dt_s / tau_s_;
+    smoothed_m_[i] += alpha * ((rolled_m < 0.0 ? -rolled_m : rolled_m) - smoothed_m_[i]);
+  }
+
+ private:
+  double tau_s_;
+  std::array<double, kMaxModules> smoothed_m_{};
 };
 
 /// Eqs. (2.6) and (3.4)-(3.7). The chord of each wheel is linear in its rolled distance, and
@@ -40,11 +64,19 @@ class OdometryModel {
   /// filter, which keeps one cache for the life of its platform.
   OdometryIncrement increment(const OdometrySample& previous, const OdometrySample& current,
                               SteeringDirectionCache& directions) const;
+  /// The same, also filling gain_covariance from the smoother's distances, then updating it.
+  OdometryIncrement increment(const OdometrySample& previous, const OdometrySample& current,
+                              SteeringDirectionCache& directions,
+                              RolledDistanceSmoother& smoother) const;
 
   /// d(increment)/d(ds_i) in column i for the given chords (zero past N).
   Eigen::Matrix<double, 3, kMaxModules> incrementJacobian(const WheelDisplacements& wheels) const;
 
  private:
+  OdometryIncrement compute(const OdometrySample& previous, const OdometrySample& current,
+                            SteeringDirectionCache& directions,
+                            RolledDistanceSmoother* smoother) const;
+
   /// d(increment)/d(ds_i) = G_i u_i, u_i the module's chord direction (lambda cos, lambda sin).
   Eigen::Vector3d jacobianColumn(int i, double ux, double uy) const {
     const SolutionMatrix& G = solver_.solutionMatrix();

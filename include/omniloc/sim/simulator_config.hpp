@@ -86,8 +86,8 @@ DistortionSources defaultDistortionSources();
 /// the edges of the 5 m x 5 m area, a few mm near its centre.
 struct TrackerDistortion {
   Eigen::Vector2d centre_m{2.5, 2.5};
-  double scale_error = 0.012;
-  double rotation_rad = 0.008;
+  double scale_error = 0.016;
+  double rotation_rad = 0.010;
   DistortionSources sources = defaultDistortionSources();
   Eigen::Vector2d apply(const Eigen::Vector2d& p_world) const;
 };
