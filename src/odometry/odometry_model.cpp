@@ -36,16 +36,17 @@ OdometryIncrement OdometryModel::increment(const OdometrySample& previous,
 OdometryIncrement OdometryModel::increment(const OdometrySample& previous,
                                            const OdometrySample& current,
                                            SteeringDirectionCache& directions) const {
-  return compute(previous, current, directions, nullptr);
+  return compute<false>(previous, current, directions, nullptr);
 }
 
 OdometryIncrement OdometryModel::increment(const OdometrySample& previous,
                                            const OdometrySample& current,
                                            SteeringDirectionCache& directions,
                                            RolledDistanceSmoother& smoother) const {
-  return compute(previous, current, directions, &smoother);
+  return compute<true>(previous, current, directions, &smoother);
 }
 
+template <bool kSmoothed>
 OdometryIncrement OdometryModel::compute(const OdometrySample& previous,
                                          const OdometrySample& current,
                                          SteeringDirectionCache& directions,
@@ -69,7 +70,7 @@ OdometryIncrement OdometryModel::compute(const OdometrySample& previous,
     if (rho != 0.0) {
       common.noalias() += std::sqrt(v_i) * J_i;
     }
-    if (smoother != nullptr) {
+    if constexpr (kSmoothed) {
       const double g_i = noise_.variance_basis_m2_per_m * smoother->value(i);
       C_gain.noalias() += g_i * J_i * J_i.transpose();
       if (rho != 0.0) {
@@ -85,7 +86,7 @@ OdometryIncrement OdometryModel::compute(const OdometrySample& previous,
   OdometryIncrement out;
   out.increment = Increment2::fromVector(increment);
   out.covariance = C;
-  if (smoother != nullptr) {
+  if constexpr (kSmoothed) {
     out.gain_covariance = C_gain;
   }
   return out;

@@ -30,8 +30,11 @@ Pose2 propagatePose(const Pose2& T_world_platform, const Increment2& inc,
         sa * s, ca * s, 0.5 * (c_x * s + c_y * ds),                     //
         0.0, 0.0, 1.0;
   }
-  return {T_world_platform.x() + dx, T_world_platform.y() + dy,
-          T_world_platform.heading() + inc.dpsi_rad};
+  // The new heading's cos/sin: the mean heading's rotated by the half-angle once more.
+  const double c_new = half.cos * ca - half.sin * sa;
+  const double s_new = half.sin * ca + half.cos * sa;
+  return {Eigen::Vector2d(T_world_platform.x() + dx, T_world_platform.y() + dy),
+          Rotation2::fromAngleAndUnit(T_world_platform.heading() + inc.dpsi_rad, c_new, s_new)};
 }
 
 Eigen::Matrix3d propagateCovariance(const Eigen::Matrix3d& P, const Eigen::Matrix3d& J_pose_pose,

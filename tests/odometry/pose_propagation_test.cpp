@@ -90,4 +90,15 @@ TEST(PosePropagation, RankTwoCovarianceUpdateEqualsTheFullProduct) {
   EXPECT_TRUE(propagateCovariance(P, Jx, Ju, C).isApprox(full, 1e-14));
 }
 
+TEST(PosePropagation, ComposedHeadingCosineDoesNotDriftFromTheAngle) {
+  // The new heading's cos/sin are composed from the old ones (no library call); a million
+  // steps (2.2 h at 125 Hz) must leave them on the angle's to within 1e-12.
+  Pose2 pose(0.0, 0.0, 0.3);
+  for (int k = 0; k < 1000000; ++k) {
+    pose = propagatePose(pose, {0.002, 0.0001, 0.0123 * std::sin(1e-4 * k)});
+  }
+  EXPECT_NEAR(pose.rotation().cos(), std::cos(pose.heading()), 1e-12);
+  EXPECT_NEAR(pose.rotation().sin(), std::sin(pose.heading()), 1e-12);
+}
+
 }  // namespace omniloc

@@ -15,6 +15,19 @@ class Rotation2 {
   explicit Rotation2(double angle_rad)
       : angle_(wrapAngle(angle_rad)), cos_(std::cos(angle_)), sin_(std::sin(angle_)) {}
 
+  /// A rotation whose cosine and sine are known already (for example by composing two known
+  /// rotations), saving the library calls. (c, s) must be the cosine and sine of angle_rad to
+  /// rounding; it is renormalised by one Newton step of 1/sqrt (exact when |c, s| = 1 + O(eps)),
+  /// so composing many steps cannot drift off the unit circle.
+  static Rotation2 fromAngleAndUnit(double angle_rad, double c, double s) {
+    Rotation2 r;
+    const double inverse_norm = 1.5 - 0.5 * (c * c + s * s);
+    r.angle_ = wrapAngle(angle_rad);
+    r.cos_ = c * inverse_norm;
+    r.sin_ = s * inverse_norm;
+    return r;
+  }
+
   double angle() const { return angle_; }
   double cos() const { return cos_; }
   double sin() const { return sin_; }

@@ -73,6 +73,7 @@ class OdometryModel {
   Eigen::Matrix<double, 3, kMaxModules> incrementJacobian(const WheelDisplacements& wheels) const;
 
  private:
+  template <bool kSmoothed>
   OdometryIncrement compute(const OdometrySample& previous, const OdometrySample& current,
                             SteeringDirectionCache& directions,
                             RolledDistanceSmoother* smoother) const;
