@@ -8,11 +8,25 @@ namespace omniloc {
 
 namespace {
 
-AbsoluteFilterConfig absoluteConfig(const FusionSettings& settings) {
+AbsoluteFilterConfig absoluteConfig(const FusionSettings& settings,
+                                    const std::optional<TrackerCalibration>& calibration) {
   AbsoluteFilterConfig config = settings.absolute;
   // Without absolute fixes the filter is the thesis's dead reckoning (3.8): no a_max term.
   config.acceleration_noise = config.acceleration_noise && settings.use_tracker;
+  if (settings.use_tracker && calibration && settings.tracker_residual_correlated) {
+    config.bias_std_m = calibration->systematicStd();
+    config.bias_length_m = settings.tracker_residual_length_m;
+  }
   return config;
+}
+
+/// In the correlated treatment the residual lives in the filter's bias state, not in each fix.
+std::optional<TrackerCalibration> fixTable(const FusionSettings& settings,
+                                           std::optional<TrackerCalibration> calibration) {
+  if (calibration && settings.tracker_residual_correlated) {
+    return TrackerCalibration(calibration->grid(), 0.0);
+  }
+  return calibration;
 }
 
 /// Below this every wheel rolled less than a micrometre: the platform is standing.
@@ -29,8 +43,9 @@ Estimator::Estimator(const OdometryModel& model, const FusionSettings& settings,
                      const Eigen::Matrix3d& initial_covariance)
     : model_(model),
       settings_(settings),
-      calibration_(std::move(calibration)),
-      filter_(absoluteConfig(settings), 0.0, T_world_platform_initial, initial_covariance),
+      calibration_(fixTable(settings, calibration)),
+      filter_(absoluteConfig(settings, calibration), 0.0, T_world_platform_initial,
+              initial_covariance),
       drift_radps_(settings.gyro.drift_radps) {
   counters_.drift_radps = drift_radps_;
 }

@@ -17,19 +17,37 @@ AbsoluteFilter::AbsoluteFilter(const AbsoluteFilterConfig& config, double t0_s,
   if (!(config.max_acceleration.array() >= 0.0).all() || !config.max_acceleration.allFinite()) {
     throw std::invalid_argument("absolute filter: max_acceleration must be finite and >= 0");
   }
+  if (!(config.bias_std_m >= 0.0) || !(config.bias_length_m > 0.0)) {
+    throw std::invalid_argument("absolute filter: bias std must be >= 0 and length > 0");
+  }
   history_.resize(config.history_steps);
   Step& first = history_[0];
   first.t_s = t0_s;
   first.pose = T_world_platform;
-  first.P = covariance;
+  first.P.topLeftCorner<3, 3>() = covariance;
+  first.P.bottomRightCorner<2, 2>() =
+      Eigen::Matrix2d::Identity() * config.bias_std_m * config.bias_std_m;  // stationary
   count_ = 1;
 }
 
-void AbsoluteFilter::propagate(const Step& from, Step& to) {
+void AbsoluteFilter::propagate(const Step& from, Step& to) const {
   Eigen::Matrix3d J_pose;
   Eigen::Matrix3d J_increment;
   to.pose = propagatePose(from.pose, to.increment, &J_pose, &J_increment);
-  to.P = propagateCovariance(from.P, J_pose, J_increment, to.Q);
+  to.P.topLeftCorner<3, 3>() =
+      propagateCovariance(from.P.topLeftCorner<3, 3>(), J_pose, J_increment, to.Q);
+  if (config_.bias_std_m == 0.0) {
+    return;  // the bias blocks stay zero
+  }
+  // b' = phi b, phi = exp(-ds / L); var(w) = sigma^2 (1 - phi^2) keeps it stationary.
+  const double ds = std::hypot(to.increment.dx_m, to.increment.dy_m);
+  const double phi = std::exp(-ds / config_.bias_length_m);
+  to.bias = phi * from.bias;
+  to.P.topRightCorner<3, 2>() = J_pose * from.P.topRightCorner<3, 2>() * phi;
+  to.P.bottomLeftCorner<2, 3>() = to.P.topRightCorner<3, 2>().transpose();
+  const double s2 = config_.bias_std_m * config_.bias_std_m;
+  to.P.bottomRightCorner<2, 2>() = phi * phi * from.P.bottomRightCorner<2, 2>() +
+                                   Eigen::Matrix2d::Identity() * s2 * (1.0 - phi * phi);
 }
 
 void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
@@ -86,13 +104,16 @@ Eigen::Vector2d predictFix(const Pose2& T_world_platform, const Eigen::Vector2d&
   return T_world_platform.translation() + lever_world;
 }
 
-EkfUpdate<3, 2> AbsoluteFilter::update(Step& step, const StoredFix& fix, double gate_nis) {
-  Eigen::Matrix<double, 2, 3> H;
-  const Eigen::Vector2d nu = fix.z - predictFix(step.pose, fix.lever, &H);
-  const EkfUpdate<3, 2> result = ekfUpdate<3, 2>(step.P, nu, H, fix.R, gate_nis);
+EkfUpdate<5, 2> AbsoluteFilter::update(Step& step, const StoredFix& fix, double gate_nis) {
+  Eigen::Matrix<double, 2, 3> H_pose;
+  const Eigen::Vector2d nu = fix.z - predictFix(step.pose, fix.lever, &H_pose) - step.bias;
+  Eigen::Matrix<double, 2, 5> H;
+  H << H_pose, Eigen::Matrix2d::Identity();
+  const EkfUpdate<5, 2> result = ekfUpdate<5, 2>(step.P, nu, H, fix.R, gate_nis);
   if (result.accepted) {
-    step.pose = Pose2(step.pose.x() + result.correction.x(), step.pose.y() + result.correction.y(),
-                      step.pose.heading() + result.correction.z());
+    step.pose = Pose2(step.pose.x() + result.correction(0), step.pose.y() + result.correction(1),
+                      step.pose.heading() + result.correction(2));
+    step.bias += result.correction.tail<2>();
   }
   return result;
 }
@@ -129,7 +150,7 @@ FixResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
   }
   const Eigen::Vector2d z_at_step = fix.z_world + result.velocity_world * (step.t_s - fix.t_s);
   const StoredFix stored{z_at_step, fix.covariance, fix.lever_arm};
-  const EkfUpdate<3, 2> applied = update(step, stored, gate_nis_);
+  const EkfUpdate<5, 2> applied = update(step, stored, gate_nis_);
   result.nis = applied.nis;
   result.innovation = applied.innovation;
   if (!applied.accepted) {
@@ -157,12 +178,12 @@ std::optional<PoseEstimate> AbsoluteFilter::estimateAt(double t_s) const {
     return std::nullopt;
   }
   const Step& s = entry(nearestIndex(t_s));
-  return PoseEstimate{s.t_s, s.pose, s.P};
+  return PoseEstimate{s.t_s, s.pose, s.P.topLeftCorner<3, 3>()};
 }
 
 PoseEstimate AbsoluteFilter::recent(std::size_t age) const {
   const Step& s = entry(count_ - 1 - age);
-  return {s.t_s, s.pose, s.P};
+  return {s.t_s, s.pose, s.P.topLeftCorner<3, 3>()};
 }
 
 }  // namespace omniloc

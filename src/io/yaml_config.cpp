@@ -356,7 +356,13 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   }
   const MapReader tracker = r.map("tracker");
   tracker.requireOnly({"delay", "delay_compensation", "rate", "systematic_std", "uncalibrated_std",
-                       "lever_arm", "max_lead", "calibration"});
+                       "lever_arm", "max_lead", "calibration", "residual_correlated",
+                       "residual_length"});
+  tracker.read("residual_correlated", f.tracker_residual_correlated);
+  tracker.read("residual_length", f.tracker_residual_length_m);
+  if (!(f.tracker_residual_length_m > 0.0)) {
+    throw ConfigError(source, "tracker.residual_length", "must be > 0 [m]");
+  }
   if (tracker.has("calibration")) {
     const YAML::Node table = root["tracker"]["calibration"];
     config.tracker_calibration =

@@ -89,4 +89,42 @@ TEST(AbsoluteFilter, MeasurementJacobianMatchesCentralDifferences) {
   EXPECT_TRUE(testing::matricesNear(H, testing::numericalJacobian<2, 3>(h, x), 1e-9));
 }
 
+TEST(AbsoluteFilter, CorrelatedResidualIsNotAveragedAwayStandingStill) {
+  // 660 fixes at one spot (20 s at 33 Hz): white noise averages down to sigma / sqrt(660),
+  // a bias of the table does not; the filter must not claim better than the bias.
+  AbsoluteFilterConfig config;
+  config.bias_std_m = 0.002;
+  AbsoluteFilter filter(config, 0.0, Pose2(1.0, 1.0, 0.0), Eigen::Matrix3d::Identity() * 1e-2);
+  OdometryIncrement still;  // no motion, no covariance
+  for (int k = 1; k <= 660; ++k) {
+    filter.predict(0.0303 * k, still);
+    AbsoluteFix fix = fixAt(0.0303 * k, {1.0, 1.0});
+    fix.covariance = Eigen::Matrix2d::Identity() * 9e-6;
+    fix.lever_arm.setZero();
+    filter.applyFix(fix);
+  }
+  EXPECT_GT(std::sqrt(filter.covariance()(0, 0)), 0.9 * config.bias_std_m);
+  EXPECT_LT(std::sqrt(filter.covariance()(0, 0)), 1.1 * config.bias_std_m);
+}
+
+TEST(AbsoluteFilter, LateFixEquivalenceHoldsWithTheBiasState) {
+  AbsoluteFilterConfig config;
+  config.bias_std_m = 0.003;
+  const Eigen::Matrix3d P0 = Eigen::Vector3d(1e-4, 1e-4, 1e-3).asDiagonal();
+  AbsoluteFilter on_time(config, 0.0, Pose2(1.0, 2.0, 0.3), P0);
+  AbsoluteFilter late(config, 0.0, Pose2(1.0, 2.0, 0.3), P0);
+  const AbsoluteFix a = fixAt(0.08, {1.14, 2.03});
+  for (int k = 1; k <= 40; ++k) {
+    on_time.predict(0.008 * k, turnStep(k));
+    late.predict(0.008 * k, turnStep(k));
+    if (k == 10) {
+      on_time.applyFix(a);
+    }
+  }
+  ASSERT_EQ(late.applyFix(a).outcome, FixOutcome::kApplied);
+  EXPECT_NEAR((late.pose().vector() - on_time.pose().vector()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((late.bias() - on_time.bias()).norm(), 0.0, 1e-12);
+  EXPECT_TRUE(testing::matricesNear(late.covariance(), on_time.covariance(), 1e-15));
+}
+
 }  // namespace omniloc

@@ -29,6 +29,11 @@ struct FusionSettings {
   double tracker_delay_s = 0.18;   ///< tau: a fix arriving at t was measured at t - tau
   bool delay_compensation = true;  ///< false: fixes are used as if measured on arrival
   double tracker_min_interval_s = 0.0;  ///< use at most one fix per interval (1 / rate)
+  /// The table's residual systematic error (its systematic std) as a bias state correlated
+  /// over tracker_residual_length_m of travel (true), or as white noise added to every fix
+  /// (false, the thesis's treatment). White noise averages away; the residual does not.
+  bool tracker_residual_correlated = true;
+  double tracker_residual_length_m = 0.5;
   /// Without a calibration table the raw fix is used with this std per axis [m].
   double uncalibrated_std_m = 0.05;
   Eigen::Vector2d tracker_lever_arm = Eigen::Vector2d::Zero();  ///< in the platform frame [m]
@@ -107,7 +112,7 @@ class Estimator {
 
   /// Current estimate (at the newest processed odometry time).
   const Pose2& pose() const { return filter_.pose(); }
-  const Eigen::Matrix3d& covariance() const { return filter_.covariance(); }
+  Eigen::Matrix3d covariance() const { return filter_.covariance(); }
   double time() const { return filter_.time(); }
   /// The estimate at a past time, within the history (about 2 s by default).
   std::optional<PoseEstimate> estimateAt(double t_s) const { return filter_.estimateAt(t_s); }

@@ -17,12 +17,18 @@ struct AbsoluteFilterConfig {
   /// a_max per increment axis [m/s^2, m/s^2, rad/s^2]: the time update adds
   /// sigma_a = a_max dt^2 / 2 per axis to the increment's covariance (4.16-4.17), for the
   /// motion within an interval that the constant-curvature integration does not see.
-  Eigen::Vector3d max_acceleration{1.0, 1.0, 1.0};
+  Eigen::Vector3d max_acceleration{0.5, 0.5, 0.5};
   bool acceleration_noise = true;
   /// Fixes whose NIS exceeds the chi-square quantile (2 dof) at this probability are gated.
   double gate_probability = 0.999;
   /// Steps kept for late fixes: 256 steps at 125 Hz is about 2 s.
   std::size_t history_steps = 256;
+  /// The fixes' residual systematic error (what the calibration table leaves) as a bias state
+  /// b (2, world frame): first-order Gauss-Markov in distance travelled, stationary std
+  /// bias_std_m per axis, correlation length bias_length_m. Standing still it stays put, so
+  /// the filter cannot average it away as it could white noise. 0: no bias (b = 0 exactly).
+  double bias_std_m = 0.0;
+  double bias_length_m = 0.5;
 };
 
 /// An absolute position fix of a sensor mounted at `lever_arm` in the platform frame,
@@ -35,7 +41,8 @@ struct AbsoluteFix {
 };
 
 /// The fix a sensor at `lever_arm` (platform frame) should read at pose T_world_platform,
-/// h(x) = p + R(psi) l, and optionally its Jacobian with respect to (x, y, psi).
+/// h(x) = p + R(psi) l, and optionally its Jacobian with respect to (x, y, psi). (The filter
+/// adds its bias state b to h, with Jacobian I.)
 Eigen::Vector2d predictFix(const Pose2& T_world_platform, const Eigen::Vector2d& lever_arm,
                            Eigen::Matrix<double, 2, 3>* H = nullptr);
 
@@ -63,7 +70,8 @@ struct PoseEstimate {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
 };
 
-/// State (x, y, psi) with covariance. Each time update records its input (the increment and its
+/// State (x, y, psi, b_x, b_y) with covariance: the pose and the fixes' bias (see
+/// AbsoluteFilterConfig::bias_std_m); pose() and covariance() are the pose part. Each time update records its input (the increment and its
 /// covariance) and result in a ring of the last history_steps steps. A fix measured at a past
 /// time is applied at the step nearest that time, and the steps after it are re-propagated from
 /// their recorded inputs, re-applying the fixes already used there: the result is exactly what
@@ -93,7 +101,8 @@ class AbsoluteFilter {
 
   double time() const { return newest().t_s; }
   const Pose2& pose() const { return newest().pose; }
-  const Eigen::Matrix3d& covariance() const { return newest().P; }
+  Eigen::Matrix3d covariance() const { return newest().P.topLeftCorner<3, 3>(); }
+  Eigen::Vector2d bias() const { return newest().bias; }
   double oldestTime() const { return entry(0).t_s; }
   /// Number of steps since construction (the initial state is step 0).
   std::uint64_t stepCount() const { return step_count_; }
@@ -115,7 +124,8 @@ class AbsoluteFilter {
     Increment2 increment;
     Eigen::Matrix3d Q = Eigen::Matrix3d::Zero();  ///< increment covariance incl. a_max term
     Pose2 pose;
-    Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+    Eigen::Vector2d bias = Eigen::Vector2d::Zero();
+    Eigen::Matrix<double, 5, 5> P = Eigen::Matrix<double, 5, 5>::Zero();
     int fix_count = 0;
     std::array<StoredFix, kMaxFixesPerStep> fixes{};
   };
@@ -125,8 +135,8 @@ class AbsoluteFilter {
   const Step& newest() const { return entry(count_ - 1); }
   /// Index (0 = oldest) of the stored step nearest t_s.
   std::size_t nearestIndex(double t_s) const;
-  static void propagate(const Step& from, Step& to);
-  static EkfUpdate<3, 2> update(Step& step, const StoredFix& fix, double gate_nis);
+  void propagate(const Step& from, Step& to) const;
+  static EkfUpdate<5, 2> update(Step& step, const StoredFix& fix, double gate_nis);
 
   AbsoluteFilterConfig config_;
   double gate_nis_;
