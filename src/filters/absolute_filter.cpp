@@ -51,10 +51,19 @@ void AbsoluteFilter::propagate(const Step& from, Step& to) const {
 }
 
 void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
-  const Step& last = newest();
+  // Written in place into the ring slot it will occupy (a Step is about 600 bytes).
+  if (count_ < history_.size()) {
+    ++count_;
+  } else {
+    head_ = (head_ + 1) % history_.size();  // the oldest step is dropped
+  }
+  const Step& last = entry(count_ - 2);  // the newest until now
+  Step& next = entry(count_ - 1);
   const double dt = t_s - last.t_s;
-  Step next;
   next.t_s = t_s;
+  next.fix_count = 0;
+  next.bias.setZero();
+  next.P.setZero();
   next.increment = increment.increment;
   next.Q = increment.covariance;
   // A step in which no wheel turned is a standstill: the platform did not move, so there is no
@@ -65,13 +74,6 @@ void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
     next.Q.diagonal() += sigma_a.cwiseAbs2();
   }
   propagate(last, next);
-  if (count_ < history_.size()) {
-    entry(count_) = next;
-    ++count_;
-  } else {
-    history_[head_] = next;  // the oldest step is dropped
-    head_ = (head_ + 1) % history_.size();
-  }
   ++step_count_;
 }
 
