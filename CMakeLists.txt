@@ -76,6 +76,7 @@ add_library(omniloc_experiments
   src/experiments/table_2_1.cpp
   src/experiments/chapter_6.cpp
   src/experiments/calibration_runs.cpp
+  src/experiments/chapter_3.cpp
 )
 add_library(omniloc::experiments ALIAS omniloc_experiments)
 target_link_libraries(omniloc_experiments PUBLIC omniloc_io PRIVATE omniloc_warnings)

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "omniloc/commands.hpp"
+#include "omniloc/experiments/chapter_3.hpp"
 #include "omniloc/experiments/chapter_6.hpp"
 #include "omniloc/experiments/table_2_1.hpp"
 #include "omniloc/geometry/angle.hpp"
@@ -162,6 +163,67 @@ std::string htmlPage(const std::string& table_text, const Findings& f,
   return h.str();
 }
 
+void printChapter3(const Chapter3Results& c, std::ostream& out) {
+  char line[256];
+  out << "\nTables 3.1 / 3.2: odometry error moments and Vo (random errors, AWC, true Vo 1.4e-4; "
+         "thesis: Vo "
+         "from lateral errors 1.065e-4 .. 1.436e-4, used 1.4e-4 m^2/m)\n";
+  std::snprintf(line, sizeof line, "  %-34s %4s %11s %11s %11s %10s %10s %10s\n", "series", "runs",
+                "m2 long", "m2 lat", "m2 psi", "Vo long", "Vo lat", "Vo psi");
+  out << line;
+  for (const OdometrySeriesResult& s : c.odometry.series) {
+    std::snprintf(line, sizeof line, "  %-34s %4d %11.3e %11.3e %11.3e %10.3e %10.3e %10.3e\n",
+                  s.series.c_str(), s.runs, s.measured_m2(0), s.measured_m2(1), s.measured_m2(2),
+                  s.Vo_axis(0), s.Vo_axis(1), s.Vo_axis(2));
+    out << line;
+  }
+  out << "  model / measured m2 (diagonal model, Vo = " << io::formatNumber(c.odometry.Vo)
+      << "; correlated fit, Vo = " << io::formatNumber(c.odometry.Vo_correlated)
+      << ", rho = " << io::formatNumber(c.odometry.wheel_correlation) << "):\n";
+  for (const OdometrySeriesResult& s : c.odometry.series) {
+    std::snprintf(line, sizeof line, "  %-34s diagonal %6.2f %6.2f %6.2f   correlated %6.2f %6.2f %6.2f\n",
+                  s.series.c_str(), s.model_independent(0) / s.measured_m2(0),
+                  s.model_independent(1) / s.measured_m2(1), s.model_independent(2) / s.measured_m2(2),
+                  s.model_correlated(0) / s.measured_m2(0), s.model_correlated(1) / s.measured_m2(1),
+                  s.model_correlated(2) / s.measured_m2(2));
+    out << line;
+  }
+  out << "\nTables 3.3 / 3.4: gyro scale and rate noise (thesis: Kg 0.9734 / 0.9832 at 0.16 rad/s "
+         "ccw / cw, 0.9898 / 0.9874 at 0.30; Vbar_g 8.989e-4 at 0.16, 2.374e-4 at 0.30)\n";
+  std::snprintf(line, sizeof line, "  %-18s %4s %9s %9s %12s %12s %11s\n", "series", "runs", "Kg",
+                "Kg std", "e_psi mean", "e_psi std", "Vbar_g");
+  out << line;
+  for (const GyroScaleSeries& s : c.gyro.series) {
+    std::snprintf(line, sizeof line, "  %-18s %4d %9.5f %9.2g %12.4g %12.4g %11.3e\n", s.label.c_str(),
+                  s.runs, s.mean_scale, s.std_scale, s.mean_heading_error_rad, s.heading_error_std,
+                  s.rate_variance_rad2_per_rad);
+    out << line;
+  }
+  out << "  Kg = " << io::formatNumber(c.gyro.scale) << " (CF " << io::formatNumber(c.gyro.correction_factor)
+      << "), Vbar_g = " << io::formatNumber(c.gyro.rate_variance_rad2_per_rad) << " rad^2/rad\n";
+}
+
+std::string chapter3Json(const Chapter3Results& c) {
+  std::ostringstream j;
+  j << "  \"chapter_3\": {\"Vo\": " << io::formatNumber(c.odometry.Vo)
+    << ", \"Vo_long\": " << io::formatNumber(c.odometry.Vo_long)
+    << ", \"Vo_lat\": " << io::formatNumber(c.odometry.Vo_lat)
+    << ", \"Vo_psi\": " << io::formatNumber(c.odometry.Vo_psi)
+    << ", \"Vo_correlated\": " << io::formatNumber(c.odometry.Vo_correlated)
+    << ", \"wheel_correlation\": " << io::formatNumber(c.odometry.wheel_correlation)
+    << ", \"gyro_scale\": " << io::formatNumber(c.gyro.scale)
+    << ", \"gyro_rate_variance\": " << io::formatNumber(c.gyro.rate_variance_rad2_per_rad)
+    << ", \"gyro_series\": [";
+  for (std::size_t k = 0; k < c.gyro.series.size(); ++k) {
+    const GyroScaleSeries& s = c.gyro.series[k];
+    j << (k ? ", " : "") << "{\"series\": \"" << s.label << "\", \"runs\": " << s.runs
+      << ", \"scale\": " << io::formatNumber(s.mean_scale)
+      << ", \"rate_variance\": " << io::formatNumber(s.rate_variance_rad2_per_rad) << "}";
+  }
+  j << "]},\n";
+  return j.str();
+}
+
 void printChapter6(const std::vector<FusionRow>& rows, const std::vector<TrackerRatePoint>& fig,
                    std::ostream& out) {
   char line[256];
@@ -282,6 +344,13 @@ int runReport(const ReportOptions& o) {
     std::cout << "IWC: lsq better than averaging (|e_long|, |e_psi|): "
               << (f.iwc_lsq_better ? "yes" : "no")
               << "; AWC: largest lsq/averaging ratio " << f.awc_worst_ratio << "\n";
+    const int calibration_runs = o.quick ? 3 : o.runs;
+    std::cerr << "omniloc report: Chapter 3 (Tables 3.1-3.4), " << calibration_runs
+              << " runs per series\n";
+    const Chapter3Results chapter3_results = runChapter3(calibration_runs);
+    std::ostringstream chapter3;
+    printChapter3(chapter3_results, chapter3);
+    std::cout << chapter3.str();
     const int fusion_runs = o.quick ? 3 : o.runs;
     std::cerr << "omniloc report: Chapter 6 (Tables 6.1, 6.2a/b, Fig. 6.1), " << fusion_runs
               << " runs per case\n";
@@ -291,11 +360,17 @@ int runReport(const ReportOptions& o) {
     printChapter6(fusion, fig61, chapter6);
     std::cout << chapter6.str();
     std::string json = resultsJson(rows, f);
-    json.replace(json.rfind("\n}"), 3, ",\n" + chapter6Json(fusion, fig61) + "}");
+    json.replace(json.rfind("\n}"), 3,
+                 ",\n" + chapter3Json(chapter3_results) + chapter6Json(fusion, fig61) + "}");
     io::writeFileAtomically((out / "results.json").string(), json);
     std::string html = htmlPage(table.str(), f, plots);
     html.replace(html.rfind("</body>"), 7,
-                 "<h2>Chapter 6: odometry, gyro and tracker fused (Tables 6.1, 6.2a/b)</h2>"
+                 "<h2>Chapter 3: sensor models calibrated from simulated runs (Tables "
+                 "3.1-3.4)</h2><p>The calibration tools (docs/calibration.md) on series the "
+                 "simulator made with the reference platform's errors.</p><pre>" +
+                     chapter3.str() +
+                     "</pre><h2>Chapter 6: odometry, gyro and tracker fused (Tables 6.1, "
+                     "6.2a/b)</h2>"
                  "<p>The two-stage filter of Chapter 4 on the simulated platform with the default "
                  "(thesis-measured) errors; tracker fixes 180 ms late, compensated.</p><pre>" +
                      chapter6.str() + "</pre><h2>Fig. 6.1: tracker rate</h2>" +

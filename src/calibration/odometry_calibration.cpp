@@ -18,10 +18,6 @@ OdometryCalibration calibrateOdometry(const std::vector<OdometryRun>& runs, int 
   OdometryCalibration out;
   Eigen::Vector3d m2_total = Eigen::Vector3d::Zero();
   Eigen::Vector3d unit_total = Eigen::Vector3d::Zero();
-  // Normal equations of the correlated fit, each series and axis weighted by 1 / m2^2 (relative
-  // residuals, since the axes differ by orders of magnitude).
-  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
-  Eigen::Vector2d b = Eigen::Vector2d::Zero();
   for (const auto& [name, members] : groups) {
     if (members.size() < 2) {
       throw std::invalid_argument("odometry calibration: series '" + name +
@@ -53,12 +49,6 @@ OdometryCalibration calibrateOdometry(const std::vector<OdometryRun>& runs, int 
     s.Vo_axis = s.measured_m2.cwiseQuotient(unit_ind);
     m2_total += s.measured_m2 * s.runs;
     unit_total += unit_ind * s.runs;
-    for (int a = 0; a < 3; ++a) {
-      const double w = 1.0 / (s.measured_m2(a) * s.measured_m2(a));
-      const Eigen::Vector2d x(unit_ind(a), unit_com(a));  // m2 = alpha x0 + beta x1
-      A += w * x * x.transpose();
-      b += w * x * s.measured_m2(a);
-    }
     s.model_independent = unit_ind;  // scaled below, once Vo is known
     s.model_correlated = unit_com;   // (temporarily the common-mode unit variances)
     out.series.push_back(s);
@@ -68,8 +58,26 @@ OdometryCalibration calibrateOdometry(const std::vector<OdometryRun>& runs, int 
   out.Vo_lat = Vo_axes(1);
   out.Vo_psi = Vo_axes(2);
   out.Vo = out.Vo_lat;
-  // alpha = Vo (1 - rho), beta = Vo rho.
-  const Eigen::Vector2d fit = A.ldlt().solve(b);
+  // The correlated fit: m2 = alpha P_ind + beta P_com per series and axis, alpha = Vo (1 - rho),
+  // beta = Vo rho. Each equation weighted by runs / model^2: an m2 of n runs has variance
+  // 2 model^2 / n, and weighting by the measured m2 instead would favour the series that came
+  // out small by chance and bias the fit low. The model depends on the fit, so iterate from the
+  // diagonal model (a few rounds suffice).
+  Eigen::Vector2d fit(out.Vo_lat, 0.0);
+  for (int round = 0; round < 5; ++round) {
+    Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d b = Eigen::Vector2d::Zero();
+    for (const OdometrySeriesResult& s : out.series) {
+      for (int a = 0; a < 3; ++a) {
+        const Eigen::Vector2d x(s.model_independent(a), s.model_correlated(a));  // unit models
+        const double model = std::max(fit.dot(x), 1e-12 * s.measured_m2(a));
+        const double w = s.runs / (model * model);
+        A += w * x * x.transpose();
+        b += w * x * s.measured_m2(a);
+      }
+    }
+    fit = A.ldlt().solve(b);
+  }
   out.Vo_correlated = fit.x() + fit.y();
   const double rho_min = -1.0 / std::max(1, module_count - 1);
   out.wheel_correlation =

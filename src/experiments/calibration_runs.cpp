@@ -81,6 +81,12 @@ OdometryRun odometryRunFromDirectory(const std::string& run_dir,
   const io::RunInfo info = io::readRunInfo(run_dir);
   const std::vector<OdometrySample> samples = io::readOdometry(
       (fs::path(run_dir) / "odometry.csv").string(), info.platform.moduleCount());
+  return odometryRun(info, samples, measuredEndPose(run_dir), kinematics, run_dir);
+}
+
+OdometryRun odometryRun(const io::RunInfo& info, const std::vector<OdometrySample>& samples,
+                        const Pose2& measured_end_pose, std::optional<KinematicsMethod> kinematics,
+                        const std::string& source) {
   EstimateOptions options;
   options.kinematics = kinematics;
   options.initial_pose = info.initial_pose;
@@ -89,11 +95,10 @@ OdometryRun odometryRunFromDirectory(const std::string& run_dir,
   options.odometry = {1.0, 1.0};
   const EstimateResult common = estimateOdometry(info.platform, samples, options);
   if (independent.rows.empty()) {
-    throw std::invalid_argument(run_dir + ": no usable odometry sample");
+    throw std::invalid_argument(source + ": no usable odometry sample");
   }
   const EstimateRow& end = independent.rows.back();
-  const Pose2 truth = measuredEndPose(run_dir);
-  const PlatformFrameError e = platformFrameError(truth, end.T_world_platform);
+  const PlatformFrameError e = platformFrameError(measured_end_pose, end.T_world_platform);
   OdometryRun run;
   run.series = seriesLabel(info);
   run.straight = run.series.rfind("straight", 0) == 0;
@@ -112,6 +117,12 @@ GyroTurn gyroTurnFromDirectory(const std::string& run_dir) {
       io::readOdometry((dir / "odometry.csv").string(), info.platform.moduleCount());
   const std::vector<GyroSample> gyro = io::readGyro((dir / "gyro.csv").string());
   const std::vector<TimedPose> truth = io::readGroundtruth((dir / "groundtruth.csv").string());
+  return gyroTurn(info, odometry, gyro, truth, run_dir);
+}
+
+GyroTurn gyroTurn(const io::RunInfo& info, const std::vector<OdometrySample>& odometry,
+                  const std::vector<GyroSample>& gyro, const std::vector<TimedPose>& truth,
+                  const std::string& run_dir) {
   if (odometry.size() < 2 || gyro.size() < 2 || truth.size() < 2) {
     throw std::invalid_argument(run_dir + ": too few samples for a gyro calibration");
   }

@@ -23,22 +23,8 @@ SimulatedRunFiles simulateRun(const ScenarioSpec& spec, SimulatorConfig config, 
 
 /// The calibration input of one simulated run, through the same code as run directories.
 OdometryRun odometryRun(const SimulatedRunFiles& files) {
-  EstimateOptions options;
-  options.initial_pose = files.info.initial_pose;
-  options.odometry = {1.0, 0.0};
-  const EstimateResult ind = estimateOdometry(files.info.platform, files.run.odometry, options);
-  options.odometry = {1.0, 1.0};
-  const EstimateResult com = estimateOdometry(files.info.platform, files.run.odometry, options);
-  const PlatformFrameError e = platformFrameError(files.run.groundtruth.back().T_world_platform,
-                                                  ind.rows.back().T_world_platform);
-  OdometryRun run;
-  run.series = seriesLabel(files.info);
-  run.straight = run.series.rfind("straight", 0) == 0;
-  run.end_error = {e.longitudinal_m, e.lateral_m, e.heading_rad};
-  const double heading = ind.rows.back().T_world_platform.heading();
-  run.P_independent = covarianceInPlatformFrame(ind.rows.back().covariance, heading);
-  run.P_common = covarianceInPlatformFrame(com.rows.back().covariance, heading);
-  return run;
+  return omniloc::odometryRun(files.info, files.run.odometry,
+                              files.run.groundtruth.back().T_world_platform, std::nullopt, "sim");
 }
 
 }  // namespace
@@ -126,30 +112,8 @@ TEST(GyroCalibration, StandstillRecoversDriftAndTimeVariance) {
 
 namespace {
 
-/// The same arithmetic gyroTurnFromDirectory does, on an in-memory run with 20 s of standstill.
-GyroTurn turnOf(const SimulatedRunFiles& f, bool ccw) {
-  GyroTurn t;
-  double still = 0.0;
-  int n = 0;
-  const double t_motion = f.run.groundtruth[2500].t_s;  // 20 s at 125 Hz
-  for (std::size_t k = 1; k < f.gyro.size(); ++k) {
-    if (f.gyro[k].t_s <= t_motion) {
-      still += f.gyro[k].rate_radps;
-      ++n;
-    } else {
-      t.raw_change_rad += f.gyro[k].rate_radps * (f.gyro[k].t_s - f.gyro[k - 1].t_s);
-    }
-  }
-  t.motion_s = f.gyro.back().t_s - t_motion;
-  t.raw_change_rad -= still / n * t.motion_s;
-  t.standstill_s = t_motion;
-  for (std::size_t k = 1; k < f.run.groundtruth.size(); ++k) {
-    t.true_change_rad += angleDifference(f.run.groundtruth[k].T_world_platform.heading(),
-                                         f.run.groundtruth[k - 1].T_world_platform.heading());
-  }
-  t.ccw = ccw;
-  t.label = ccw ? "ccw" : "cw";
-  return t;
+GyroTurn turnOf(const SimulatedRunFiles& f) {
+  return gyroTurn(f.info, f.run.odometry, f.gyro, f.run.groundtruth, "sim");
 }
 
 std::vector<GyroTurn> circles(int count, double scale, std::uint64_t first_seed) {
@@ -164,7 +128,7 @@ std::vector<GyroTurn> circles(int count, double scale, std::uint64_t first_seed)
   std::vector<GyroTurn> turns;
   for (int s = 0; s < count; ++s) {
     circle.ccw = s % 2 == 0;
-    turns.push_back(turnOf(simulateRun(circle, config, first_seed + s), circle.ccw));
+    turns.push_back(turnOf(simulateRun(circle, config, first_seed + s)));
   }
   return turns;
 }

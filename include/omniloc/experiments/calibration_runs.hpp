@@ -21,9 +21,17 @@ std::string seriesLabel(const io::RunInfo& info);
 OdometryRun odometryRunFromDirectory(const std::string& run_dir,
                                      std::optional<KinematicsMethod> kinematics);
 
+/// The same from samples in memory (`source` names the run in errors).
+OdometryRun odometryRun(const io::RunInfo& info, const std::vector<OdometrySample>& samples,
+                        const Pose2& measured_end_pose, std::optional<KinematicsMethod> kinematics,
+                        const std::string& source);
+
 /// One circle run as gyro calibration input: drift from the standstill before the motion
 /// (odometry shows when it starts), raw and true heading change over the motion.
 GyroTurn gyroTurnFromDirectory(const std::string& run_dir);
+GyroTurn gyroTurn(const io::RunInfo& info, const std::vector<OdometrySample>& odometry,
+                  const std::vector<GyroSample>& gyro, const std::vector<TimedPose>& truth,
+                  const std::string& source);
 
 /// The tracker delay of a run: its calibrated fixes aligned with its odometry + gyro dead
 /// reckoning around each start and stop of the platform (estimateTrackerDelay).
