@@ -13,19 +13,22 @@ Chapter3Results runChapter3(int runs) {
   config.noise = NoiseLevel::kRandom;
   std::vector<OdometryRun> odometry;
   std::uint64_t seed = 1;
+  const auto series = [&](const ScenarioSpec& spec) {
+    for (int r = 0; r < runs; ++r) {
+      config.seed = seed++;
+      const SimulatedRunFiles f = simulateScenario(spec, config);
+      odometry.push_back(odometryRun(f.info, f.run.odometry,
+                                     f.run.groundtruth.back().T_world_platform, std::nullopt,
+                                     "simulated " + spec.kind));
+    }
+  };
   for (double length : {4.0, 8.0}) {
     for (double speed : {0.2, 0.6, 1.0}) {
       ScenarioSpec spec;
       spec.kind = "straight";
       spec.length_m = length;
       spec.speed_mps = speed;
-      for (int r = 0; r < runs; ++r) {
-        config.seed = seed++;
-        const SimulatedRunFiles f = simulateScenario(spec, config);
-        odometry.push_back(odometryRun(f.info, f.run.odometry,
-                                       f.run.groundtruth.back().T_world_platform, std::nullopt,
-                                       "simulated straight"));
-      }
+      series(spec);
     }
   }
   for (bool ccw : {true, false}) {
@@ -33,13 +36,7 @@ Chapter3Results runChapter3(int runs) {
     spec.kind = "circle";
     spec.radius_m = 1.0;
     spec.ccw = ccw;
-    for (int r = 0; r < runs; ++r) {
-      config.seed = seed++;
-      const SimulatedRunFiles f = simulateScenario(spec, config);
-      odometry.push_back(odometryRun(f.info, f.run.odometry,
-                                     f.run.groundtruth.back().T_world_platform, std::nullopt,
-                                     "simulated circle"));
-    }
+    series(spec);
   }
   Chapter3Results out;
   out.odometry = calibrateOdometry(odometry, config.platform.moduleCount());
