@@ -211,39 +211,13 @@ Output calibrateTrackerSurvey(const CalibrateOptions& o) {
               c.check_residuals[k].y() * 1e3);
   }
   out.report = r.str();
-  YAML::Node table;
-  for (double x : c.grid.xs) {
-    table["xs"].push_back(x);
-  }
-  for (double y : c.grid.ys) {
-    table["ys"].push_back(y);
-  }
-  table["xs"].SetStyle(YAML::EmitterStyle::Flow);
-  table["ys"].SetStyle(YAML::EmitterStyle::Flow);
-  for (std::size_t k = 0; k < c.grid.measured.size(); ++k) {
-    YAML::Node m;
-    m.push_back(c.grid.measured[k].x());
-    m.push_back(c.grid.measured[k].y());
-    m.SetStyle(YAML::EmitterStyle::Flow);
-    table["measured"].push_back(m);
-    const Eigen::Matrix2d& C = c.grid.covariance[k];
-    YAML::Node cov;
-    cov.push_back(C(0, 0));
-    cov.push_back(C(0, 1));
-    cov.push_back(C(1, 1));
-    cov.SetStyle(YAML::EmitterStyle::Flow);
-    table["covariance"].push_back(cov);
-  }
-  if (!c.check_residuals.empty()) {
-    table["residual_std"] = c.residual_std_m;
-  }
-  out.yaml["tracker"]["calibration"] = table;
+  out.yaml["tracker"]["calibration"] = io::trackerCalibrationToYaml(c);
   out.json = "{\"rms_raw\": " + num(c.rms_raw_m) + ", \"rms_corrected\": " +
              num(c.rms_corrected_m) + ", \"residual_std\": " + num(c.residual_std_m) + "}";
   return out;
 }
 
-Output calibrateTrackerDelayRun(const CalibrateOptions& o) {
+Output calibrateTrackerDelayRun(const CalibrateOptions& o, const io::EstimatorConfig& config) {
   requireInputs(o, 1, "run directory with odometry, gyro and tracker");
   const fs::path dir(o.inputs[0]);
   const io::RunInfo info = io::readRunInfo(dir.string());
@@ -252,12 +226,7 @@ Output calibrateTrackerDelayRun(const CalibrateOptions& o) {
       io::readOdometry((dir / "odometry.csv").string(), info.platform.moduleCount());
   samples.gyro = io::readGyro((dir / "gyro.csv").string());
   samples.tracker = io::readTracker((dir / "tracker.csv").string());
-  std::optional<TrackerCalibration> table;
-  if (fs::exists(dir / "tracker_calibration.yaml")) {
-    const io::TrackerCalibrationFile f =
-        io::readTrackerCalibration((dir / "tracker_calibration.yaml").string());
-    table.emplace(f.grid, f.residual_std_m.value_or(0.03));
-  }
+  const std::optional<TrackerCalibration> table = loadTrackerCalibration(dir.string(), config);
   const TrackerDelayEstimate d =
       trackerDelayFromRun(info, samples, table, o.delay_min_s, o.delay_max_s);
   Output out;
@@ -294,7 +263,7 @@ int runCalibrate(const CalibrateOptions& o) {
     } else if (o.what == "tracker") {
       out = calibrateTrackerSurvey(o);
     } else if (o.what == "tracker-delay") {
-      out = calibrateTrackerDelayRun(o);
+      out = calibrateTrackerDelayRun(o, config);
     } else {
       throw std::invalid_argument("unknown calibration '" + o.what +
                                   "' (odometry, gyro-static, gyro-scale, gyro-noise, tracker, "

@@ -188,21 +188,6 @@ void rejectNonFiniteRows(const std::string& path, const std::vector<Sample>& sam
   }
 }
 
-std::optional<TrackerCalibration> loadCalibration(const std::string& run_dir,
-                                                  const io::EstimatorConfig& config) {
-  const fs::path path = fs::path(run_dir) / "tracker_calibration.yaml";
-  if (!config.tracker_calibration && !fs::exists(path)) {
-    return std::nullopt;
-  }
-  const io::TrackerCalibrationFile file = config.tracker_calibration
-                                              ? *config.tracker_calibration
-                                              : io::readTrackerCalibration(path.string());
-  constexpr double kThesisSystematicStd = 0.03;
-  const double systematic = config.tracker_systematic_std_m.value_or(
-      file.residual_std_m.value_or(kThesisSystematicStd));
-  return TrackerCalibration(file.grid, systematic);
-}
-
 void printCounters(const EstimateResult& result, const std::string& out) {
   const EstimatorCounters& c = result.counters;
   std::cerr << "omniloc estimate: kinematics " << toString(result.kinematics) << "; odometry "
@@ -316,7 +301,7 @@ int runEstimate(const EstimateCliOptions& o) {
                               return std::vector{f.t_s, f.p_raw.x(), f.p_raw.y()};
                             });
       }
-      calibration = loadCalibration(o.run_dir, config);
+      calibration = loadTrackerCalibration(o.run_dir, config);
     }
     const EstimateResult result = estimateRun(platform, samples, std::move(calibration), options);
     if (result.rows.empty()) {
@@ -372,5 +357,21 @@ int runExportTum(const ExportOptions& o) {
     return 0;
   });
 }
+
+std::optional<TrackerCalibration> loadTrackerCalibration(const std::string& run_dir,
+                                                         const io::EstimatorConfig& config) {
+  const fs::path path = fs::path(run_dir) / "tracker_calibration.yaml";
+  if (!config.tracker_calibration && !fs::exists(path)) {
+    return std::nullopt;
+  }
+  const io::TrackerCalibrationFile file = config.tracker_calibration
+                                              ? *config.tracker_calibration
+                                              : io::readTrackerCalibration(path.string());
+  constexpr double kThesisSystematicStd = 0.03;
+  const double systematic = config.tracker_systematic_std_m.value_or(
+      file.residual_std_m.value_or(kThesisSystematicStd));
+  return TrackerCalibration(file.grid, systematic);
+}
+
 
 }  // namespace omniloc::cli

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "omniloc/io/yaml_config.hpp"
+
 namespace omniloc::cli {
 
 struct SimulateOptions {
@@ -76,5 +78,11 @@ struct CalibrateOptions {
 };
 
 int runCalibrate(const CalibrateOptions& options);
+
+/// The tracker table an estimate of `run_dir` uses: the config's tracker.calibration, else the
+/// run's tracker_calibration.yaml (none: nullopt). Its residual systematic std: the config's
+/// tracker.systematic_std, else the table's residual_std, else the thesis's 3 cm.
+std::optional<TrackerCalibration> loadTrackerCalibration(const std::string& run_dir,
+                                                         const io::EstimatorConfig& config);
 
 }  // namespace omniloc::cli

@@ -54,17 +54,9 @@ void Estimator::noteTime(double t_s) { newest_t_ = std::max(newest_t_, t_s); }
 
 SampleOutcome Estimator::addOdometry(const OdometrySample& sample) {
   SampleCounters& c = counters_.odometry;
-  if (sample.module_count != model_.platform().moduleCount()) {
-    ++c.rejected_module_count;
-    return SampleOutcome::kRejectedModuleCount;
-  }
-  if (!sample.allFinite()) {
-    ++c.rejected_non_finite;
-    return SampleOutcome::kRejectedNonFinite;
-  }
-  if (last_queued_t_ && !(sample.t_s > *last_queued_t_)) {
-    ++c.rejected_time;
-    return SampleOutcome::kRejectedTime;
+  if (const auto rejected =
+          screenOdometrySample(sample, model_.platform().moduleCount(), last_queued_t_, c)) {
+    return *rejected;
   }
   ++c.accepted;
   last_queued_t_ = sample.t_s;
@@ -96,7 +88,7 @@ SampleOutcome Estimator::addGyro(const GyroSample& sample) {
     ++c.rejected_non_finite;
     return SampleOutcome::kRejectedNonFinite;
   }
-  if ((last_gyro_t_ && !(sample.t_s > *last_gyro_t_)) ||
+  if ((!gyro_.empty() && !(sample.t_s > gyro_.latestTime())) ||
       (std::isfinite(newest_t_) && sample.t_s > newest_t_ + settings_.max_lead_s)) {
     ++c.rejected_time;
     return SampleOutcome::kRejectedTime;
@@ -104,7 +96,6 @@ SampleOutcome Estimator::addGyro(const GyroSample& sample) {
   ++c.accepted;
   const bool first = gyro_.empty();
   gyro_.add(sample);
-  last_gyro_t_ = sample.t_s;
   noteTime(sample.t_s);
   processPending();
   return first ? SampleOutcome::kInitialised : SampleOutcome::kPropagated;
@@ -239,14 +230,7 @@ TrackerOutcome Estimator::addTracker(const TrackerSample& sample) {
 
 TrackerOutcome Estimator::applyFix(const AbsoluteFix& fix) {
   TrackerCounters& c = counters_.tracker;
-  const FixResult result = filter_.applyFix(fix);
-  if (result.outcome == FixOutcome::kApplied || result.outcome == FixOutcome::kGated) {
-    ++c.innovations;
-    c.innovation_sum_sq_m2 += result.innovation.squaredNorm();
-    c.innovation_dot_velocity += result.innovation.dot(result.velocity_world);
-    c.velocity_sum_sq += result.velocity_world.squaredNorm();
-  }
-  switch (result.outcome) {
+  switch (filter_.applyFix(fix).outcome) {
     case FixOutcome::kApplied:
       ++c.applied;
       return TrackerOutcome::kApplied;
@@ -269,9 +253,8 @@ TrackerOutcome Estimator::applyFix(const AbsoluteFix& fix) {
 
 void Estimator::applyPendingFixes() {
   std::size_t kept = 0;
-  const double half_step = 0.5 * (filter_.time() - filter_.recent(1).t_s);
   for (std::size_t i = 0; i < fix_count_; ++i) {
-    if (fix_queue_[i].t_s <= filter_.time() + half_step) {
+    if (fix_queue_[i].t_s <= filter_.time() + filter_.halfStep()) {
       applyFix(fix_queue_[i]);
     } else {
       fix_queue_[kept++] = fix_queue_[i];

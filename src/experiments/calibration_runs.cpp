@@ -45,6 +45,16 @@ Pose2 measuredEndPose(const std::string& run_dir) {
   return truth.back().T_world_platform;
 }
 
+/// Whether any wheel turned between two readings: the motion starts and stops these tools need.
+bool wheelsTurned(const OdometrySample& previous, const OdometrySample& current) {
+  for (int i = 0; i < current.module_count; ++i) {
+    if (current.drive_rad[i] != previous.drive_rad[i]) {
+      return true;
+    }
+  }
+  return false;
+}
+
 double pathLength(const std::vector<EstimateRow>& rows) {
   double s = 0.0;
   for (std::size_t k = 1; k < rows.size(); ++k) {
@@ -129,11 +139,7 @@ GyroTurn gyroTurn(const io::RunInfo& info, const std::vector<OdometrySample>& od
   // Motion starts at the first odometry interval in which a wheel turns.
   double t_motion = odometry.back().t_s;
   for (std::size_t k = 1; k < odometry.size(); ++k) {
-    bool moved = false;
-    for (int i = 0; i < odometry[k].module_count; ++i) {
-      moved = moved || odometry[k].drive_rad[i] != odometry[k - 1].drive_rad[i];
-    }
-    if (moved) {
+    if (wheelsTurned(odometry[k - 1], odometry[k])) {
       t_motion = odometry[k - 1].t_s;
       break;
     }
@@ -213,10 +219,7 @@ TrackerDelayEstimate trackerDelayFromRun(const io::RunInfo& info, const RunSampl
   const std::vector<OdometrySample>& odo = samples.odometry;
   bool moving = false;
   for (std::size_t k = 1; k < odo.size(); ++k) {
-    bool moved = false;
-    for (int i = 0; i < odo[k].module_count; ++i) {
-      moved = moved || odo[k].drive_rad[i] != odo[k - 1].drive_rad[i];
-    }
+    const bool moved = wheelsTurned(odo[k - 1], odo[k]);
     if (moved != moving) {
       const double t = odo[k - 1].t_s;
       // Short windows: the speed change holds the information; longer cruise only adds the

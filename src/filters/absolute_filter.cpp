@@ -122,8 +122,7 @@ EkfUpdate<5, 2> AbsoluteFilter::update(Step& step, const StoredFix& fix, double 
 
 FixResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
   FixResult result;
-  const double half_step =
-      count_ > 1 ? 0.5 * (newest().t_s - entry(count_ - 2).t_s) : 0.0;
+  const double half_step = halfStep();
   if (fix.t_s < oldestTime() - half_step) {
     result.outcome = FixOutcome::kTooOld;
     return result;
@@ -174,8 +173,7 @@ FixResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
 }
 
 std::optional<PoseEstimate> AbsoluteFilter::estimateAt(double t_s) const {
-  const double half_step =
-      count_ > 1 ? 0.5 * (newest().t_s - entry(count_ - 2).t_s) : 0.0;
+  const double half_step = halfStep();
   if (!(t_s >= oldestTime() - half_step && t_s <= time() + half_step)) {
     return std::nullopt;
   }

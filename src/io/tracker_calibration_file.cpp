@@ -106,29 +106,29 @@ TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const 
   return file;
 }
 
+YAML::Node trackerCalibrationToYaml(const TrackerSurveyCalibration& calibration) {
+  YAML::Node node;
+  node["format_version"] = 1;
+  node["xs"] = flow(calibration.grid.xs);
+  node["ys"] = flow(calibration.grid.ys);
+  for (const Eigen::Vector2d& m : calibration.grid.measured) {
+    node["measured"].push_back(flow({m.x(), m.y()}));
+  }
+  for (const Eigen::Matrix2d& c : calibration.grid.covariance) {
+    node["covariance"].push_back(flow({c(0, 0), c(0, 1), c(1, 1)}));
+  }
+  if (!calibration.check_residuals.empty()) {
+    node["residual_std"] = calibration.residual_std_m;
+    node["rms_corrected"] = calibration.rms_corrected_m;
+  }
+  node["rms_raw"] = calibration.rms_raw_m;
+  return node;
+}
+
 void writeTrackerCalibration(const std::string& path, const TrackerSurveyCalibration& calibration) {
   YAML::Emitter out;
-  out << YAML::BeginMap;
-  out << YAML::Key << "format_version" << YAML::Value << 1;
-  out << YAML::Key << "xs" << YAML::Value << flow(calibration.grid.xs);
-  out << YAML::Key << "ys" << YAML::Value << flow(calibration.grid.ys);
-  out << YAML::Key << "measured" << YAML::Value << YAML::BeginSeq;
-  for (const Eigen::Vector2d& m : calibration.grid.measured) {
-    out << flow({m.x(), m.y()});
-  }
-  out << YAML::EndSeq;
-  out << YAML::Key << "covariance" << YAML::Value << YAML::Comment("cxx, cxy, cyy [m^2]")
-      << YAML::BeginSeq;
-  for (const Eigen::Matrix2d& c : calibration.grid.covariance) {
-    out << flow({c(0, 0), c(0, 1), c(1, 1)});
-  }
-  out << YAML::EndSeq;
-  if (!calibration.check_residuals.empty()) {
-    out << YAML::Key << "residual_std" << YAML::Value << calibration.residual_std_m;
-    out << YAML::Key << "rms_corrected" << YAML::Value << calibration.rms_corrected_m;
-  }
-  out << YAML::Key << "rms_raw" << YAML::Value << calibration.rms_raw_m;
-  out << YAML::EndMap;
+  out << YAML::Comment("omniloc tracker calibration table; covariance rows: cxx, cxy, cyy [m^2]")
+      << trackerCalibrationToYaml(calibration);
   writeFileAtomically(path, std::string(out.c_str()) + "\n");
 }
 

@@ -8,23 +8,33 @@ DeadReckoning::DeadReckoning(const OdometryModel& model, const Pose2& T_world_pl
                              const Eigen::Matrix3d& initial_covariance)
     : model_(model), pose_(T_world_platform_initial), covariance_(initial_covariance) {}
 
-SampleOutcome DeadReckoning::addOdometry(const OdometrySample& sample) {
-  if (sample.module_count != model_.platform().moduleCount()) {
-    ++counters_.rejected_module_count;
+std::optional<SampleOutcome> screenOdometrySample(const OdometrySample& sample, int module_count,
+                                                  std::optional<double> last_t_s,
+                                                  SampleCounters& counters) {
+  if (sample.module_count != module_count) {
+    ++counters.rejected_module_count;
     return SampleOutcome::kRejectedModuleCount;
   }
   if (!sample.allFinite()) {
-    ++counters_.rejected_non_finite;
+    ++counters.rejected_non_finite;
     return SampleOutcome::kRejectedNonFinite;
+  }
+  if (last_t_s && !(sample.t_s > *last_t_s)) {
+    ++counters.rejected_time;
+    return SampleOutcome::kRejectedTime;
+  }
+  return std::nullopt;
+}
+
+SampleOutcome DeadReckoning::addOdometry(const OdometrySample& sample) {
+  if (const auto rejected =
+          screenOdometrySample(sample, model_.platform().moduleCount(), time(), counters_)) {
+    return *rejected;
   }
   if (!last_) {
     last_ = sample;
     ++counters_.accepted;
     return SampleOutcome::kInitialised;
-  }
-  if (!(sample.t_s > last_->t_s)) {
-    ++counters_.rejected_time;
-    return SampleOutcome::kRejectedTime;
   }
   const OdometryIncrement step = model_.increment(*last_, sample, directions_);
   Eigen::Matrix3d J_pose;

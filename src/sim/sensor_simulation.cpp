@@ -44,46 +44,67 @@ bool trackerDistorted(const SimulatorConfig& config) {
   return config.noise == NoiseLevel::kDefault;
 }
 
+namespace {
+
+/// The true gyro of a config: readings from true heading changes (3.15-3.16).
+class GyroSensor {
+ public:
+  explicit GyroSensor(const SimulatorConfig& config)
+      : g_(config.gyro),
+        noisy_(config.noise != NoiseLevel::kNone),
+        drift_(noisy_ ? g_.drift_radps : 0.0),
+        asymmetry_(config.noise == NoiseLevel::kDefault ? g_.scale_asymmetry : 0.0),
+        stream_(config.seed, NoiseSource::kGyro) {}
+
+  /// The first reading closes an interval before the log: drift only.
+  double firstRate() const { return drift_; }
+
+  /// The mean raw rate over an interval dt in which the heading changed by dpsi.
+  double rate(double dpsi, double dt) {
+    const double scale = g_.scale * (1.0 + (dpsi >= 0.0 ? asymmetry_ : -asymmetry_));
+    const double variance =
+        noisy_ ? g_.time_variance_rad2_per_s * dt + g_.rate_variance_rad2_per_rad * std::abs(dpsi)
+               : 0.0;
+    return (scale * dpsi + drift_ * dt + stream_.normal(variance)) / dt;
+  }
+
+ private:
+  const GyroTruth& g_;
+  bool noisy_;
+  double drift_;
+  double asymmetry_;
+  RandomStream stream_;
+};
+
+}  // namespace
+
 std::vector<GyroSample> simulateGyro(const SimulatorConfig& config,
                                      const std::vector<TimedPose>& groundtruth) {
-  const GyroTruth& g = config.gyro;
-  const bool noisy = config.noise != NoiseLevel::kNone;
-  const double drift = noisy ? g.drift_radps : 0.0;
-  const double asymmetry = config.noise == NoiseLevel::kDefault ? g.scale_asymmetry : 0.0;
-  RandomStream stream(config.seed, NoiseSource::kGyro);
+  GyroSensor gyro(config);
   std::vector<GyroSample> out;
   out.reserve(groundtruth.size());
   for (std::size_t k = 0; k < groundtruth.size(); ++k) {
     if (k == 0) {
-      out.push_back({groundtruth[0].t_s, drift});
+      out.push_back({groundtruth[0].t_s, gyro.firstRate()});
       continue;
     }
     const double dt = groundtruth[k].t_s - groundtruth[k - 1].t_s;
     const double dpsi = angleDifference(groundtruth[k].T_world_platform.heading(),
                                         groundtruth[k - 1].T_world_platform.heading());
-    const double scale = g.scale * (1.0 + (dpsi >= 0.0 ? asymmetry : -asymmetry));
-    const double variance =
-        noisy ? g.time_variance_rad2_per_s * dt + g.rate_variance_rad2_per_rad * std::abs(dpsi)
-              : 0.0;
-    const double angle = scale * dpsi + drift * dt + stream.normal(variance);
-    out.push_back({groundtruth[k].t_s, angle / dt});
+    out.push_back({groundtruth[k].t_s, gyro.rate(dpsi, dt)});
   }
   return out;
 }
 
 std::vector<GyroSample> simulateStandstillGyro(const SimulatorConfig& config, double duration_s) {
-  const GyroTruth& g = config.gyro;
-  const bool noisy = config.noise != NoiseLevel::kNone;
-  const double drift = noisy ? g.drift_radps : 0.0;
+  GyroSensor gyro(config);
   const double dt = 1.0 / config.odometry_rate_hz;
-  const double variance = noisy ? g.time_variance_rad2_per_s * dt : 0.0;
-  RandomStream stream(config.seed, NoiseSource::kGyro);
   const auto n = static_cast<std::size_t>(std::floor(duration_s * config.odometry_rate_hz)) + 1;
   std::vector<GyroSample> out;
   out.reserve(n);
-  out.push_back({0.0, drift});
+  out.push_back({0.0, gyro.firstRate()});
   for (std::size_t k = 1; k < n; ++k) {
-    out.push_back({static_cast<double>(k) * dt, drift + stream.normal(variance) / dt});
+    out.push_back({static_cast<double>(k) * dt, gyro.rate(0.0, dt)});
   }
   return out;
 }

@@ -61,14 +61,6 @@ struct TrackerCounters {
   std::uint64_t degenerate = 0;
   std::uint64_t ignored = 0;  ///< tracker disabled
   std::uint64_t pending = 0;  ///< waiting for odometry to reach their time (end of a replay)
-  /// Innovations of the fixes that reached the gate (applied or gated): count and sum of
-  /// squared norms [m^2], e.g. to calibrate the delay.
-  std::uint64_t innovations = 0;
-  double innovation_sum_sq_m2 = 0.0;
-  /// Sums of nu . v and |v|^2 (v the platform's world velocity at the fix): a fix time error
-  /// dt shows as nu ~ -v dt, so their ratio measures the delay error.
-  double innovation_dot_velocity = 0.0;
-  double velocity_sum_sq = 0.0;
 };
 
 struct EstimatorCounters {
@@ -156,7 +148,6 @@ class Estimator {
   double standstill_end_t_ = 0.0;
   double drift_radps_ = 0.0;
   double smoothed_rate_radps_ = 0.0;
-  std::optional<double> last_gyro_t_;
   std::optional<double> next_fix_due_t_;
   double newest_t_ = -std::numeric_limits<double>::infinity();
   EstimatorCounters counters_;

@@ -104,6 +104,9 @@ class AbsoluteFilter {
   Eigen::Matrix3d covariance() const { return newest().P.topLeftCorner<3, 3>(); }
   Eigen::Vector2d bias() const { return newest().bias; }
   double oldestTime() const { return entry(0).t_s; }
+  /// Half the newest odometry interval (0 before the first step): how far a fix's time may lie
+  /// from the step it is applied at.
+  double halfStep() const { return count_ > 1 ? 0.5 * (newest().t_s - entry(count_ - 2).t_s) : 0.0; }
   /// Number of steps since construction (the initial state is step 0).
   std::uint64_t stepCount() const { return step_count_; }
   /// Estimate at the step nearest t_s, within the history; nullopt outside it.

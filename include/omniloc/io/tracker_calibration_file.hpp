@@ -23,5 +23,7 @@ TrackerCalibrationFile readTrackerCalibration(const std::string& path);
 /// names it in errors.
 TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const std::string& source);
 void writeTrackerCalibration(const std::string& path, const TrackerSurveyCalibration& calibration);
+/// The table as the YAML map that file holds (also the `tracker.calibration` of a config).
+YAML::Node trackerCalibrationToYaml(const TrackerSurveyCalibration& calibration);
 
 }  // namespace omniloc::io

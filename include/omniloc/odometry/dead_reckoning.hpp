@@ -25,6 +25,14 @@ struct SampleCounters {
   std::uint64_t rejected_module_count = 0;
 };
 
+/// Checks a sample before use: module count, finite values, time after `last_t_s` (the last
+/// accepted sample, if any). Returns the rejection, counted in `counters`, or nullopt when the
+/// sample is usable (the caller counts it accepted). Shared by every odometry consumer, so they
+/// all reject the same samples the same way.
+std::optional<SampleOutcome> screenOdometrySample(const OdometrySample& sample, int module_count,
+                                                  std::optional<double> last_t_s,
+                                                  SampleCounters& counters);
+
 /// Pose of the platform in the world, T_world_platform, with its 3x3 covariance over
 /// (x [m], y [m], psi [rad]). Readings are cumulative, so a rejected sample loses nothing: the
 /// next accepted one spans the gap.
