@@ -30,6 +30,7 @@ add_library(omniloc_core
   src/platform/platform.cpp
   src/kinematics/wheel_displacement.cpp
   src/kinematics/steering_direction_cache.cpp
+  src/kinematics/wheel_admissibility.cpp
   src/filters/chi_square.cpp
   src/filters/dead_reckoning_filter.cpp
   src/filters/absolute_filter.cpp

@@ -9,6 +9,7 @@ add_executable(omniloc_tests
   kinematics/kinematic_solver_test.cpp
   kinematics/inverse_kinematics_test.cpp
   kinematics/steering_direction_cache_test.cpp
+  kinematics/wheel_admissibility_test.cpp
   odometry/pose_propagation_test.cpp
   odometry/odometry_model_test.cpp
   odometry/dead_reckoning_test.cpp

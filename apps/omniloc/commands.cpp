@@ -1,18 +1,17 @@
 #include "omniloc/commands.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
 
-#include <algorithm>
-
 #include "omniloc/experiments/table_2_1.hpp"
-#include "omniloc/io/tracker_calibration_file.hpp"
 #include "omniloc/geometry/angle.hpp"
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
+#include "omniloc/io/tracker_calibration_file.hpp"
 
 namespace omniloc::cli {
 
@@ -135,7 +134,9 @@ void rejectNonFinite(const std::string& path, const std::vector<OdometrySample>&
   }
 }
 
-std::string jsonNumber(double v) { return std::isfinite(v) ? io::formatNumber(v) : "null"; }
+std::string jsonNumber(double v) {
+  return std::isfinite(v) ? io::formatNumber(v) : "null";
+}
 
 }  // namespace
 
@@ -149,9 +150,9 @@ int runSimulate(const SimulateOptions& o) {
       return 0;
     }
     if (files.run.odometry.empty()) {
-      std::cerr << "omniloc simulate: tracker survey, "
-                << files.survey->grid_points.size() << " grid points and "
-                << files.survey->check_points.size() << " check points -> " << o.out << "\n";
+      std::cerr << "omniloc simulate: tracker survey, " << files.survey->grid_points.size()
+                << " grid points and " << files.survey->check_points.size() << " check points -> "
+                << o.out << "\n";
       return 0;
     }
     std::cerr << "omniloc simulate: " << files.run.odometry.size() << " odometry samples";
@@ -197,7 +198,9 @@ void printCounters(const EstimateResult& result, const std::string& out) {
     std::cerr << "; gyro " << c.gyro.accepted << " used, " << c.gyro.rejected_non_finite
               << " rejected (non-finite), " << c.gyro.rejected_time << " rejected (time), drift "
               << io::formatNumber(radToDeg(c.drift_radps) * 3600.0) << " deg/h "
-              << (c.drift_measured ? "(measured at standstill)" : "(configured)");
+              << (c.drift_measured ? "(measured at standstill)" : "(configured)") << ", "
+              << c.odometry_heading_from_gyro << " intervals with the heading from the gyro alone"
+              << " (wheels fighting)";
   }
   const TrackerCounters& t = c.tracker;
   if (t.applied + t.gated + t.outside_calibration + t.too_old + t.future + t.skipped_rate +
@@ -221,15 +224,13 @@ int runEstimate(const EstimateCliOptions& o) {
         o.sensors.empty() ? run.sensors : parseSensorList(o.sensors, "--sensors");
     for (const std::string& s : sensors) {
       if (!contains(run.sensors, s.c_str())) {
-        throw std::invalid_argument("--sensors: the run has no '" + s + "' (it has: " +
-                                    [&] {
-                                      std::string list;
-                                      for (const std::string& r : run.sensors) {
-                                        list += (list.empty() ? "" : ", ") + r;
-                                      }
-                                      return list;
-                                    }() +
-                                    ")");
+        throw std::invalid_argument("--sensors: the run has no '" + s + "' (it has: " + [&] {
+          std::string list;
+          for (const std::string& r : run.sensors) {
+            list += (list.empty() ? "" : ", ") + r;
+          }
+          return list;
+        }() + ")");
       }
     }
     if (!contains(sensors, "odometry")) {
@@ -287,8 +288,9 @@ int runEstimate(const EstimateCliOptions& o) {
       const std::string path = (dir / "gyro.csv").string();
       samples.gyro = io::readGyro(path, &lines);
       if (o.strict) {
-        rejectNonFiniteRows(path, samples.gyro, lines, {"t", "rate"},
-                            [](const GyroSample& g) { return std::vector{g.t_s, g.rate_radps}; });
+        rejectNonFiniteRows(path, samples.gyro, lines, {"t", "rate"}, [](const GyroSample& g) {
+          return std::vector{g.t_s, g.rate_radps};
+        });
       }
     }
     std::optional<TrackerCalibration> calibration;
@@ -344,11 +346,13 @@ int runEvaluate(const EvaluateOptions& o) {
 int runExportTum(const ExportOptions& o) {
   return guarded([&] {
     const io::CsvTable table = io::readCsv(o.input);
-    io::requireHeader(io::CsvTable{table.path, {table.header.begin(),
-                                                table.header.begin() +
-                                                    std::min<std::size_t>(4, table.header.size())},
-                                   {}, {}},
-                      {"t", "x", "y", "psi"});
+    io::requireHeader(
+        io::CsvTable{table.path,
+                     {table.header.begin(),
+                      table.header.begin() + std::min<std::size_t>(4, table.header.size())},
+                     {},
+                     {}},
+        {"t", "x", "y", "psi"});
     std::vector<TimedPose> poses;
     for (const std::vector<double>& row : table.rows) {
       poses.push_back({row[0], Pose2(row[1], row[2], row[3])});
@@ -368,10 +372,9 @@ std::optional<TrackerCalibration> loadTrackerCalibration(const std::string& run_
                                               ? *config.tracker_calibration
                                               : io::readTrackerCalibration(path.string());
   constexpr double kThesisSystematicStd = 0.03;
-  const double systematic = config.tracker_systematic_std_m.value_or(
-      file.residual_std_m.value_or(kThesisSystematicStd));
+  const double systematic =
+      config.tracker_systematic_std_m.value_or(file.residual_std_m.value_or(kThesisSystematicStd));
   return TrackerCalibration(file.grid, systematic);
 }
-
 
 }  // namespace omniloc::cli

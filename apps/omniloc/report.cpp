@@ -97,7 +97,7 @@ void printTable(const std::vector<Table21Row>& rows, std::ostream& out) {
 }
 
 struct Findings {
-  bool iwc_lsq_better = true;  ///< LSQ mean |e_long| and |e_psi| below averaging's, per direction
+  bool iwc_lsq_better = true;    ///< LSQ mean |e_long| and |e_psi| below averaging's, per direction
   double awc_worst_ratio = 1.0;  ///< largest lsq/averaging ratio of mean |e_long|, |e_psi| (AWC)
 };
 
@@ -141,8 +141,7 @@ std::string resultsJson(const std::vector<Table21Row>& rows, const Findings& f) 
   return j.str();
 }
 
-std::string htmlPage(const std::string& table_text, const Findings& f,
-                     const std::string& plots) {
+std::string htmlPage(const std::string& table_text, const Findings& f, const std::string& plots) {
   std::ostringstream h;
   h << "<!DOCTYPE html><html><head><meta charset='utf-8'><title>omniloc report</title>"
        "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}"
@@ -181,11 +180,12 @@ void printChapter3(const Chapter3Results& c, std::ostream& out) {
       << "; correlated fit, Vo = " << io::formatNumber(c.odometry.Vo_correlated)
       << ", rho = " << io::formatNumber(c.odometry.wheel_correlation) << "):\n";
   for (const OdometrySeriesResult& s : c.odometry.series) {
-    std::snprintf(line, sizeof line, "  %-34s diagonal %6.2f %6.2f %6.2f   correlated %6.2f %6.2f %6.2f\n",
-                  s.series.c_str(), s.model_independent(0) / s.measured_m2(0),
-                  s.model_independent(1) / s.measured_m2(1), s.model_independent(2) / s.measured_m2(2),
-                  s.model_correlated(0) / s.measured_m2(0), s.model_correlated(1) / s.measured_m2(1),
-                  s.model_correlated(2) / s.measured_m2(2));
+    std::snprintf(
+        line, sizeof line, "  %-34s diagonal %6.2f %6.2f %6.2f   correlated %6.2f %6.2f %6.2f\n",
+        s.series.c_str(), s.model_independent(0) / s.measured_m2(0),
+        s.model_independent(1) / s.measured_m2(1), s.model_independent(2) / s.measured_m2(2),
+        s.model_correlated(0) / s.measured_m2(0), s.model_correlated(1) / s.measured_m2(1),
+        s.model_correlated(2) / s.measured_m2(2));
     out << line;
   }
   out << "\nTables 3.3 / 3.4: gyro scale and rate noise (thesis: Kg 0.9734 / 0.9832 at 0.16 rad/s "
@@ -194,12 +194,13 @@ void printChapter3(const Chapter3Results& c, std::ostream& out) {
                 "Kg std", "e_psi mean", "e_psi std", "Vbar_g");
   out << line;
   for (const GyroScaleSeries& s : c.gyro.series) {
-    std::snprintf(line, sizeof line, "  %-18s %4d %9.5f %9.2g %12.4g %12.4g %11.3e\n", s.label.c_str(),
-                  s.runs, s.mean_scale, s.std_scale, s.mean_heading_error_rad, s.heading_error_std,
-                  s.rate_variance_rad2_per_rad);
+    std::snprintf(line, sizeof line, "  %-18s %4d %9.5f %9.2g %12.4g %12.4g %11.3e\n",
+                  s.label.c_str(), s.runs, s.mean_scale, s.std_scale, s.mean_heading_error_rad,
+                  s.heading_error_std, s.rate_variance_rad2_per_rad);
     out << line;
   }
-  out << "  Kg = " << io::formatNumber(c.gyro.scale) << " (CF " << io::formatNumber(c.gyro.correction_factor)
+  out << "  Kg = " << io::formatNumber(c.gyro.scale) << " (CF "
+      << io::formatNumber(c.gyro.correction_factor)
       << "), Vbar_g = " << io::formatNumber(c.gyro.rate_variance_rad2_per_rad) << " rad^2/rad\n";
 }
 
@@ -233,13 +234,14 @@ void printChapter6(const std::vector<FusionRow>& rows, const std::vector<Tracker
       table = r.table;
       out << "\nTable " << r.table << ": " << r.label << " (" << r.runs
           << " runs, mean |error| at the end, platform frame)\n";
-      std::snprintf(line, sizeof line, "  %-24s %10s %10s %10s %12s\n", "sensors", "e_long mm",
-                    "e_lat mm", "e_psi deg", "RMSE pos mm");
+      std::snprintf(line, sizeof line, "  %-24s %10s %10s %10s %12s %11s %11s\n", "sensors",
+                    "e_long mm", "e_lat mm", "e_psi deg", "RMSE pos mm", "NEES final", "NEES mean");
       out << line;
     }
-    std::snprintf(line, sizeof line, "  %-24s %10.1f %10.1f %10.2f %12.1f\n", r.sensors.c_str(),
-                  r.mean_abs_e_long_m * 1e3, r.mean_abs_e_lat_m * 1e3,
-                  radToDeg(r.mean_abs_e_psi_rad), r.mean_rmse_position_m * 1e3);
+    std::snprintf(line, sizeof line, "  %-24s %10.1f %10.1f %10.2f %12.1f %11.2f %11.2f\n",
+                  r.sensors.c_str(), r.mean_abs_e_long_m * 1e3, r.mean_abs_e_lat_m * 1e3,
+                  radToDeg(r.mean_abs_e_psi_rad), r.mean_rmse_position_m * 1e3, r.mean_nees_final,
+                  r.mean_nees);
     out << line;
   }
   out << "\nFig. 6.1: position error against tracker rate (circle R = 1.75 m, IWC)\n";
@@ -256,12 +258,14 @@ std::string chapter6Json(const std::vector<FusionRow>& rows,
   j << "  \"chapter_6\": [\n";
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const FusionRow& r = rows[k];
-    j << "    {\"table\": \"" << r.table << "\", \"case\": \"" << r.label
-      << "\", \"sensors\": \"" << r.sensors << "\", \"runs\": " << r.runs
+    j << "    {\"table\": \"" << r.table << "\", \"case\": \"" << r.label << "\", \"sensors\": \""
+      << r.sensors << "\", \"runs\": " << r.runs
       << ", \"mean_abs_e_long\": " << io::formatNumber(r.mean_abs_e_long_m)
       << ", \"mean_abs_e_lat\": " << io::formatNumber(r.mean_abs_e_lat_m)
       << ", \"mean_abs_e_psi\": " << io::formatNumber(r.mean_abs_e_psi_rad)
-      << ", \"mean_rmse_position\": " << io::formatNumber(r.mean_rmse_position_m) << "}"
+      << ", \"mean_rmse_position\": " << io::formatNumber(r.mean_rmse_position_m)
+      << ", \"mean_nees_final\": " << io::formatNumber(r.mean_nees_final)
+      << ", \"mean_nees\": " << io::formatNumber(r.mean_nees) << "}"
       << (k + 1 < rows.size() ? "," : "") << "\n";
   }
   j << "  ],\n  \"figure_6_1\": [";
@@ -314,36 +318,38 @@ int runReport(const ReportOptions& o) {
       throw std::invalid_argument("--runs must be at least 1");
     }
     std::string plots;
-    options.on_run = [&](const Table21Case& c, int run, const SimulatedRunFiles& files,
-                         const std::vector<std::pair<KinematicsMethod, EstimateResult>>& estimates) {
-      const fs::path dir = out / "runs" / (caseSlug(c) + "-" + std::to_string(run + 1));
-      writeRunDirectory(dir.string(), files);
-      PlotTracks tracks;
-      for (const TimedPose& p : files.run.groundtruth) {
-        tracks.truth.push_back(p.T_world_platform.translation());
-      }
-      for (const auto& [method, result] : estimates) {
-        io::writeEstimate((dir / ("estimate_" + std::string(toString(method)) + ".csv")).string(),
-                          result.rows);
-        auto& pts = tracks.estimates[std::string(toString(method))];
-        for (const EstimateRow& r : result.rows) {
-          pts.push_back(r.T_world_platform.translation());
-        }
-      }
-      if (run == 0) {
-        plots += svgPlot(c.label + (c.ccw ? " ccw" : " cw"), tracks);
-      }
-    };
-    std::cerr << "omniloc report: Table 2.1, " << options.runs
-              << " runs per case, writing runs to " << (out / "runs").string() << "\n";
+    options.on_run =
+        [&](const Table21Case& c, int run, const SimulatedRunFiles& files,
+            const std::vector<std::pair<KinematicsMethod, EstimateResult>>& estimates) {
+          const fs::path dir = out / "runs" / (caseSlug(c) + "-" + std::to_string(run + 1));
+          writeRunDirectory(dir.string(), files);
+          PlotTracks tracks;
+          for (const TimedPose& p : files.run.groundtruth) {
+            tracks.truth.push_back(p.T_world_platform.translation());
+          }
+          for (const auto& [method, result] : estimates) {
+            io::writeEstimate(
+                (dir / ("estimate_" + std::string(toString(method)) + ".csv")).string(),
+                result.rows);
+            auto& pts = tracks.estimates[std::string(toString(method))];
+            for (const EstimateRow& r : result.rows) {
+              pts.push_back(r.T_world_platform.translation());
+            }
+          }
+          if (run == 0) {
+            plots += svgPlot(c.label + (c.ccw ? " ccw" : " cw"), tracks);
+          }
+        };
+    std::cerr << "omniloc report: Table 2.1, " << options.runs << " runs per case, writing runs to "
+              << (out / "runs").string() << "\n";
     const std::vector<Table21Row> rows = runTable21(options);
     std::ostringstream table;
     printTable(rows, table);
     std::cout << table.str();
     const Findings f = findings(rows);
     std::cout << "IWC: lsq better than averaging (|e_long|, |e_psi|): "
-              << (f.iwc_lsq_better ? "yes" : "no")
-              << "; AWC: largest lsq/averaging ratio " << f.awc_worst_ratio << "\n";
+              << (f.iwc_lsq_better ? "yes" : "no") << "; AWC: largest lsq/averaging ratio "
+              << f.awc_worst_ratio << "\n";
     const int calibration_runs = o.quick ? 3 : o.runs;
     std::cerr << "omniloc report: Chapter 3 (Tables 3.1-3.4), " << calibration_runs
               << " runs per series\n";
@@ -364,17 +370,18 @@ int runReport(const ReportOptions& o) {
                  ",\n" + chapter3Json(chapter3_results) + chapter6Json(fusion, fig61) + "}");
     io::writeFileAtomically((out / "results.json").string(), json);
     std::string html = htmlPage(table.str(), f, plots);
-    html.replace(html.rfind("</body>"), 7,
-                 "<h2>Chapter 3: sensor models calibrated from simulated runs (Tables "
-                 "3.1-3.4)</h2><p>The calibration tools (docs/calibration.md) on series the "
-                 "simulator made with the reference platform's errors.</p><pre>" +
-                     chapter3.str() +
-                     "</pre><h2>Chapter 6: odometry, gyro and tracker fused (Tables 6.1, "
-                     "6.2a/b)</h2>"
-                 "<p>The two-stage filter of Chapter 4 on the simulated platform with the default "
-                 "(thesis-measured) errors; tracker fixes 180 ms late, compensated.</p><pre>" +
-                     chapter6.str() + "</pre><h2>Fig. 6.1: tracker rate</h2>" +
-                     svgRatePlot(fig61) + "</body>");
+    html.replace(
+        html.rfind("</body>"), 7,
+        "<h2>Chapter 3: sensor models calibrated from simulated runs (Tables "
+        "3.1-3.4)</h2><p>The calibration tools (docs/calibration.md) on series the "
+        "simulator made with the reference platform's errors.</p><pre>" +
+            chapter3.str() +
+            "</pre><h2>Chapter 6: odometry, gyro and tracker fused (Tables 6.1, "
+            "6.2a/b)</h2>"
+            "<p>The two-stage filter of Chapter 4 on the simulated platform with the default "
+            "(thesis-measured) errors; tracker fixes 180 ms late, compensated.</p><pre>" +
+            chapter6.str() + "</pre><h2>Fig. 6.1: tracker rate</h2>" + svgRatePlot(fig61) +
+            "</body>");
     io::writeFileAtomically((out / "index.html").string(), html);
     std::cout << "report: " << (out / "index.html").string() << "\n";
     return 0;

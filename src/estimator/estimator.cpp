@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "omniloc/filters/dead_reckoning_filter.hpp"
+#include "omniloc/kinematics/wheel_admissibility.hpp"
 
 namespace omniloc {
 
@@ -50,7 +51,9 @@ Estimator::Estimator(const OdometryModel& model, const FusionSettings& settings,
   counters_.drift_radps = drift_radps_;
 }
 
-void Estimator::noteTime(double t_s) { newest_t_ = std::max(newest_t_, t_s); }
+void Estimator::noteTime(double t_s) {
+  newest_t_ = std::max(newest_t_, t_s);
+}
 
 SampleOutcome Estimator::addOdometry(const OdometrySample& sample) {
   SampleCounters& c = counters_.odometry;
@@ -137,6 +140,13 @@ void Estimator::updateStandstill(const OdometryIncrement& step, double t_s) {
   }
 }
 
+bool Estimator::wheelsFighting(const OdometryIncrement& step) const {
+  // Standing wheels cannot slip, however they are turned: the zero increment is exact.
+  const bool moved = step.increment.vector().cwiseAbs().maxCoeff() >= kStandstillDistance;
+  return moved && wheelMisalignmentRad(model_.platform(), directions_.latest()) >
+                      settings_.max_wheel_misalignment_rad;
+}
+
 void Estimator::processInterval(const OdometrySample& current) {
   const OdometrySample& previous = *reference_;
   OdometryIncrement step = model_.increment(previous, current, directions_, distances_);
@@ -154,7 +164,12 @@ void Estimator::processInterval(const OdometrySample& current) {
       // the noise and none of the correlation.
       // Smoothed before this sample is added, so R is independent of its noise.
       const double R = gyroIncrementVariance(settings_.gyro, dt, smoothed_rate_radps_ * dt);
-      step = fuseGyroIncrement(step, z, R);
+      if (wheelsFighting(step)) {
+        step = replaceHeadingWithGyro(step, z, R);
+        ++counters_.odometry_heading_from_gyro;
+      } else {
+        step = fuseGyroIncrement(step, z, R);
+      }
       const double alpha = std::min(1.0, dt / kRateSmoothing_s);
       smoothed_rate_radps_ += alpha * (z / dt - smoothed_rate_radps_);
       ++counters_.odometry_with_gyro;
@@ -211,8 +226,8 @@ TrackerOutcome Estimator::addTracker(const TrackerSample& sample) {
     fix.covariance = corrected->covariance;
   } else {
     fix.z_world = sample.p_raw;
-    fix.covariance = Eigen::Matrix2d::Identity() * settings_.uncalibrated_std_m *
-                     settings_.uncalibrated_std_m;
+    fix.covariance =
+        Eigen::Matrix2d::Identity() * settings_.uncalibrated_std_m * settings_.uncalibrated_std_m;
   }
   if (!settings_.delay_compensation) {
     fix.t_s = time();  // applied to the newest state, as the thesis did

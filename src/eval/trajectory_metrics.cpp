@@ -21,15 +21,20 @@ Eigen::Matrix3d covarianceInPlatformFrame(const Eigen::Matrix3d& P_world, double
 }
 
 double nees(const Pose2& T_world_true, const EstimateRow& estimate) {
-  const Eigen::Vector3d e(T_world_true.x() - estimate.T_world_platform.x(),
-                          T_world_true.y() - estimate.T_world_platform.y(),
-                          angleDifference(T_world_true.heading(), estimate.T_world_platform.heading()));
+  const Eigen::Vector3d e(
+      T_world_true.x() - estimate.T_world_platform.x(),
+      T_world_true.y() - estimate.T_world_platform.y(),
+      angleDifference(T_world_true.heading(), estimate.T_world_platform.heading()));
   const Eigen::LLT<Eigen::Matrix3d> llt(estimate.covariance);
   if (llt.info() != Eigen::Success) {
     return -1.0;
   }
+  // A pivot variance below 1e-12 of the trace is rounding, not information: P is summed from
+  // terms of its own size, with relative error about 1e-16 each (the first step of a straight
+  // line, for one, is exactly singular in the model, with no side slip).
   const Eigen::Matrix3d L = llt.matrixL();
-  if (L.diagonal().minCoeff() <= 1e-12 * std::sqrt(estimate.covariance.trace())) {
+  const double min_pivot = L.diagonal().minCoeff();
+  if (min_pivot * min_pivot <= 1e-12 * estimate.covariance.trace()) {
     return -1.0;  // numerically singular: no meaningful normalisation
   }
   return e.dot(llt.solve(e));

@@ -68,14 +68,17 @@ std::vector<FusionRow> runChapter6Tables(int runs) {
   for (const Case& c : cases()) {
     std::vector<FusionRow> case_rows;
     for (const SensorSet& s : sets) {
-      case_rows.push_back({c.table, c.label, s.name, runs, 0.0, 0.0, 0.0, 0.0});
+      case_rows.push_back({c.table, c.label, s.name, runs});
     }
     for (int run = 0; run < runs; ++run) {
       const SimulatedRunFiles files = simulateFused(c.spec, c.wheels, run + 1);
       for (std::size_t k = 0; k < case_rows.size(); ++k) {
-        const TrajectoryEvaluation e = evaluateTrajectory(
-            files.run.groundtruth, estimateWith(files, sets[k].gyro, sets[k].tracker).rows);
+        const EstimateResult estimate = estimateWith(files, sets[k].gyro, sets[k].tracker);
+        const TrajectoryEvaluation e = evaluateTrajectory(files.run.groundtruth, estimate.rows);
         FusionRow& r = case_rows[k];
+        r.mean_nees_final +=
+            nees(files.run.groundtruth.back().T_world_platform, estimate.rows.back()) / runs;
+        r.mean_nees += e.nees_mean / runs;
         r.mean_abs_e_long_m += std::abs(e.end_error.longitudinal_m) / runs;
         r.mean_abs_e_lat_m += std::abs(e.end_error.lateral_m) / runs;
         r.mean_abs_e_psi_rad += std::abs(e.end_error.heading_rad) / runs;
@@ -96,8 +99,8 @@ std::vector<TrackerRatePoint> runFigure61(int runs) {
   for (int run = 0; run < runs; ++run) {
     const SimulatedRunFiles files = simulateFused(c.spec, c.wheels, run + 1);
     for (TrackerRatePoint& p : points) {
-      const TrajectoryEvaluation e =
-          evaluateTrajectory(files.run.groundtruth, estimateWith(files, true, true, p.rate_hz).rows);
+      const TrajectoryEvaluation e = evaluateTrajectory(
+          files.run.groundtruth, estimateWith(files, true, true, p.rate_hz).rows);
       p.mean_rmse_position_m += e.rmse_position_m / runs;
       p.mean_end_position_m += std::hypot(e.end_error.longitudinal_m, e.end_error.lateral_m) / runs;
     }

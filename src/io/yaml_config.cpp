@@ -67,7 +67,8 @@ class MapReader {
       }
       return value;
     } catch (const YAML::Exception&) {
-      throw ConfigError(source_, key, "expected " + typeName<T>() + ", got '" + describe(node) + "'");
+      throw ConfigError(source_, key,
+                        "expected " + typeName<T>() + ", got '" + describe(node) + "'");
     }
   }
 
@@ -75,9 +76,9 @@ class MapReader {
     const YAML::Node node = child(key);
     if (!node.IsSequence() || (expected_size && node.size() != expected_size)) {
       throw ConfigError(source_, keyPath(key),
-                        expected_size ? "expected a list of " + std::to_string(expected_size) +
-                                            " numbers"
-                                      : "expected a list of numbers");
+                        expected_size
+                            ? "expected a list of " + std::to_string(expected_size) + " numbers"
+                            : "expected a list of numbers");
     }
     std::vector<double> values;
     for (std::size_t i = 0; i < node.size(); ++i) {
@@ -226,7 +227,8 @@ YAML::Node platformToYaml(const Platform& platform) {
 SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::string& source,
                                         SimulatorConfig config) {
   const MapReader r(root, source, "");
-  r.requireOnly({"platform", "rate", "substeps", "odometry", "steering", "floor", "gyro", "tracker"});
+  r.requireOnly(
+      {"platform", "rate", "substeps", "odometry", "steering", "floor", "gyro", "tracker"});
   if (r.has("platform")) {
     config.platform = platformFromYaml(r.child("platform"), source);
     // The default systematic errors describe the four-module reference platform; another
@@ -336,8 +338,8 @@ YAML::Node simulatorConfigToYaml(const SimulatorConfig& config) {
 
 EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::string& source) {
   const MapReader r(root, source, "");
-  r.requireOnly({"platform", "kinematics", "odometry", "initial_pose", "initial_covariance",
-                 "gyro", "tracker", "absolute"});
+  r.requireOnly({"platform", "kinematics", "odometry", "initial_pose", "initial_covariance", "gyro",
+                 "tracker", "absolute"});
   EstimatorConfig config;
   FusionSettings& f = config.fusion;
   const MapReader gyro = r.map("gyro");
@@ -421,8 +423,12 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
     }
   }
   const MapReader odo = r.map("odometry");
-  odo.requireOnly({"variance_basis", "wheel_correlation"});
+  odo.requireOnly({"variance_basis", "wheel_correlation", "max_misalignment"});
   odo.read("wheel_correlation", config.odometry.wheel_correlation);
+  odo.read("max_misalignment", f.max_wheel_misalignment_rad);
+  if (!(f.max_wheel_misalignment_rad >= 0.0)) {
+    throw ConfigError(source, "odometry.max_misalignment", "must be >= 0 [rad]");
+  }
   odo.read("variance_basis", config.odometry.variance_basis_m2_per_m);
   if (config.odometry.variance_basis_m2_per_m < 0.0) {
     throw ConfigError(source, "odometry.variance_basis", "must be >= 0");

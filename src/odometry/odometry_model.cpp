@@ -1,13 +1,17 @@
 #include "omniloc/odometry/odometry_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 namespace omniloc {
 
-OdometryModel::OdometryModel(const Platform& platform, KinematicsMethod method,
-                             OdometryNoise noise)
+OdometryModel::OdometryModel(const Platform& platform, KinematicsMethod method, OdometryNoise noise)
     : platform_((platform.validate(), platform)), solver_(platform, method), noise_(noise) {
+  for (int i = 0; i < platform_.moduleCount(); ++i) {
+    const WheelModule& module = platform_.modules[i];
+    count_m_[i] = module.driveQuantumRad() * module.wheel_radius_m;
+  }
   if (!std::isfinite(noise.variance_basis_m2_per_m) || noise.variance_basis_m2_per_m < 0.0) {
     throw std::invalid_argument("odometry variance_basis must be a finite number >= 0 [m^2/m]");
   }
@@ -61,11 +65,16 @@ OdometryIncrement OdometryModel::compute(const OdometrySample& previous,
   Eigen::Vector3d common = Eigen::Vector3d::Zero();
   Eigen::Matrix3d C_gain = Eigen::Matrix3d::Zero();
   Eigen::Vector3d common_gain = Eigen::Vector3d::Zero();
+  bool rolled = false;
   for (int i = 0; i < platform_.moduleCount(); ++i) {
     const ModuleChord chord = moduleChord(platform_.modules[i], previous, current, i, directions);
     const Eigen::Vector3d J_i = jacobianColumn(i, chord.ux, chord.uy);
     increment.noalias() += J_i * chord.rolled_m;
-    const double v_i = noise_.variance_basis_m2_per_m * std::abs(chord.rolled_m);
+    rolled = rolled || chord.rolled_m != 0.0;
+    // A wheel that did not tick while the others did may have rolled up to one encoder count
+    // unseen: its variance is taken at one count, not at zero (which would claim it exact).
+    const double v_i =
+        noise_.variance_basis_m2_per_m * std::max(std::abs(chord.rolled_m), count_m_[i]);
     C.noalias() += v_i * J_i * J_i.transpose();
     if (rho != 0.0) {
       common.noalias() += std::sqrt(v_i) * J_i;
@@ -85,7 +94,9 @@ OdometryIncrement OdometryModel::compute(const OdometrySample& previous,
   }
   OdometryIncrement out;
   out.increment = Increment2::fromVector(increment);
-  out.covariance = C;
+  if (rolled) {
+    out.covariance = C;  // else no wheel moved: standing still, the zero increment is exact
+  }
   if constexpr (kSmoothed) {
     out.gain_covariance = C_gain;
   }

@@ -17,8 +17,8 @@ struct FusedRun {
   RunSamples samples;
 };
 
-FusedRun simulateCircle(std::uint64_t seed, NoiseLevel noise, WheelMode wheels = WheelMode::kInadmissible,
-                        double radius = 1.75) {
+FusedRun simulateCircle(std::uint64_t seed, NoiseLevel noise,
+                        WheelMode wheels = WheelMode::kInadmissible, double radius = 1.75) {
   ScenarioSpec spec;
   spec.kind = "circle";
   spec.radius_m = radius;
@@ -110,8 +110,8 @@ TEST(Estimator, BadSamplesAreRejectedCountedAndNeverPropagated) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   run.samples.gyro[3000].rate_radps = nan;
   run.samples.gyro[3001].t_s = run.samples.gyro[2990].t_s;  // back in time
-  run.samples.tracker[700].t_s += 50.0;                      // far in the future
-  run.samples.tracker[701].t_s -= 30.0;                      // far in the past
+  run.samples.tracker[700].t_s += 50.0;                     // far in the future
+  run.samples.tracker[701].t_s -= 30.0;                     // far in the past
   run.samples.tracker[702].p_raw.x() = std::numeric_limits<double>::infinity();
   const EstimateResult result = estimate(run, true, true);
   EXPECT_EQ(result.counters.gyro.rejected_non_finite, 1u);
@@ -149,6 +149,37 @@ TEST(Estimator, FinalEstimateIsConsistentWithAllThreeSensors) {
   const double dof = 3.0 * kSeeds;
   EXPECT_GT(sum, testing::chiSquareQuantile(dof, -testing::kZ999));
   EXPECT_LT(sum, testing::chiSquareQuantile(dof, testing::kZ999));
+}
+
+/// Odometry + gyro on the IWC circle with the reference platform's errors (systematic ones
+/// included): the wheels fight, their heading is biased by about 0.2 rad a turn, and EKF1 takes
+/// the heading from the gyro while they do. The final NEES must lie in the two-sided 99.9 %
+/// chi-square band of 3 * seeds dof. The time-averaged NEES of a run has mean 3 and a variance
+/// no larger than one sample's (6: averaging correlated chi-square values cannot add spread),
+/// so the mean over seeds lies within 3 +- 3.29 sqrt(6 / seeds).
+TEST(Estimator, OdometryPlusGyroIsConsistentOnTheIwcCircle) {
+  constexpr int kSeeds = 30;
+  double final_sum = 0.0;
+  double over_time_sum = 0.0;
+  for (int s = 0; s < kSeeds; ++s) {
+    const FusedRun run = simulateCircle(2000 + s, NoiseLevel::kDefault);
+    const EstimateResult result = estimate(run, true, false);
+    EXPECT_GT(result.counters.odometry_heading_from_gyro, result.counters.odometry_with_gyro / 2);
+    final_sum += nees(run.files.run.groundtruth.back().T_world_platform, result.rows.back());
+    over_time_sum += evaluate(run, result).nees_mean;
+  }
+  const double dof = 3.0 * kSeeds;
+  EXPECT_GT(final_sum, testing::chiSquareQuantile(dof, -testing::kZ999));
+  EXPECT_LT(final_sum, testing::chiSquareQuantile(dof, testing::kZ999));
+  EXPECT_NEAR(over_time_sum / kSeeds, 3.0, testing::kZ999 * std::sqrt(6.0 / kSeeds));
+}
+
+/// On admissible wheels nothing fights: the odometry's heading is fused with the gyro's.
+TEST(Estimator, AdmissibleWheelsKeepTheOdometryHeading) {
+  const FusedRun run = simulateCircle(16, NoiseLevel::kDefault, WheelMode::kAdmissible, 1.0);
+  const EstimateResult result = estimate(run, true, false);
+  EXPECT_GT(result.counters.odometry_with_gyro, 0u);
+  EXPECT_EQ(result.counters.odometry_heading_from_gyro, 0u);
 }
 
 }  // namespace omniloc

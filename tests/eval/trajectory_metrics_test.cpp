@@ -19,6 +19,15 @@ TEST(Nees, IsTheMahalanobisDistanceAndSkipsSingularCovariance) {
   EXPECT_NEAR(nees(Pose2(0.0, 0.2, 0.05), row), 1.0 + 1.0 + 1.0, 1e-12);
   row.covariance.setZero();
   EXPECT_LT(nees(Pose2(), row), 0.0);
+  // Rank two up to rounding (a first step with no side slip): skipped, not scored as 1e15.
+  const Eigen::Vector3d u(0.6, 0.0, 0.8);
+  const Eigen::Vector3d v(0.0, 1.0, 0.0);
+  row.covariance =
+      1e-9 * (u * u.transpose() + v * v.transpose()) + 1e-24 * Eigen::Matrix3d::Identity();
+  EXPECT_LT(nees(Pose2(0.1, 0.0, 1e-10), row), 0.0);
+  // A small but real variance in one direction is scored.
+  row.covariance = Eigen::Vector3d(1e-9, 1e-9, 1e-18).asDiagonal();
+  EXPECT_NEAR(nees(Pose2(0.1, 0.0, 1e-9), row), 1.0, 1e-9);
 }
 
 TEST(EvaluateTrajectory, InterpolatesTruthAndScoresRows) {

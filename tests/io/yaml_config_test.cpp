@@ -71,15 +71,19 @@ TEST(YamlConfig, SetOverridesNestedValues) {
 
 TEST(YamlConfig, EstimatorConfig) {
   const EstimatorConfig c = estimatorConfigFromYaml(
-      YAML::Load("kinematics: lsq\nodometry: {variance_basis: 2e-4}\ninitial_pose: [1, 2, 0.5]\n"
+      YAML::Load("kinematics: lsq\nodometry: {variance_basis: 2e-4, max_misalignment: 1e-3}\n"
+                 "initial_pose: [1, 2, 0.5]\n"
                  "initial_covariance: [1e-4, 1e-4, 1e-3]"),
       "est.yaml");
   EXPECT_EQ(c.kinematics, KinematicsMethod::kLeastSquares);
   EXPECT_EQ(c.odometry.variance_basis_m2_per_m, 2e-4);
+  EXPECT_EQ(c.fusion.max_wheel_misalignment_rad, 1e-3);
   EXPECT_DOUBLE_EQ(c.initial_pose->y(), 2.0);
   EXPECT_DOUBLE_EQ(c.initial_covariance(2, 2), 1e-3);
   EXPECT_THROW(estimatorConfigFromYaml(YAML::Load("kinematics: magic"), "e"), ConfigError);
   EXPECT_THROW(estimatorConfigFromYaml(YAML::Load("initial_pose: [1, 2]"), "e"), ConfigError);
+  EXPECT_THROW(estimatorConfigFromYaml(YAML::Load("odometry: {max_misalignment: -1}"), "e"),
+               ConfigError);
 }
 
 }  // namespace omniloc::io

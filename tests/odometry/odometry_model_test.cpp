@@ -33,7 +33,8 @@ TEST_P(IncrementJacobian, MatchesCentralDifferencesInRolledDistance) {
   };
   const Eigen::Matrix<double, 3, 4> J_numerical =
       testing::numericalJacobian<3, 4>(f, Eigen::Vector4d::Zero());
-  EXPECT_TRUE(testing::matricesNear(Eigen::Matrix<double, 3, 4>(J.leftCols<4>()), J_numerical, 1e-9));
+  EXPECT_TRUE(
+      testing::matricesNear(Eigen::Matrix<double, 3, 4>(J.leftCols<4>()), J_numerical, 1e-9));
 }
 
 INSTANTIATE_TEST_SUITE_P(BothSolutions, IncrementJacobian,
@@ -86,11 +87,38 @@ TEST(OdometryModel, LeastSquaresCovarianceIsProjectedThroughThePseudoInverse) {
   const OdometryModel model(platform, KinematicsMethod::kLeastSquares, {Vo});
   const auto pair = testing::samplesForIncrement(platform, {0.01, 0.0, 0.0});
   const Eigen::Matrix3d C = model.increment(pair.previous, pair.current).covariance;
-  // dpsi = w (ds1 - ds2 - ds3 + ds4) / (4 (l^2 + w^2)) on a straight: var = Vo ds w^2/(4(l^2+w^2)^2)
+  // dpsi = w (ds1 - ds2 - ds3 + ds4) / (4 (l^2 + w^2)) on a straight: var = Vo ds
+  // w^2/(4(l^2+w^2)^2)
   const double l = 0.25;
   const double w = 0.20;
   const double q = l * l + w * w;
   EXPECT_NEAR(C(2, 2), Vo * 0.01 * w * w / (4.0 * q * q), 1e-18);
+}
+
+TEST(OdometryModel, AWheelThatDidNotTickIsNotClaimedExact) {
+  // Only WM1 ticked: the others may have rolled up to one count each, unseen.
+  const Platform platform = thesisPlatform();
+  const double Vo = 1.4e-4;
+  const OdometryModel model(platform, KinematicsMethod::kAveraging, {Vo});
+  auto pair = testing::samplesForIncrement(platform, {0.0, 0.0, 0.0});
+  const double count_rad = platform.modules[0].driveQuantumRad();
+  pair.current.drive_rad[0] += count_rad;
+  const Eigen::Matrix3d C = model.increment(pair.previous, pair.current).covariance;
+  // Averaging on a straight: var(dPx) = sum_i var(ds_i) / 16, every wheel at one count.
+  const double count_m = count_rad * platform.modules[0].wheel_radius_m;
+  EXPECT_NEAR(C(0, 0), 4.0 * Vo * count_m / 16.0, 1e-20);
+  // dpsi = (ds1 - ds2 - ds3 + ds4) / (8 w) on a straight, w = 0.2 m.
+  EXPECT_NEAR(C(2, 2), 4.0 * Vo * count_m / (64.0 * 0.04), 1e-20);
+}
+
+TEST(OdometryModel, StandingWheelsGiveAnExactZeroIncrement) {
+  const Platform platform = thesisPlatform();
+  const OdometryModel model(platform, KinematicsMethod::kLeastSquares, {1.4e-4});
+  auto pair = testing::samplesForIncrement(platform, {0.0, 0.0, 0.0});
+  pair.current.steer_rad[2] += 0.1;  // steering alone moves no contact point
+  const OdometryIncrement step = model.increment(pair.previous, pair.current);
+  EXPECT_EQ(step.covariance, Eigen::Matrix3d::Zero());
+  EXPECT_EQ(step.increment.vector(), Eigen::Vector3d::Zero());
 }
 
 TEST(OdometryModel, RejectsNegativeVarianceBasis) {

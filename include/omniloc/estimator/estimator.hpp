@@ -25,9 +25,13 @@ struct FusionSettings {
   double min_standstill_s = 5.0;
   /// An odometry sample waits at most this long for the gyro to cover it, then goes alone.
   double gyro_max_wait_s = 0.05;
+  /// Wheels misaligned by more than this (RMS, wheelMisalignmentRad) fight and slip: the
+  /// odometry's heading then carries a systematic error the model (3.4) does not describe, and
+  /// EKF1 takes the heading of such an interval from the gyro alone. Infinity: always fuse.
+  double max_wheel_misalignment_rad = 3e-4;
 
-  double tracker_delay_s = 0.18;   ///< tau: a fix arriving at t was measured at t - tau
-  bool delay_compensation = true;  ///< false: fixes are used as if measured on arrival
+  double tracker_delay_s = 0.18;        ///< tau: a fix arriving at t was measured at t - tau
+  bool delay_compensation = true;       ///< false: fixes are used as if measured on arrival
   double tracker_min_interval_s = 0.0;  ///< use at most one fix per interval (1 / rate)
   /// The table's residual systematic error (its systematic std) as a bias state correlated
   /// over tracker_residual_length_m of travel (true), or as white noise added to every fix
@@ -67,10 +71,12 @@ struct EstimatorCounters {
   SampleCounters odometry;
   std::uint64_t odometry_with_gyro = 0;
   std::uint64_t odometry_without_gyro = 0;  ///< gyro enabled but not covering the interval
+  /// Of odometry_with_gyro: intervals whose heading came from the gyro alone (wheels fighting).
+  std::uint64_t odometry_heading_from_gyro = 0;
   GyroCounters gyro;
   TrackerCounters tracker;
   bool drift_measured = false;
-  double drift_radps = 0.0;  ///< in use
+  double drift_radps = 0.0;   ///< in use
   double standstill_s = 0.0;  ///< standstill the drift was measured over
 };
 
@@ -124,6 +130,7 @@ class Estimator {
   void processPending();
   void processInterval(const OdometrySample& current);
   void updateStandstill(const OdometryIncrement& step, double t_s);
+  bool wheelsFighting(const OdometryIncrement& step) const;
   void applyPendingFixes();
   TrackerOutcome applyFix(const AbsoluteFix& fix);
   void noteTime(double t_s);

@@ -8,8 +8,8 @@
 
 namespace omniloc {
 
-/// Mean absolute end-pose error (platform frame) and position RMSE over the runs of one case
-/// with one sensor set.
+/// Mean absolute end-pose error (platform frame), position RMSE and consistency (NEES, 3 dof)
+/// over the runs of one case with one sensor set.
 struct FusionRow {
   std::string table;    ///< "6.1", "6.2a", "6.2b"
   std::string label;    ///< the case
@@ -19,6 +19,8 @@ struct FusionRow {
   double mean_abs_e_lat_m = 0.0;
   double mean_abs_e_psi_rad = 0.0;
   double mean_rmse_position_m = 0.0;
+  double mean_nees_final = 0.0;  ///< of the last estimate
+  double mean_nees = 0.0;        ///< of each run's mean over time (evaluate's nees_mean)
 };
 
 /// Table 6.1 (4000 mm straight at 1 m/s, IWC), 6.2a (circle R = 1.75 m IWC, 0.3 m/s) and 6.2b

@@ -14,6 +14,9 @@ struct UnitDirection {
   double sin = 0.0;
 };
 
+/// One direction per module (entries past the module count unused).
+using ModuleDirections = std::array<UnitDirection, kMaxModules>;
+
 /// Remembers, per module, the steering reading last seen and the direction it gives, so the
 /// per-sample path needs no library trigonometry: a sample whose steering did not move reuses
 /// the direction, and one whose steering moved by dphi rotates it (the caller has the half-angle
@@ -41,11 +44,14 @@ class SteeringDirectionCache {
     valid_[i] = chained_[i] < kMaxChainedRotations;  // invalid: recomputed exactly on next use
   }
 
+  /// The direction of every module at the reading last seen (after an increment: its end).
+  const ModuleDirections& latest() const { return direction_; }
+
  private:
   void recompute(const WheelModule& module, int i, double steer_reading_rad);
 
   std::array<double, kMaxModules> reading_rad_{};
-  std::array<UnitDirection, kMaxModules> direction_{};
+  ModuleDirections direction_{};
   std::array<std::uint32_t, kMaxModules> chained_{};
   std::array<bool, kMaxModules> valid_{};
 };

@@ -9,7 +9,9 @@
 
 namespace omniloc {
 
-/// Random error of the rolled distances (eq. 3.4): var(ds_i) = variance_basis * |ds_i|.
+/// Random error of the rolled distances (eq. 3.4): var(ds_i) = variance_basis * |ds_i|, with
+/// |ds_i| taken as at least one encoder count while any wheel rolls (a wheel that did not tick
+/// may still have moved up to a count).
 /// The thesis took the wheels as independent (3.5); its own data said they are not (Tables 3.1,
 /// 3.2). wheel_correlation rho gives every pair of wheels the correlation rho:
 /// C_ds = Vo D^1/2 ((1 - rho) I + rho 1 1^T) D^1/2, D = diag(|ds_i|). rho = 0 is (3.5); it must
@@ -87,6 +89,7 @@ class OdometryModel {
   Platform platform_;
   KinematicSolver solver_;
   OdometryNoise noise_;
+  std::array<double, kMaxModules> count_m_{};  ///< rolled distance of one drive count [m]
 };
 
 }  // namespace omniloc
