@@ -65,16 +65,20 @@ OdometryIncrement OdometryModel::compute(const OdometrySample& previous,
   Eigen::Vector3d common = Eigen::Vector3d::Zero();
   Eigen::Matrix3d C_gain = Eigen::Matrix3d::Zero();
   Eigen::Vector3d common_gain = Eigen::Vector3d::Zero();
+  // A wheel that did not tick while another did may have rolled up to one encoder count
+  // unseen: its variance is taken at one count, not at zero (which would claim it exact). With
+  // no wheel turning the platform stands, and the zero increment is exact.
   bool rolled = false;
+  for (int i = 0; i < platform_.moduleCount(); ++i) {
+    rolled |= current.drive_rad[i] != previous.drive_rad[i];
+  }
+  const double floor_scale = rolled ? 1.0 : 0.0;
   for (int i = 0; i < platform_.moduleCount(); ++i) {
     const ModuleChord chord = moduleChord(platform_.modules[i], previous, current, i, directions);
     const Eigen::Vector3d J_i = jacobianColumn(i, chord.ux, chord.uy);
     increment.noalias() += J_i * chord.rolled_m;
-    rolled = rolled || chord.rolled_m != 0.0;
-    // A wheel that did not tick while the others did may have rolled up to one encoder count
-    // unseen: its variance is taken at one count, not at zero (which would claim it exact).
-    const double v_i =
-        noise_.variance_basis_m2_per_m * std::max(std::abs(chord.rolled_m), count_m_[i]);
+    const double v_i = noise_.variance_basis_m2_per_m *
+                       std::max(std::abs(chord.rolled_m), floor_scale * count_m_[i]);
     C.noalias() += v_i * J_i * J_i.transpose();
     if (rho != 0.0) {
       common.noalias() += std::sqrt(v_i) * J_i;
@@ -94,9 +98,7 @@ OdometryIncrement OdometryModel::compute(const OdometrySample& previous,
   }
   OdometryIncrement out;
   out.increment = Increment2::fromVector(increment);
-  if (rolled) {
-    out.covariance = C;  // else no wheel moved: standing still, the zero increment is exact
-  }
+  out.covariance = C;
   if constexpr (kSmoothed) {
     out.gain_covariance = C_gain;
   }
