@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include "omniloc/filters/dead_reckoning_filter.hpp"
-#include "omniloc/kinematics/wheel_admissibility.hpp"
 
 namespace omniloc {
 
@@ -45,6 +44,7 @@ Estimator::Estimator(const OdometryModel& model, const FusionSettings& settings,
     : model_(model),
       settings_(settings),
       calibration_(fixTable(settings, calibration)),
+      admissibility_(model.platform()),
       filter_(absoluteConfig(settings, calibration), 0.0, T_world_platform_initial,
               initial_covariance),
       drift_radps_(settings.gyro.drift_radps) {
@@ -143,7 +143,7 @@ void Estimator::updateStandstill(const OdometryIncrement& step, double t_s) {
 bool Estimator::wheelsFighting(const OdometryIncrement& step) const {
   // Standing wheels cannot slip, however they are turned: the zero increment is exact.
   const bool moved = step.increment.vector().cwiseAbs().maxCoeff() >= kStandstillDistance;
-  return moved && wheelMisalignmentRad(model_.platform(), directions_.latest()) >
+  return moved && admissibility_.misalignmentRad(directions_.latest()) >
                       settings_.max_wheel_misalignment_rad;
 }
 

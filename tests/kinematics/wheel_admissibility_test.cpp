@@ -48,7 +48,8 @@ TEST(WheelAdmissibility, RigidMotionsAreAdmissible) {
   for (const auto& [vx, vy, omega] :
        {std::array{1.0, 0.0, 0.0}, std::array{0.3, -0.7, 0.0}, std::array{0.0, 0.0, 1.0},
         std::array{0.3, 0.0, 0.17}, std::array{-0.2, 0.4, -2.0}}) {
-    EXPECT_LT(wheelMisalignmentRad(platform, directionsFor(platform, vx, vy, omega)), 1e-7)
+    EXPECT_LT(WheelAdmissibility(platform).misalignmentRad(directionsFor(platform, vx, vy, omega)),
+              1e-7)
         << vx << " " << vy << " " << omega;
   }
 }
@@ -58,7 +59,7 @@ TEST(WheelAdmissibility, MeasuresTheAngleNoRigidMotionAbsorbs) {
   for (const double delta : {1e-4, 1e-3, 1e-2}) {
     ModuleDirections d = directionsFor(platform, 0.3, 0.0, 0.17);
     turn(d, 2, delta);
-    const double measured = wheelMisalignmentRad(platform, d);
+    const double measured = WheelAdmissibility(platform).misalignmentRad(d);
     const double reference = referenceMisalignment(platform, d);
     // Never above the definition, and equal to first order in the small angle.
     EXPECT_LE(measured, reference * (1.0 + 1e-9));
@@ -73,18 +74,19 @@ TEST(WheelAdmissibility, FightingWheelsOnAStraightLine) {
   // All wheels parallel but one toed in: the classic misaligned axle.
   const Platform platform = thesisPlatform();
   ModuleDirections d = directionsFor(platform, 1.0, 0.0, 0.0);
-  EXPECT_LT(wheelMisalignmentRad(platform, d), 1e-12);
+  EXPECT_LT(WheelAdmissibility(platform).misalignmentRad(d), 1e-12);
   turn(d, 0, 0.01);
   turn(d, 1, -0.01);
-  EXPECT_NEAR(wheelMisalignmentRad(platform, d), referenceMisalignment(platform, d), 1e-4);
-  EXPECT_GT(wheelMisalignmentRad(platform, d), 1e-3);
+  EXPECT_NEAR(WheelAdmissibility(platform).misalignmentRad(d), referenceMisalignment(platform, d),
+              1e-4);
+  EXPECT_GT(WheelAdmissibility(platform).misalignmentRad(d), 1e-3);
 }
 
 TEST(WheelAdmissibility, TwoWheelsCannotFight) {
   const Platform platform = differentialDrivePlatform(0.2, 0.05);
   ModuleDirections d = directionsFor(platform, 1.0, 0.0, 0.0);
   turn(d, 0, 0.3);
-  EXPECT_EQ(wheelMisalignmentRad(platform, d), 0.0);
+  EXPECT_EQ(WheelAdmissibility(platform).misalignmentRad(d), 0.0);
 }
 
 }  // namespace omniloc

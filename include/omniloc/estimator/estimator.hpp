@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "omniloc/filters/absolute_filter.hpp"
+#include "omniloc/kinematics/wheel_admissibility.hpp"
 #include "omniloc/odometry/dead_reckoning.hpp"
 #include "omniloc/sensors/gyro_integrator.hpp"
 #include "omniloc/sensors/tracker_calibration.hpp"
@@ -25,7 +26,7 @@ struct FusionSettings {
   double min_standstill_s = 5.0;
   /// An odometry sample waits at most this long for the gyro to cover it, then goes alone.
   double gyro_max_wait_s = 0.05;
-  /// Wheels misaligned by more than this (RMS, wheelMisalignmentRad) fight and slip: the
+  /// Wheels misaligned by more than this (RMS, WheelAdmissibility) fight and slip: the
   /// odometry's heading then carries a systematic error the model (3.4) does not describe, and
   /// EKF1 takes the heading of such an interval from the gyro alone. Infinity: always fuse.
   double max_wheel_misalignment_rad = 3e-4;
@@ -139,6 +140,7 @@ class Estimator {
   FusionSettings settings_;
   std::optional<TrackerCalibration> calibration_;
   SteeringDirectionCache directions_;
+  WheelAdmissibility admissibility_;
   RolledDistanceSmoother distances_;
   GyroIntegrator gyro_;
   AbsoluteFilter filter_;

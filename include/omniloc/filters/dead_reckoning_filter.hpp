@@ -17,7 +17,7 @@ OdometryIncrement fuseGyroIncrement(const OdometryIncrement& odometry, double gy
                                     double gyro_variance_rad2, EkfUpdate<3, 1>* report = nullptr);
 
 /// EKF1 when the odometry's heading cannot be trusted (the wheels fight, see
-/// wheelMisalignmentRad): the translation and its covariance from the wheels, the heading and its
+/// WheelAdmissibility): the translation and its covariance from the wheels, the heading and its
 /// variance from the gyro alone, uncorrelated (the two errors come from different sensors).
 OdometryIncrement replaceHeadingWithGyro(const OdometryIncrement& odometry, double gyro_dpsi_rad,
                                          double gyro_variance_rad2);

@@ -1,6 +1,9 @@
 #pragma once
 // How far the wheel modules are from an admissible configuration (thesis Section 2.1.3).
 
+#include <Eigen/Core>
+#include <array>
+
 #include "omniloc/kinematics/steering_direction_cache.hpp"
 #include "omniloc/platform/platform.hpp"
 
@@ -23,6 +26,18 @@ namespace omniloc {
 /// regime a tolerance test decides) and never above it. No trigonometry, no allocation.
 /// Platforms whose motion leaves fewer than three independent rows (two modules, or all wheels
 /// on one axle line) are always admissible: the result is 0.
-double wheelMisalignmentRad(const Platform& platform, const ModuleDirections& directions);
+///
+/// The platform's geometry (contact points over L) is scaled once at construction, so the
+/// per-interval call does only the 3x3 accumulation.
+class WheelAdmissibility {
+ public:
+  explicit WheelAdmissibility(const Platform& platform);
+
+  double misalignmentRad(const ModuleDirections& directions) const;
+
+ private:
+  int module_count_ = 0;
+  std::array<Eigen::Vector2d, kMaxModules> p_over_length_{};  ///< contact points / L
+};
 
 }  // namespace omniloc
