@@ -32,6 +32,10 @@ std::optional<TrackerCalibration> fixTable(const FusionSettings& settings,
 /// Below this every wheel rolled less than a micrometre: the platform is standing.
 constexpr double kStandstillDistance = 1e-6;
 
+bool standing(const OdometryIncrement& step) {
+  return step.increment.vector().cwiseAbs().maxCoeff() < kStandstillDistance;
+}
+
 /// Time constant of the yaw rate that sizes the gyro's rate-proportional noise [s].
 constexpr double kRateSmoothing_s = 0.25;
 
@@ -122,7 +126,7 @@ void Estimator::updateStandstill(const OdometryIncrement& step, double t_s) {
   if (motion_started_) {
     return;
   }
-  if (step.increment.vector().cwiseAbs().maxCoeff() < kStandstillDistance) {
+  if (standing(step)) {
     standstill_end_t_ = t_s;
     return;
   }
@@ -142,9 +146,8 @@ void Estimator::updateStandstill(const OdometryIncrement& step, double t_s) {
 
 bool Estimator::wheelsFighting(const OdometryIncrement& step) const {
   // Standing wheels cannot slip, however they are turned: the zero increment is exact.
-  const bool moved = step.increment.vector().cwiseAbs().maxCoeff() >= kStandstillDistance;
-  return moved && admissibility_.misalignmentRad(directions_.latest()) >
-                      settings_.max_wheel_misalignment_rad;
+  return !standing(step) && admissibility_.misalignmentRad(directions_.latest()) >
+                                settings_.max_wheel_misalignment_rad;
 }
 
 void Estimator::processInterval(const OdometrySample& current) {
