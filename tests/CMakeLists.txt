@@ -17,6 +17,7 @@ add_executable(omniloc_tests
   filters/absolute_filter_test.cpp
   sensors/gyro_test.cpp
   sensors/tracker_calibration_test.cpp
+  sensors/yaw_rate_magnitude_test.cpp
   estimator/estimator_test.cpp
   calibration/calibration_test.cpp
   sim/simulator_test.cpp

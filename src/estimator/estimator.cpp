@@ -36,9 +36,6 @@ bool standing(const OdometryIncrement& step) {
   return step.increment.vector().cwiseAbs().maxCoeff() < kStandstillDistance;
 }
 
-/// Time constant of the yaw rate that sizes the gyro's rate-proportional noise [s].
-constexpr double kRateSmoothing_s = 0.25;
-
 }  // namespace
 
 Estimator::Estimator(const OdometryModel& model, const FusionSettings& settings,
@@ -51,7 +48,8 @@ Estimator::Estimator(const OdometryModel& model, const FusionSettings& settings,
       admissibility_(model.platform()),
       filter_(absoluteConfig(settings, calibration), 0.0, T_world_platform_initial,
               initial_covariance),
-      drift_radps_(settings.gyro.drift_radps) {
+      drift_radps_(settings.gyro.drift_radps),
+      yaw_rate_(settings.gyro) {
   counters_.drift_radps = drift_radps_;
 }
 
@@ -160,21 +158,15 @@ void Estimator::processInterval(const OdometrySample& current) {
     if (theta0 && theta1) {
       const double dt = current.t_s - previous.t_s;
       const double z = correctedGyroIncrement(settings_.gyro, *theta1 - *theta0, drift_radps_, dt);
-      // (3.16) needs |dpsi| of the interval. Per-sample increments are as noisy as they are
-      // large, and a variance computed from a noisy value biases the fusion (from the gyro's
-      // own z: readings that came out small weigh more, the heading runs low; from the
-      // odometry's: it runs high). A yaw rate smoothed over kRateSmoothing_s has a tenth of
-      // the noise and none of the correlation.
-      // Smoothed before this sample is added, so R is independent of its noise.
-      const double R = gyroIncrementVariance(settings_.gyro, dt, smoothed_rate_radps_ * dt);
+      // (3.16) sized by |rate| from earlier readings only: independent of this one's noise.
+      const double R = gyroIncrementVariance(settings_.gyro, dt, yaw_rate_.value() * dt);
       if (wheelsFighting(step)) {
         step = replaceHeadingWithGyro(step, z, R);
         ++counters_.odometry_heading_from_gyro;
       } else {
         step = fuseGyroIncrement(step, z, R);
       }
-      const double alpha = std::min(1.0, dt / kRateSmoothing_s);
-      smoothed_rate_radps_ += alpha * (z / dt - smoothed_rate_radps_);
+      yaw_rate_.add(z, dt);
       ++counters_.odometry_with_gyro;
     } else {
       ++counters_.odometry_without_gyro;

@@ -12,6 +12,7 @@
 #include "omniloc/sensors/gyro_integrator.hpp"
 #include "omniloc/sensors/tracker_calibration.hpp"
 #include "omniloc/sensors/tracker_sample.hpp"
+#include "omniloc/sensors/yaw_rate_magnitude.hpp"
 
 namespace omniloc {
 
@@ -156,7 +157,7 @@ class Estimator {
   bool motion_started_ = false;
   double standstill_end_t_ = 0.0;
   double drift_radps_ = 0.0;
-  double smoothed_rate_radps_ = 0.0;
+  YawRateMagnitude yaw_rate_;  ///< sizes (3.16); see its header
   std::optional<double> next_fix_due_t_;
   double newest_t_ = -std::numeric_limits<double>::infinity();
   EstimatorCounters counters_;
