@@ -372,9 +372,12 @@ std::optional<TrackerCalibration> loadTrackerCalibration(const std::string& run_
                                               ? *config.tracker_calibration
                                               : io::readTrackerCalibration(path.string());
   constexpr double kThesisSystematicStd = 0.03;
+  const bool measured = !config.tracker_systematic_std_m && file.residual_std_m;
   const double systematic =
       config.tracker_systematic_std_m.value_or(file.residual_std_m.value_or(kThesisSystematicStd));
-  return TrackerCalibration(file.grid, systematic);
+  const ResidualShape shape = config.tracker_residual_shape.value_or(
+      measured ? ResidualShape::kInterpolation : ResidualShape::kUniform);
+  return TrackerCalibration(file.grid, systematic, {shape, file.interpolation});
 }
 
 }  // namespace omniloc::cli

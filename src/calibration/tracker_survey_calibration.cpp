@@ -27,7 +27,8 @@ void meanAndCovariance(const std::vector<Eigen::Vector2d>& readings, Eigen::Vect
 TrackerSurveyCalibration calibrateTrackerSurvey(const std::vector<double>& xs,
                                                 const std::vector<double>& ys,
                                                 const std::vector<SurveyReadings>& grid_points,
-                                                const std::vector<SurveyReadings>& check_points) {
+                                                const std::vector<SurveyReadings>& check_points,
+                                                TrackerInterpolation interpolation) {
   const std::size_t n = xs.size() * ys.size();
   if (grid_points.size() != n) {
     throw std::invalid_argument("tracker survey: the grid has " + std::to_string(n) +
@@ -47,13 +48,11 @@ TrackerSurveyCalibration calibrateTrackerSurvey(const std::vector<double>& xs,
     if ((point.p_true - expected).norm() > 1e-6) {
       throw std::invalid_argument("tracker survey: point " + std::to_string(k) + " is at (" +
                                   std::to_string(point.p_true.x()) + ", " +
-                                  std::to_string(point.p_true.y()) +
-                                  "), not at its grid position");
+                                  std::to_string(point.p_true.y()) + "), not at its grid position");
     }
     if (point.readings.size() < 2) {
-      throw std::invalid_argument("tracker survey: grid point (" +
-                                  std::to_string(expected.x()) + ", " +
-                                  std::to_string(expected.y()) + ") has " +
+      throw std::invalid_argument("tracker survey: grid point (" + std::to_string(expected.x()) +
+                                  ", " + std::to_string(expected.y()) + ") has " +
                                   std::to_string(point.readings.size()) +
                                   " readings; a mean and covariance need at least 2");
     }
@@ -63,7 +62,8 @@ TrackerSurveyCalibration calibrateTrackerSurvey(const std::vector<double>& xs,
       ++raw_count;
     }
   }
-  const TrackerCalibration table(out.grid, 0.0);  // validates the mesh
+  out.interpolation = interpolation;
+  const TrackerCalibration table(out.grid, 0.0, {ResidualShape::kUniform, interpolation});
   if (check_points.empty()) {
     out.rms_raw_m = std::sqrt(raw_sum / static_cast<double>(raw_count));
     return out;
@@ -100,6 +100,12 @@ TrackerSurveyCalibration calibrateTrackerSurvey(const std::vector<double>& xs,
   out.residual_std_m =
       std::sqrt(residual_sum / (2.0 * static_cast<double>(out.check_residuals.size())));
   return out;
+}
+
+TrackerCalibration tableFromSurvey(const TrackerSurveyCalibration& calibration,
+                                   ResidualShape shape) {
+  return TrackerCalibration(calibration.grid, calibration.residual_std_m,
+                            {shape, calibration.interpolation});
 }
 
 }  // namespace omniloc

@@ -13,20 +13,10 @@ AbsoluteFilterConfig absoluteConfig(const FusionSettings& settings,
   AbsoluteFilterConfig config = settings.absolute;
   // Without absolute fixes the filter is the thesis's dead reckoning (3.8): no a_max term.
   config.acceleration_noise = config.acceleration_noise && settings.use_tracker;
-  if (settings.use_tracker && calibration && settings.tracker_residual_correlated) {
-    config.bias_std_m = calibration->systematicStd();
-    config.bias_length_m = settings.tracker_residual_length_m;
-  }
+  config.bias_state = settings.use_tracker && calibration && calibration->systematicStd() > 0.0 &&
+                      settings.tracker_residual_correlated;
+  config.bias_length_m = settings.tracker_residual_length_m;
   return config;
-}
-
-/// In the correlated treatment the residual lives in the filter's bias state, not in each fix.
-std::optional<TrackerCalibration> fixTable(const FusionSettings& settings,
-                                           std::optional<TrackerCalibration> calibration) {
-  if (calibration && settings.tracker_residual_correlated) {
-    return TrackerCalibration(calibration->grid(), 0.0);
-  }
-  return calibration;
 }
 
 /// Below this every wheel rolled less than a micrometre: the platform is standing.
@@ -44,9 +34,9 @@ Estimator::Estimator(const OdometryModel& model, const FusionSettings& settings,
                      const Eigen::Matrix3d& initial_covariance)
     : model_(model),
       settings_(settings),
-      calibration_(fixTable(settings, calibration)),
+      calibration_(std::move(calibration)),
       admissibility_(model.platform()),
-      filter_(absoluteConfig(settings, calibration), 0.0, T_world_platform_initial,
+      filter_(absoluteConfig(settings, calibration_), 0.0, T_world_platform_initial,
               initial_covariance),
       drift_radps_(settings.gyro.drift_radps),
       yaw_rate_(settings.gyro) {
@@ -219,6 +209,7 @@ TrackerOutcome Estimator::addTracker(const TrackerSample& sample) {
     }
     fix.z_world = corrected->p_world;
     fix.covariance = corrected->covariance;
+    fix.systematic_std_m = corrected->systematic_std_m;
   } else {
     fix.z_world = sample.p_raw;
     fix.covariance =

@@ -49,8 +49,7 @@ EstimateResult estimateWith(const SimulatedRunFiles& files, bool gyro, bool trac
   }
   const TrackerSurveyCalibration& cal = *files.tracker_calibration;
   const RunSamples samples{files.run.odometry, files.gyro, files.tracker};
-  return estimateRun(files.info.platform, samples, TrackerCalibration(cal.grid, cal.residual_std_m),
-                     options);
+  return estimateRun(files.info.platform, samples, tableFromSurvey(cal), options);
 }
 
 }  // namespace

@@ -51,6 +51,11 @@ TrackerSurveyCalibration labCalibration(const io::SurveyFile& survey) {
 SimulatedRunFiles simulateScenario(const ScenarioSpec& spec, const SimulatorConfig& config) {
   SimulatorConfig placed = config;
   placed.validate();
+  TrackerDistortion& field = placed.tracker.distortion;
+  if (field.sources_from_seed) {  // the run's lab; run.yaml records the sources drawn
+    field.sources = randomDistortionSources(placed.seed);
+    field.sources_from_seed = false;
+  }
   SimulatedRunFiles files;
   YAML::Node extra(YAML::NodeType::Map);
   if (spec.kind == "grid-survey") {

@@ -17,16 +17,17 @@ AbsoluteFilter::AbsoluteFilter(const AbsoluteFilterConfig& config, double t0_s,
   if (!(config.max_acceleration.array() >= 0.0).all() || !config.max_acceleration.allFinite()) {
     throw std::invalid_argument("absolute filter: max_acceleration must be finite and >= 0");
   }
-  if (!(config.bias_std_m >= 0.0) || !(config.bias_length_m > 0.0)) {
-    throw std::invalid_argument("absolute filter: bias std must be >= 0 and length > 0");
+  if (!(config.bias_length_m > 0.0)) {
+    throw std::invalid_argument("absolute filter: bias length must be > 0");
   }
   history_.resize(config.history_steps);
   Step& first = history_[0];
   first.t_s = t0_s;
   first.pose = T_world_platform;
   first.P.topLeftCorner<3, 3>() = covariance;
-  first.P.bottomRightCorner<2, 2>() =
-      Eigen::Matrix2d::Identity() * config.bias_std_m * config.bias_std_m;  // stationary
+  if (config.bias_state) {
+    first.P.bottomRightCorner<2, 2>() = Eigen::Matrix2d::Identity();  // stationary
+  }
   count_ = 1;
 }
 
@@ -36,18 +37,17 @@ void AbsoluteFilter::propagate(const Step& from, Step& to) const {
   to.pose = propagatePose(from.pose, to.increment, &J_pose, &J_increment);
   to.P.topLeftCorner<3, 3>() =
       propagateCovariance(from.P.topLeftCorner<3, 3>(), J_pose, J_increment, to.Q);
-  if (config_.bias_std_m == 0.0) {
+  if (!config_.bias_state) {
     return;  // the bias blocks stay zero
   }
-  // b' = phi b, phi = exp(-ds / L); var(w) = sigma^2 (1 - phi^2) keeps it stationary.
+  // beta' = phi beta, phi = exp(-ds / L); var(w) = 1 - phi^2 keeps it stationary.
   const double ds = std::hypot(to.increment.dx_m, to.increment.dy_m);
   const double phi = std::exp(-ds / config_.bias_length_m);
   to.bias = phi * from.bias;
   to.P.topRightCorner<3, 2>() = J_pose * from.P.topRightCorner<3, 2>() * phi;
   to.P.bottomLeftCorner<2, 3>() = to.P.topRightCorner<3, 2>().transpose();
-  const double s2 = config_.bias_std_m * config_.bias_std_m;
   to.P.bottomRightCorner<2, 2>() = phi * phi * from.P.bottomRightCorner<2, 2>() +
-                                   Eigen::Matrix2d::Identity() * s2 * (1.0 - phi * phi);
+                                   Eigen::Matrix2d::Identity() * (1.0 - phi * phi);
 }
 
 void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
@@ -106,12 +106,17 @@ Eigen::Vector2d predictFix(const Pose2& T_world_platform, const Eigen::Vector2d&
   return T_world_platform.translation() + lever_world;
 }
 
-EkfUpdate<5, 2> AbsoluteFilter::update(Step& step, const StoredFix& fix, double gate_nis) {
+EkfUpdate<5, 2> AbsoluteFilter::update(Step& step, const StoredFix& fix, double gate_nis) const {
   Eigen::Matrix<double, 2, 3> H_pose;
-  const Eigen::Vector2d nu = fix.z - predictFix(step.pose, fix.lever, &H_pose) - step.bias;
+  const double sigma = fix.systematic_std;
+  const Eigen::Vector2d nu = fix.z - predictFix(step.pose, fix.lever, &H_pose) - sigma * step.bias;
   Eigen::Matrix<double, 2, 5> H;
-  H << H_pose, Eigen::Matrix2d::Identity();
-  const EkfUpdate<5, 2> result = ekfUpdate<5, 2>(step.P, nu, H, fix.R, gate_nis);
+  H << H_pose, sigma * Eigen::Matrix2d::Identity();
+  Eigen::Matrix2d R = fix.R;
+  if (!config_.bias_state) {
+    R.diagonal().array() += sigma * sigma;  // white, as the thesis treated it
+  }
+  const EkfUpdate<5, 2> result = ekfUpdate<5, 2>(step.P, nu, H, R, gate_nis);
   if (result.accepted) {
     step.pose = Pose2(step.pose.x() + result.correction(0), step.pose.y() + result.correction(1),
                       step.pose.heading() + result.correction(2));
@@ -150,7 +155,7 @@ FixResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
                             (to.t_s - from.t_s);
   }
   const Eigen::Vector2d z_at_step = fix.z_world + result.velocity_world * (step.t_s - fix.t_s);
-  const StoredFix stored{z_at_step, fix.covariance, fix.lever_arm};
+  const StoredFix stored{z_at_step, fix.covariance, fix.lever_arm, fix.systematic_std_m};
   const EkfUpdate<5, 2> applied = update(step, stored, gate_nis_);
   result.nis = applied.nis;
   result.innovation = applied.innovation;

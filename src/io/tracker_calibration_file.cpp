@@ -66,10 +66,10 @@ TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const 
     const std::string key = entry.first.as<std::string>();
     if (key != "format_version" && key != "xs" && key != "ys" && key != "measured" &&
         key != "covariance" && key != "residual_std" && key != "rms_raw" &&
-        key != "rms_corrected") {
+        key != "rms_corrected" && key != "interpolation") {
       throw ConfigError(path, key,
                         "unknown key (known: format_version, xs, ys, measured, covariance, "
-                        "residual_std, rms_raw, rms_corrected)");
+                        "interpolation, residual_std, rms_raw, rms_corrected)");
     }
   }
   TrackerCalibrationFile file;
@@ -83,7 +83,8 @@ TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const 
   for (std::size_t k = 0; k < measured.size(); ++k) {
     YAML::Node holder;
     holder["v"] = measured[k];
-    const std::vector<double> m = numbers(holder, path + ": measured[" + std::to_string(k) + "]", "v", 2);
+    const std::vector<double> m =
+        numbers(holder, path + ": measured[" + std::to_string(k) + "]", "v", 2);
     file.grid.measured.emplace_back(m[0], m[1]);
   }
   for (std::size_t k = 0; k < covariance.size(); ++k) {
@@ -94,6 +95,15 @@ TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const 
     Eigen::Matrix2d C;
     C << c[0], c[1], c[1], c[2];
     file.grid.covariance.push_back(C);
+  }
+  if (const YAML::Node mode = root["interpolation"]) {
+    const std::string text = mode.IsScalar() ? mode.Scalar() : std::string();
+    if (text != "bilinear" && text != "curvature") {
+      throw ConfigError(path, "interpolation",
+                        "expected bilinear or curvature, got '" + text + "'");
+    }
+    file.interpolation = text == "curvature" ? TrackerInterpolation::kCurvatureCorrected
+                                             : TrackerInterpolation::kBilinear;
   }
   file.residual_std_m = optionalNumber(root, path, "residual_std");
   file.rms_raw_m = optionalNumber(root, path, "rms_raw");
@@ -111,6 +121,9 @@ YAML::Node trackerCalibrationToYaml(const TrackerSurveyCalibration& calibration)
   node["format_version"] = 1;
   node["xs"] = flow(calibration.grid.xs);
   node["ys"] = flow(calibration.grid.ys);
+  node["interpolation"] = calibration.interpolation == TrackerInterpolation::kCurvatureCorrected
+                              ? "curvature"
+                              : "bilinear";
   for (const Eigen::Vector2d& m : calibration.grid.measured) {
     node["measured"].push_back(flow({m.x(), m.y()}));
   }

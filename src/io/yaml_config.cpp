@@ -112,6 +112,43 @@ class MapReader {
   std::string path_;
 };
 
+/// `sources`: "seed" (drawn from the run's seed), "fixed" (defaultDistortionSources()), or a
+/// list of three mappings {centre: [x, y], amplitude: [ax, ay], width: w} [m].
+void readDistortionSources(const MapReader& distortion, TrackerDistortion& field) {
+  if (!distortion.has("sources")) {
+    return;
+  }
+  const YAML::Node node = distortion.child("sources");
+  const std::string key = distortion.keyPath("sources");
+  if (node.IsScalar()) {
+    const std::string mode = node.Scalar();
+    if (mode != "seed" && mode != "fixed") {
+      throw ConfigError(distortion.source(), key,
+                        "expected seed, fixed or a list of 3 sources, got '" + mode + "'");
+    }
+    field.sources_from_seed = mode == "seed";
+    field.sources = defaultDistortionSources();
+    return;
+  }
+  if (!node.IsSequence() || node.size() != field.sources.size()) {
+    throw ConfigError(distortion.source(), key, "expected seed, fixed or a list of 3 sources");
+  }
+  for (std::size_t k = 0; k < node.size(); ++k) {
+    const MapReader source(node[k], distortion.source(), key + "[" + std::to_string(k) + "]");
+    source.requireOnly({"centre", "amplitude", "width"});
+    const std::vector<double> centre = source.numbers("centre", 2);
+    const std::vector<double> amplitude = source.numbers("amplitude", 2);
+    DistortionSource& out = field.sources[k];
+    out.centre_m = {centre[0], centre[1]};
+    out.amplitude_m = {amplitude[0], amplitude[1]};
+    source.read("width", out.width_m);
+    if (!(out.width_m > 0.0)) {
+      throw ConfigError(distortion.source(), source.keyPath("width"), "must be positive");
+    }
+  }
+  field.sources_from_seed = false;
+}
+
 WheelModule moduleFromYaml(const MapReader& r, int index) {
   r.requireOnly({"name", "position", "wheel_radius", "drive_encoder_periods", "drive_gear_ratio",
                  "steer_encoder_periods", "steer_gear_ratio", "steering_offset", "steerable"});
@@ -281,14 +318,11 @@ SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::strin
     config.tracker.grid_ys = tracker.numbers("grid_y");
   }
   const MapReader distortion = tracker.map("distortion");
-  distortion.requireOnly({"scale_error", "rotation", "source_scale"});
+  distortion.requireOnly({"scale_error", "rotation", "source_scale", "sources"});
   distortion.read("scale_error", config.tracker.distortion.scale_error);
   distortion.read("rotation", config.tracker.distortion.rotation_rad);
-  double source_scale = 1.0;
-  distortion.read("source_scale", source_scale);
-  for (DistortionSource& bump : config.tracker.distortion.sources) {
-    bump.amplitude_m *= source_scale;
-  }
+  distortion.read("source_scale", config.tracker.distortion.source_scale);
+  readDistortionSources(distortion, config.tracker.distortion);
   try {
     config.validate();
   } catch (const std::invalid_argument& e) {
@@ -296,6 +330,27 @@ SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::strin
   }
   return config;
 }
+
+namespace {
+
+YAML::Node distortionSourcesToYaml(const TrackerDistortion& field) {
+  if (field.sources_from_seed) {
+    return YAML::Node("seed");
+  }
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (const DistortionSource& source : field.sources) {
+    YAML::Node entry;
+    entry["centre"] = std::vector<double>{source.centre_m.x(), source.centre_m.y()};
+    entry["centre"].SetStyle(YAML::EmitterStyle::Flow);
+    entry["amplitude"] = std::vector<double>{source.amplitude_m.x(), source.amplitude_m.y()};
+    entry["amplitude"].SetStyle(YAML::EmitterStyle::Flow);
+    entry["width"] = source.width_m;
+    list.push_back(entry);
+  }
+  return list;
+}
+
+}  // namespace
 
 YAML::Node simulatorConfigToYaml(const SimulatorConfig& config) {
   YAML::Node node;
@@ -332,6 +387,8 @@ YAML::Node simulatorConfigToYaml(const SimulatorConfig& config) {
     node["tracker"]["grid_y"].SetStyle(YAML::EmitterStyle::Flow);
     node["tracker"]["distortion"]["scale_error"] = config.tracker.distortion.scale_error;
     node["tracker"]["distortion"]["rotation"] = config.tracker.distortion.rotation_rad;
+    node["tracker"]["distortion"]["source_scale"] = config.tracker.distortion.source_scale;
+    node["tracker"]["distortion"]["sources"] = distortionSourcesToYaml(config.tracker.distortion);
   }
   return node;
 }
@@ -359,7 +416,17 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   const MapReader tracker = r.map("tracker");
   tracker.requireOnly({"delay", "delay_compensation", "rate", "systematic_std", "uncalibrated_std",
                        "lever_arm", "max_lead", "calibration", "residual_correlated",
-                       "residual_length"});
+                       "residual_length", "residual_shape"});
+  if (tracker.has("residual_shape")) {
+    std::string shape;
+    tracker.read("residual_shape", shape);
+    if (shape != "interpolation" && shape != "uniform") {
+      throw ConfigError(source, "tracker.residual_shape",
+                        "expected interpolation or uniform, got '" + shape + "'");
+    }
+    config.tracker_residual_shape =
+        shape == "uniform" ? ResidualShape::kUniform : ResidualShape::kInterpolation;
+  }
   tracker.read("residual_correlated", f.tracker_residual_correlated);
   tracker.read("residual_length", f.tracker_residual_length_m);
   if (!(f.tracker_residual_length_m > 0.0)) {

@@ -27,17 +27,18 @@ double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
 
 }  // namespace
 
-std::vector<double> thesisGridAxis() { return {0.0, 0.5, 1.5, 2.5, 3.5, 4.5, 5.0}; }
+std::vector<double> thesisGridAxis() {
+  return {0.0, 0.5, 1.5, 2.5, 3.5, 4.5, 5.0};
+}
 
 void TrackerGrid::validate() const {
   requireIncreasing(xs, "xs");
   requireIncreasing(ys, "ys");
   const std::size_t n = xs.size() * ys.size();
   if (measured.size() != n || covariance.size() != n) {
-    throw std::invalid_argument("tracker grid: expected " + std::to_string(n) +
-                                " measured points and covariances, got " +
-                                std::to_string(measured.size()) + " and " +
-                                std::to_string(covariance.size()));
+    throw std::invalid_argument(
+        "tracker grid: expected " + std::to_string(n) + " measured points and covariances, got " +
+        std::to_string(measured.size()) + " and " + std::to_string(covariance.size()));
   }
   for (std::size_t k = 0; k < n; ++k) {
     const std::string where = " at grid point (" + std::to_string(k % xs.size()) + ", " +
@@ -60,8 +61,8 @@ void TrackerGrid::validate() const {
       const Eigen::Vector2d& d = measured[(j + 1) * nx() + i];
       const Eigen::Vector2d& e = measured[(j + 1) * nx() + i + 1];
       // The quad a -> b -> e -> d must stay convex and counter-clockwise.
-      if (cross(b - a, e - b) <= 0.0 || cross(e - b, d - e) <= 0.0 ||
-          cross(d - e, a - d) <= 0.0 || cross(a - d, b - a) <= 0.0) {
+      if (cross(b - a, e - b) <= 0.0 || cross(e - b, d - e) <= 0.0 || cross(d - e, a - d) <= 0.0 ||
+          cross(a - d, b - a) <= 0.0) {
         throw std::invalid_argument("tracker grid: measured cell (" + std::to_string(i) + ", " +
                                     std::to_string(j) + ") is folded");
       }
@@ -69,8 +70,41 @@ void TrackerGrid::validate() const {
   }
 }
 
-TrackerCalibration::TrackerCalibration(TrackerGrid grid, double systematic_std_m)
-    : grid_(std::move(grid)), systematic_std_m_(systematic_std_m) {
+namespace {
+
+/// Square of the interpolation residual's shape in a cell hx x hy at cell coordinates (s, t).
+double interpolationShape2(double hx, double hy, double s, double t) {
+  const double ex = hx * hx * s * (1.0 - s);
+  const double ey = hy * hy * t * (1.0 - t);
+  return ex * ex + ey * ey;
+}
+
+/// Second derivative of the points value(k) at coordinates x[k], k = 0 .. n-1, written to
+/// out(k): three-point differences inside, the neighbour's value at the two ends (zero when
+/// n < 3, where a line has no curvature to measure).
+template <typename Value, typename Out>
+void secondDifferences(const std::vector<double>& x, Value value, Out out) {
+  const int n = static_cast<int>(x.size());
+  if (n < 3) {
+    for (int k = 0; k < n; ++k) {
+      out(k) = Eigen::Vector2d::Zero();
+    }
+    return;
+  }
+  for (int k = 1; k + 1 < n; ++k) {
+    const double h0 = x[k] - x[k - 1];
+    const double h1 = x[k + 1] - x[k];
+    out(k) = 2.0 * ((value(k + 1) - value(k)) / h1 - (value(k) - value(k - 1)) / h0) / (h0 + h1);
+  }
+  out(0) = Eigen::Vector2d(out(1));
+  out(n - 1) = Eigen::Vector2d(out(n - 2));
+}
+
+}  // namespace
+
+TrackerCalibration::TrackerCalibration(TrackerGrid grid, double systematic_std_m,
+                                       TrackerTableOptions options)
+    : grid_(std::move(grid)), systematic_std_m_(systematic_std_m), options_(options) {
   grid_.validate();
   if (!(std::isfinite(systematic_std_m) && systematic_std_m >= 0.0)) {
     throw std::invalid_argument("tracker calibration: systematic std must be finite and >= 0");
@@ -87,9 +121,73 @@ TrackerCalibration::TrackerCalibration(TrackerGrid grid, double systematic_std_m
       boxes_.push_back(box);
     }
   }
+  double sum = 0.0;
+  for (int j = 0; j + 1 < grid_.ny(); ++j) {
+    for (int i = 0; i + 1 < grid_.nx(); ++i) {
+      sum += interpolationShape2(grid_.xs[i + 1] - grid_.xs[i], grid_.ys[j + 1] - grid_.ys[j], 0.5,
+                                 0.5);
+    }
+  }
+  mean_centre_shape_ = sum / static_cast<double>(boxes_.size());
+  const int nx = grid_.nx();
+  curvature_xx_.resize(grid_.measured.size());
+  curvature_yy_.resize(grid_.measured.size());
+  for (int j = 0; j < grid_.ny(); ++j) {
+    secondDifferences(
+        grid_.xs, [&](int i) { return m(i, j); },
+        [&](int i) -> Eigen::Vector2d& { return curvature_xx_[j * nx + i]; });
+  }
+  for (int i = 0; i < nx; ++i) {
+    secondDifferences(
+        grid_.ys, [&](int j) { return m(i, j); },
+        [&](int j) -> Eigen::Vector2d& { return curvature_yy_[j * nx + i]; });
+  }
 }
 
-std::optional<TrackerCalibration::CellSolution> TrackerCalibration::solveInCell(
+Eigen::Vector2d TrackerCalibration::interpolationError(int i, int j, double s, double t,
+                                                       Eigen::Matrix2d* dE_dst) const {
+  const int nx = grid_.nx();
+  const std::size_t k00 = j * nx + i;
+  const std::size_t k10 = k00 + 1;
+  const std::size_t k01 = k00 + nx;
+  const std::size_t k11 = k01 + 1;
+  // The curvatures blended over the cell, and their slopes in s and t.
+  const auto blend = [&](const std::vector<Eigen::Vector2d>& v) {
+    return ((1 - s) * (1 - t) * v[k00] + s * (1 - t) * v[k10] + (1 - s) * t * v[k01] +
+            s * t * v[k11])
+        .eval();
+  };
+  const auto slopeS = [&](const std::vector<Eigen::Vector2d>& v) {
+    return ((1 - t) * (v[k10] - v[k00]) + t * (v[k11] - v[k01])).eval();
+  };
+  const auto slopeT = [&](const std::vector<Eigen::Vector2d>& v) {
+    return ((1 - s) * (v[k01] - v[k00]) + s * (v[k11] - v[k10])).eval();
+  };
+  const double ax = grid_.xs[i + 1] - grid_.xs[i];
+  const double ay = grid_.ys[j + 1] - grid_.ys[j];
+  const double wx = 0.5 * ax * ax;  // E = -(wx s (1 - s) Cxx + wy t (1 - t) Cyy)
+  const double wy = 0.5 * ay * ay;
+  const Eigen::Vector2d Cxx = blend(curvature_xx_);
+  const Eigen::Vector2d Cyy = blend(curvature_yy_);
+  if (dE_dst != nullptr) {
+    dE_dst->col(0) = -(wx * (1 - 2 * s) * Cxx + wx * s * (1 - s) * slopeS(curvature_xx_) +
+                       wy * t * (1 - t) * slopeS(curvature_yy_));
+    dE_dst->col(1) = -(wx * s * (1 - s) * slopeT(curvature_xx_) + wy * (1 - 2 * t) * Cyy +
+                       wy * t * (1 - t) * slopeT(curvature_yy_));
+  }
+  return -(wx * s * (1 - s) * Cxx + wy * t * (1 - t) * Cyy);
+}
+
+double TrackerCalibration::systematicStdAt(int i, int j, double s, double t) const {
+  if (options_.residual_shape == ResidualShape::kUniform) {
+    return systematic_std_m_;
+  }
+  const double g =
+      interpolationShape2(grid_.xs[i + 1] - grid_.xs[i], grid_.ys[j + 1] - grid_.ys[j], s, t);
+  return systematic_std_m_ * std::sqrt(g / mean_centre_shape_);
+}
+
+TrackerCalibration::CellSolution TrackerCalibration::invertCellMap(
     int i, int j, const Eigen::Vector2d& raw) const {
   const Eigen::Vector2d& m00 = m(i, j);
   const Eigen::Vector2d& m10 = m(i + 1, j);
@@ -113,13 +211,19 @@ std::optional<TrackerCalibration::CellSolution> TrackerCalibration::solveInCell(
       break;
     }
   }
-  constexpr double kEdge = 1e-9;  // a reading on a shared edge belongs to both cells
-  if (!(s >= -kEdge && s <= 1.0 + kEdge && t >= -kEdge && t <= 1.0 + kEdge)) {
-    return std::nullopt;
-  }
   J.col(0) = a + t * c;
   J.col(1) = b + s * c;
   return CellSolution{s, t, J};
+}
+
+std::optional<TrackerCalibration::CellSolution> TrackerCalibration::solveInCell(
+    int i, int j, const Eigen::Vector2d& raw) const {
+  const CellSolution cell = invertCellMap(i, j, raw);
+  constexpr double kEdge = 1e-9;  // a reading on a shared edge belongs to both cells
+  if (!(cell.s >= -kEdge && cell.s <= 1.0 + kEdge && cell.t >= -kEdge && cell.t <= 1.0 + kEdge)) {
+    return std::nullopt;
+  }
+  return cell;
 }
 
 std::optional<CorrectedFix> TrackerCalibration::correct(const Eigen::Vector2d& raw) const {
@@ -134,24 +238,38 @@ std::optional<CorrectedFix> TrackerCalibration::correct(const Eigen::Vector2d& r
     }
     const int i = k % cells_x;
     const int j = k / cells_x;
-    const std::optional<CellSolution> cell = solveInCell(i, j, raw);
-    if (!cell) {
+    const std::optional<CellSolution> found = solveInCell(i, j, raw);
+    if (!found) {
       continue;
+    }
+    CellSolution cell = *found;
+    if (options_.interpolation == TrackerInterpolation::kCurvatureCorrected) {
+      // raw = Bilinear(p) + E(p); E is about a millimetre and nearly constant over one, so two
+      // fixed-point steps converge. The solution may leave the cell by as much: the same
+      // cell's map, continued, is what the neighbour's would give there.
+      for (int iteration = 0; iteration < 2; ++iteration) {
+        cell = invertCellMap(i, j, raw - interpolationError(i, j, cell.s, cell.t));
+      }
     }
     const double hx = grid_.xs[i + 1] - grid_.xs[i];
     const double hy = grid_.ys[j + 1] - grid_.ys[j];
     CorrectedFix fix;
-    fix.p_world = {grid_.xs[i] + cell->s * hx, grid_.ys[j] + cell->t * hy};
-    // Jacobian of T^-1 at the reading: d(p)/d(s,t) * (d(m)/d(s,t))^-1.
-    const Eigen::Matrix2d J_inverse =
-        Eigen::Vector2d(hx, hy).asDiagonal() * cell->dm_dst.inverse();
-    const double s = cell->s;
-    const double t = cell->t;
+    fix.p_world = {grid_.xs[i] + cell.s * hx, grid_.ys[j] + cell.t * hy};
+    // Jacobian of T^-1 at the reading: d(p)/d(s,t) * (d(m)/d(s,t))^-1, m = Bilinear + E.
+    Eigen::Matrix2d dm_dst = cell.dm_dst;
+    if (options_.interpolation == TrackerInterpolation::kCurvatureCorrected) {
+      Eigen::Matrix2d dE_dst;
+      interpolationError(i, j, cell.s, cell.t, &dE_dst);
+      dm_dst += dE_dst;
+    }
+    const Eigen::Matrix2d J_inverse = Eigen::Vector2d(hx, hy).asDiagonal() * dm_dst.inverse();
+    const double s = cell.s;
+    const double t = cell.t;
     const Eigen::Matrix2d C_measured = (1 - s) * (1 - t) * c(i, j) + s * (1 - t) * c(i + 1, j) +
                                        (1 - s) * t * c(i, j + 1) + s * t * c(i + 1, j + 1);
-    fix.covariance = J_inverse * C_measured * J_inverse.transpose() +
-                     systematic_std_m_ * systematic_std_m_ * Eigen::Matrix2d::Identity();
+    fix.covariance = J_inverse * C_measured * J_inverse.transpose();
     fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose());
+    fix.systematic_std_m = systematicStdAt(i, j, s, t);
     return fix;
   }
   return std::nullopt;

@@ -23,4 +23,8 @@ double RandomStream::normal(double variance) {
   return variance > 0.0 ? std::sqrt(variance) * unit_(engine_) : 0.0;
 }
 
+double RandomStream::uniform(double lo, double hi) {
+  return lo + (hi - lo) * uniform_(engine_);
+}
+
 }  // namespace omniloc

@@ -1,7 +1,10 @@
 #include "omniloc/sim/simulator_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+
+#include "omniloc/sim/random_streams.hpp"
 
 namespace omniloc {
 
@@ -47,7 +50,8 @@ void SimulatorConfig::validate() const {
   }
   requirePositive(floor.longitudinal_stiffness, "floor.longitudinal_stiffness");
   requirePositive(floor.lateral_stiffness, "floor.lateral_stiffness");
-  if (!(odometry.variance_basis_m2_per_m >= 0.0) || !std::isfinite(odometry.variance_basis_m2_per_m)) {
+  if (!(odometry.variance_basis_m2_per_m >= 0.0) ||
+      !std::isfinite(odometry.variance_basis_m2_per_m)) {
     throw std::invalid_argument("simulator: odometry.variance_basis must be >= 0");
   }
   requirePerModule(odometry.radius_error, platform.moduleCount(), "odometry.radius_error");
@@ -80,17 +84,39 @@ DistortionSources defaultDistortionSources() {
   return sources;
 }
 
+DistortionSources randomDistortionSources(std::uint64_t seed) {
+  RandomStream stream(seed, NoiseSource::kTrackerField);
+  constexpr double kSide_m = 5.0;  // the surveyed area is [0, 5] x [0, 5]
+  DistortionSources sources;
+  for (DistortionSource& source : sources) {
+    const int wall = std::min(3, static_cast<int>(stream.uniform(0.0, 4.0)));
+    const double along = stream.uniform(0.0, kSide_m);
+    const double out = stream.uniform(0.4, 0.8);
+    const double positions[4][2] = {
+        {along, -out}, {kSide_m + out, along}, {along, kSide_m + out}, {-out, along}};
+    source.centre_m = {positions[wall][0], positions[wall][1]};
+    const double magnitude = stream.uniform(0.04, 0.065);
+    const double direction = stream.uniform(-M_PI, M_PI);
+    source.amplitude_m = magnitude * Eigen::Vector2d(std::cos(direction), std::sin(direction));
+    source.width_m = stream.uniform(1.3, 1.9);
+  }
+  return sources;
+}
+
 Eigen::Vector2d TrackerDistortion::apply(const Eigen::Vector2d& p) const {
   const Eigen::Vector2d r = p - centre_m;
   Eigen::Vector2d d = scale_error * r + rotation_rad * Eigen::Vector2d(-r.y(), r.x());
   for (const DistortionSource& source : sources) {
     const double w2 = source.width_m * source.width_m;
-    d += source.amplitude_m * std::exp(-0.5 * (p - source.centre_m).squaredNorm() / w2);
+    d += source_scale * source.amplitude_m *
+         std::exp(-0.5 * (p - source.centre_m).squaredNorm() / w2);
   }
   return p + d;
 }
 
-std::string toString(WheelMode mode) { return mode == WheelMode::kAdmissible ? "awc" : "iwc"; }
+std::string toString(WheelMode mode) {
+  return mode == WheelMode::kAdmissible ? "awc" : "iwc";
+}
 
 std::string toString(NoiseLevel level) {
   switch (level) {
@@ -124,7 +150,8 @@ NoiseLevel parseNoiseLevel(const std::string& text) {
   if (text == "default") {
     return NoiseLevel::kDefault;
   }
-  throw std::invalid_argument("unknown noise level '" + text + "' (expected default, random or none)");
+  throw std::invalid_argument("unknown noise level '" + text +
+                              "' (expected default, random or none)");
 }
 
 }  // namespace omniloc

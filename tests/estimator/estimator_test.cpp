@@ -34,7 +34,7 @@ FusedRun simulateCircle(std::uint64_t seed, NoiseLevel noise,
 }
 
 TrackerCalibration table(const FusedRun& run) {
-  return {run.files.tracker_calibration->grid, run.files.tracker_calibration->residual_std_m};
+  return tableFromSurvey(*run.files.tracker_calibration);
 }
 
 EstimateResult estimate(const FusedRun& run, bool gyro, bool tracker, bool compensate = true) {

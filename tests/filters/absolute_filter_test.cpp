@@ -93,7 +93,8 @@ TEST(AbsoluteFilter, CorrelatedResidualIsNotAveragedAwayStandingStill) {
   // 660 fixes at one spot (20 s at 33 Hz): white noise averages down to sigma / sqrt(660),
   // a bias of the table does not; the filter must not claim better than the bias.
   AbsoluteFilterConfig config;
-  config.bias_std_m = 0.002;
+  config.bias_state = true;
+  const double bias_std = 0.002;
   AbsoluteFilter filter(config, 0.0, Pose2(1.0, 1.0, 0.0), Eigen::Matrix3d::Identity() * 1e-2);
   OdometryIncrement still;  // no motion, no covariance
   for (int k = 1; k <= 660; ++k) {
@@ -101,19 +102,39 @@ TEST(AbsoluteFilter, CorrelatedResidualIsNotAveragedAwayStandingStill) {
     AbsoluteFix fix = fixAt(0.0303 * k, {1.0, 1.0});
     fix.covariance = Eigen::Matrix2d::Identity() * 9e-6;
     fix.lever_arm.setZero();
+    fix.systematic_std_m = bias_std;
     filter.applyFix(fix);
   }
-  EXPECT_GT(std::sqrt(filter.covariance()(0, 0)), 0.9 * config.bias_std_m);
-  EXPECT_LT(std::sqrt(filter.covariance()(0, 0)), 1.1 * config.bias_std_m);
+  EXPECT_GT(std::sqrt(filter.covariance()(0, 0)), 0.9 * bias_std);
+  EXPECT_LT(std::sqrt(filter.covariance()(0, 0)), 1.1 * bias_std);
+}
+
+TEST(AbsoluteFilter, WhiteResidualIsAddedToEachFix) {
+  // Without the bias state the residual's variance joins the fix's noise (the thesis): one fix
+  // of noise variance r and residual std s on a prior p gives the posterior p (r + s^2) /
+  // (p + r + s^2).
+  AbsoluteFilterConfig config;
+  const double p = 1e-4;
+  const double r = 9e-6;
+  const double s = 0.003;
+  AbsoluteFilter filter(config, 0.0, Pose2(1.0, 1.0, 0.0), Eigen::Matrix3d::Identity() * p);
+  AbsoluteFix fix = fixAt(0.0, {1.0, 1.0});
+  fix.covariance = Eigen::Matrix2d::Identity() * r;
+  fix.lever_arm.setZero();
+  fix.systematic_std_m = s;
+  ASSERT_EQ(filter.applyFix(fix).outcome, FixOutcome::kApplied);
+  EXPECT_NEAR(filter.covariance()(0, 0), p * (r + s * s) / (p + r + s * s), 1e-15);
+  EXPECT_DOUBLE_EQ(filter.normalisedBias().norm(), 0.0);
 }
 
 TEST(AbsoluteFilter, LateFixEquivalenceHoldsWithTheBiasState) {
   AbsoluteFilterConfig config;
-  config.bias_std_m = 0.003;
+  config.bias_state = true;
   const Eigen::Matrix3d P0 = Eigen::Vector3d(1e-4, 1e-4, 1e-3).asDiagonal();
   AbsoluteFilter on_time(config, 0.0, Pose2(1.0, 2.0, 0.3), P0);
   AbsoluteFilter late(config, 0.0, Pose2(1.0, 2.0, 0.3), P0);
-  const AbsoluteFix a = fixAt(0.08, {1.14, 2.03});
+  AbsoluteFix a = fixAt(0.08, {1.14, 2.03});
+  a.systematic_std_m = 0.003;
   for (int k = 1; k <= 40; ++k) {
     on_time.predict(0.008 * k, turnStep(k));
     late.predict(0.008 * k, turnStep(k));
@@ -123,7 +144,7 @@ TEST(AbsoluteFilter, LateFixEquivalenceHoldsWithTheBiasState) {
   }
   ASSERT_EQ(late.applyFix(a).outcome, FixOutcome::kApplied);
   EXPECT_NEAR((late.pose().vector() - on_time.pose().vector()).norm(), 0.0, 1e-12);
-  EXPECT_NEAR((late.bias() - on_time.bias()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((late.normalisedBias() - on_time.normalisedBias()).norm(), 0.0, 1e-12);
   EXPECT_TRUE(testing::matricesNear(late.covariance(), on_time.covariance(), 1e-15));
 }
 

@@ -51,14 +51,14 @@ TEST(Csv, NonFiniteValuesAreReadForTheCallerToReject) {
 }
 
 TEST(Csv, ErrorsNameFileLineColumnAndField) {
-  expectError("t,a,b\n0,1,2\n1,2\n", 3, 3, "b");         // short row
-  expectError("t,a,b\n0,1,2,3\n", 2, 4, "");             // long row
-  expectError("t,a,b\n0,x1,2\n", 2, 2, "a");             // not a number
-  expectError("t,a,b\n0,,2\n", 2, 2, "a");               // empty field
-  expectError("t,a\n0,1\n", 1, 3, "b");                  // missing column
-  expectError("t,a,c\n0,1,2\n", 1, 3, "b");              // wrong column
+  expectError("t,a,b\n0,1,2\n1,2\n", 3, 3, "b");               // short row
+  expectError("t,a,b\n0,1,2,3\n", 2, 4, "");                   // long row
+  expectError("t,a,b\n0,x1,2\n", 2, 2, "a");                   // not a number
+  expectError("t,a,b\n0,,2\n", 2, 2, "a");                     // empty field
+  expectError("t,a\n0,1\n", 1, 3, "b");                        // missing column
+  expectError("t,a,c\n0,1,2\n", 1, 3, "b");                    // wrong column
   expectError("t,a,b\n0,1,2\n0.5,1,2\n0.4,1,2\n", 4, 1, "t");  // time backwards
-  expectError("t,a,b\n0,1,2\n0,1,2\n", 3, 1, "t");       // duplicate time
+  expectError("t,a,b\n0,1,2\n0,1,2\n", 3, 1, "t");             // duplicate time
 }
 
 TEST(Csv, MissingAndEmptyFiles) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "omniloc/experiments/run_pipeline.hpp"
+#include "omniloc/io/tracker_calibration_file.hpp"
 
 namespace omniloc::io {
 
@@ -33,6 +34,38 @@ TEST(RunDirectory, SimulatedRunRoundTripsThroughFiles) {
   writeEstimate((dir / "est.csv").string(), rows);
   const auto back = readEstimate((dir / "est.csv").string());
   EXPECT_EQ(back[0].covariance, rows[0].covariance);
+}
+
+TEST(RunDirectory, EachSeedIsALabWithItsOwnFieldAndTable) {
+  ScenarioSpec spec;
+  spec.kind = "straight";
+  spec.length_m = 1.0;
+  SimulatorConfig config;
+  config.simulate_tracker = true;
+  const auto run = [&](std::uint64_t seed) {
+    config.seed = seed;
+    return simulateScenario(spec, config);
+  };
+  const SimulatedRunFiles a = run(1);
+  const SimulatedRunFiles again = run(1);
+  const SimulatedRunFiles b = run(2);
+  const auto centre = [](const SimulatedRunFiles& f) {
+    return f.info.extra["truth"]["tracker"]["distortion"]["sources"][0]["centre"][0].as<double>();
+  };
+  EXPECT_EQ(centre(a), centre(again));
+  EXPECT_NE(centre(a), centre(b));
+  EXPECT_EQ(a.tracker_calibration->grid.measured[10], again.tracker_calibration->grid.measured[10]);
+  EXPECT_NE(a.tracker_calibration->grid.measured[10], b.tracker_calibration->grid.measured[10]);
+  EXPECT_EQ(a.tracker_calibration->interpolation, TrackerInterpolation::kCurvatureCorrected);
+  // The table file keeps how its residual was measured.
+  const auto path = std::filesystem::temp_directory_path() / "omniloc_table.yaml";
+  writeTrackerCalibration(path.string(), *a.tracker_calibration);
+  EXPECT_EQ(readTrackerCalibration(path.string()).interpolation,
+            TrackerInterpolation::kCurvatureCorrected);
+  YAML::Node old = trackerCalibrationToYaml(*a.tracker_calibration);
+  old.remove("interpolation");  // a table written before the key existed
+  EXPECT_EQ(trackerCalibrationFromYaml(old, "old.yaml").interpolation,
+            TrackerInterpolation::kBilinear);
 }
 
 TEST(RunDirectory, TumHasQuaternionOfTheHeading) {

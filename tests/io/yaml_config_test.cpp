@@ -86,4 +86,38 @@ TEST(YamlConfig, EstimatorConfig) {
                ConfigError);
 }
 
+TEST(YamlConfig, DistortionSourcesFromSeedFixedOrListed) {
+  EXPECT_TRUE(simulatorConfigFromYaml(YAML::Load("{}"), "x").tracker.distortion.sources_from_seed);
+  const SimulatorConfig fixed =
+      simulatorConfigFromYaml(YAML::Load("tracker: {distortion: {sources: fixed}}"), "x");
+  EXPECT_FALSE(fixed.tracker.distortion.sources_from_seed);
+  EXPECT_EQ(fixed.tracker.distortion.sources[1].centre_m, defaultDistortionSources()[1].centre_m);
+  SimulatorConfig listed;
+  listed.tracker.distortion.sources = randomDistortionSources(9);
+  listed.tracker.distortion.sources_from_seed = false;
+  listed.tracker.distortion.source_scale = 0.5;
+  listed.simulate_tracker = true;  // the tracker keys are written only then
+  const SimulatorConfig back = simulatorConfigFromYaml(simulatorConfigToYaml(listed), "x");
+  EXPECT_FALSE(back.tracker.distortion.sources_from_seed);
+  EXPECT_EQ(back.tracker.distortion.source_scale, 0.5);
+  for (std::size_t k = 0; k < listed.tracker.distortion.sources.size(); ++k) {
+    EXPECT_EQ(back.tracker.distortion.sources[k].amplitude_m,
+              listed.tracker.distortion.sources[k].amplitude_m);
+    EXPECT_EQ(back.tracker.distortion.sources[k].width_m,
+              listed.tracker.distortion.sources[k].width_m);
+  }
+  expectConfigError("tracker: {distortion: {sources: random}}", "tracker.distortion.sources");
+  expectConfigError("tracker: {distortion: {sources: [{centre: [0, 0], amplitude: [0, 0]}]}}",
+                    "tracker.distortion.sources");
+}
+
+TEST(YamlConfig, TrackerResidualShape) {
+  EXPECT_FALSE(estimatorConfigFromYaml(YAML::Load("{}"), "e").tracker_residual_shape);
+  EXPECT_EQ(estimatorConfigFromYaml(YAML::Load("tracker: {residual_shape: uniform}"), "e")
+                .tracker_residual_shape,
+            ResidualShape::kUniform);
+  EXPECT_THROW(estimatorConfigFromYaml(YAML::Load("tracker: {residual_shape: round}"), "e"),
+               ConfigError);
+}
+
 }  // namespace omniloc::io

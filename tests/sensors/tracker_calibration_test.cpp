@@ -52,8 +52,11 @@ TEST(TrackerCalibration, CutsTheErrorOverTheAreaAtLeastFiveTimes) {
   const TrackerSurveyCalibration cal = calibrateTrackerSurvey(survey.xs, survey.ys, grid, check);
   // Independent test positions on a fine lattice, read through the same field (no noise).
   const TrackerCalibration table(cal.grid, 0.0);
+  const TrackerCalibration bilinear(cal.grid, 0.0,
+                                    {ResidualShape::kUniform, TrackerInterpolation::kBilinear});
   double raw = 0.0;
   double corrected = 0.0;
+  double corrected_bilinear = 0.0;
   int n = 0;
   for (double x = 0.05; x < 5.0; x += 0.1) {
     for (double y = 0.05; y < 5.0; y += 0.1) {
@@ -63,6 +66,7 @@ TEST(TrackerCalibration, CutsTheErrorOverTheAreaAtLeastFiveTimes) {
       ASSERT_TRUE(fix.has_value()) << x << ", " << y;
       raw += (reading - p).squaredNorm();
       corrected += (fix->p_world - p).squaredNorm();
+      corrected_bilinear += (bilinear.correct(reading)->p_world - p).squaredNorm();
       ++n;
     }
   }
@@ -70,9 +74,89 @@ TEST(TrackerCalibration, CutsTheErrorOverTheAreaAtLeastFiveTimes) {
   const double rms_corrected = std::sqrt(corrected / n);
   EXPECT_GT(rms_raw, 0.01);  // the field is worth correcting
   EXPECT_LT(rms_corrected * 5.0, rms_raw) << rms_raw << " " << rms_corrected;
+  // The thesis's bilinear table passes too; the curvature correction, from the same survey,
+  // leaves a small fraction of its error (the rest is the survey's own noise in the means).
+  const double rms_bilinear = std::sqrt(corrected_bilinear / n);
+  EXPECT_LT(rms_bilinear * 5.0, rms_raw);
+  EXPECT_LT(rms_corrected * 2.0, rms_bilinear) << rms_bilinear << " " << rms_corrected;
   // The survey's own report agrees (its corrected readings carry the 3 mm noise too).
   EXPECT_LT(cal.rms_corrected_m * 3.0, cal.rms_raw_m);
   EXPECT_GT(cal.residual_std_m, 0.0);
+}
+
+TEST(TrackerCalibration, ResidualStdVanishesAtSurveyPointsAndIsTheGivenStdAtCellCentres) {
+  const TrackerDistortion field;
+  const double std_m = 1e-3;
+  const TrackerCalibration table(gridThrough(field, 0.003), std_m);
+  const std::vector<double> axis = thesisGridAxis();
+  for (double x : axis) {
+    for (double y : axis) {
+      const auto fix = table.correct(field.apply({x, y}));
+      ASSERT_TRUE(fix.has_value());
+      EXPECT_NEAR(fix->systematic_std_m, 0.0, 1e-7) << x << ", " << y;
+    }
+  }
+  double sum2 = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i + 1 < axis.size(); ++i) {
+    for (std::size_t j = 0; j + 1 < axis.size(); ++j) {
+      const Eigen::Vector2d centre(0.5 * (axis[i] + axis[i + 1]), 0.5 * (axis[j] + axis[j + 1]));
+      const auto fix = table.correct(field.apply(centre));
+      ASSERT_TRUE(fix.has_value());
+      sum2 += fix->systematic_std_m * fix->systematic_std_m;
+      ++n;
+    }
+  }
+  EXPECT_NEAR(std::sqrt(sum2 / n), std_m, 1e-5 * std_m);  // the centres found by inversion
+  // A 1 m cell's centre has 16 times the shape of a 0.5 m cell's (h^2 per axis).
+  const auto inner = table.correct(field.apply({2.0, 2.0}));
+  const auto corner = table.correct(field.apply({0.25, 0.25}));
+  EXPECT_NEAR(inner->systematic_std_m / corner->systematic_std_m, 4.0, 1e-4);
+  const TrackerCalibration uniform(gridThrough(field, 0.003), std_m, {ResidualShape::kUniform});
+  EXPECT_DOUBLE_EQ(uniform.correct(field.apply({0.5, 0.5}))->systematic_std_m, std_m);
+}
+
+TEST(TrackerCalibration, ResidualShapeFollowsTheInterpolationError) {
+  // Through the default field without noise, the table's error is interpolation error alone.
+  // Normalised by the shape's std (scaled by the error's own RMS at the cell centres, as the
+  // survey's check points scale it), its mean square over the area must be near 1: about the
+  // same size everywhere, not 0 at the nodes and large mid-cell. Uniform is not.
+  const TrackerDistortion field;
+  const TrackerGrid grid = gridThrough(field, 0.0);
+  constexpr TrackerInterpolation kBilinear = TrackerInterpolation::kBilinear;
+  const TrackerCalibration unscaled(grid, 1.0, {ResidualShape::kInterpolation, kBilinear});
+  const std::vector<double> axis = thesisGridAxis();
+  double centre2 = 0.0;
+  int centres = 0;
+  for (std::size_t i = 0; i + 1 < axis.size(); ++i) {
+    for (std::size_t j = 0; j + 1 < axis.size(); ++j) {
+      const Eigen::Vector2d c(0.5 * (axis[i] + axis[i + 1]), 0.5 * (axis[j] + axis[j + 1]));
+      centre2 += (unscaled.correct(field.apply(c))->p_world - c).squaredNorm() / 2.0;
+      ++centres;
+    }
+  }
+  const double residual_std = std::sqrt(centre2 / centres);
+  const TrackerCalibration shaped(grid, residual_std, {ResidualShape::kInterpolation, kBilinear});
+  const TrackerCalibration uniform(grid, residual_std, {ResidualShape::kUniform, kBilinear});
+  double shaped_sum = 0.0;
+  double uniform_sum = 0.0;
+  int n = 0;
+  for (double x = 0.01; x < 5.0; x += 0.0487) {
+    for (double y = 0.01; y < 5.0; y += 0.0487) {
+      const Eigen::Vector2d p(x, y);
+      const auto a = shaped.correct(field.apply(p));
+      const auto b = uniform.correct(field.apply(p));
+      ASSERT_TRUE(a && b);
+      const double e2 = (a->p_world - p).squaredNorm() / 2.0;
+      shaped_sum += e2 / (a->systematic_std_m * a->systematic_std_m + 1e-12);
+      uniform_sum += e2 / (b->systematic_std_m * b->systematic_std_m);
+      ++n;
+    }
+  }
+  // Measured: 1.15 shaped, 0.51 uniform (the uniform std claims twice the variance there is).
+  EXPECT_GT(shaped_sum / n, 2.0 / 3.0);
+  EXPECT_LT(shaped_sum / n, 1.5);
+  EXPECT_LT(uniform_sum / n, 2.0 / 3.0);
 }
 
 TEST(TrackerCalibration, CovarianceIsTheGridCovarianceThroughTheInverseJacobian) {
@@ -85,9 +169,11 @@ TEST(TrackerCalibration, CovarianceIsTheGridCovarianceThroughTheInverseJacobian)
   const auto corrected = [&](const Eigen::Vector2d& r) { return table.correct(r)->p_world; };
   const Eigen::Matrix2d J = testing::numericalJacobian<2, 2>(corrected, raw, 1e-7);
   const Eigen::Matrix2d expected =
-      J * (0.004 * 0.004 * Eigen::Matrix2d::Identity()) * J.transpose() +
-      0.03 * 0.03 * Eigen::Matrix2d::Identity();
+      J * (0.004 * 0.004 * Eigen::Matrix2d::Identity()) * J.transpose();
   EXPECT_TRUE(testing::matricesNear(fix->covariance, expected, 1e-10));
+  // The residual is reported apart from the noise (a bias, not averaged away).
+  const TrackerCalibration uniform(grid, 0.03, {ResidualShape::kUniform});
+  EXPECT_DOUBLE_EQ(uniform.correct(raw)->systematic_std_m, 0.03);
 }
 
 TEST(TrackerCalibration, ReadingsOutsideTheSurveyedMeshAreRejected) {

@@ -16,6 +16,8 @@ struct SurveyReadings {
 
 struct TrackerSurveyCalibration {
   TrackerGrid grid;  ///< mean and covariance of the readings at every grid point
+  /// How the check points were corrected; residual_std_m holds for this interpolation only.
+  TrackerInterpolation interpolation = TrackerInterpolation::kCurvatureCorrected;
   /// Errors of corrected check-point readings (mean of each point's corrected readings minus
   /// its true position): what the table leaves, the residual systematic error.
   std::vector<Eigen::Vector2d> check_residuals;
@@ -28,9 +30,14 @@ struct TrackerSurveyCalibration {
 /// in j * nx + i order) and, optionally, check points off the grid. Throws
 /// std::invalid_argument naming the problem when the survey cannot support a table: a grid
 /// point with fewer than 2 readings, a missing point, readings that fold the mesh.
-TrackerSurveyCalibration calibrateTrackerSurvey(const std::vector<double>& xs,
-                                                const std::vector<double>& ys,
-                                                const std::vector<SurveyReadings>& grid_points,
-                                                const std::vector<SurveyReadings>& check_points);
+TrackerSurveyCalibration calibrateTrackerSurvey(
+    const std::vector<double>& xs, const std::vector<double>& ys,
+    const std::vector<SurveyReadings>& grid_points, const std::vector<SurveyReadings>& check_points,
+    TrackerInterpolation interpolation = TrackerInterpolation::kCurvatureCorrected);
+
+/// The table a survey yields: its grid, its measured residual (0 without check points) with
+/// the interpolation it was measured with, and `shape` for how the residual varies.
+TrackerCalibration tableFromSurvey(const TrackerSurveyCalibration& calibration,
+                                   ResidualShape shape = ResidualShape::kInterpolation);
 
 }  // namespace omniloc

@@ -23,11 +23,13 @@ struct AbsoluteFilterConfig {
   double gate_probability = 0.999;
   /// Steps kept for late fixes: 256 steps at 125 Hz is about 2 s.
   std::size_t history_steps = 256;
-  /// The fixes' residual systematic error (what the calibration table leaves) as a bias state
-  /// b (2, world frame): first-order Gauss-Markov in distance travelled, stationary std
-  /// bias_std_m per axis, correlation length bias_length_m. Standing still it stays put, so
-  /// the filter cannot average it away as it could white noise. 0: no bias (b = 0 exactly).
-  double bias_std_m = 0.0;
+  /// The fixes' residual systematic error (what the calibration table leaves, std
+  /// AbsoluteFix::systematic_std_m at the fix) as a bias state (true): b = sigma(fix) beta,
+  /// with beta (2, world frame) first-order Gauss-Markov in distance travelled, unit
+  /// stationary variance, correlation length bias_length_m. Standing still it stays put, so
+  /// the filter cannot average it away as it could white noise. false: the residual's
+  /// variance is added to each fix as white noise, as the thesis did.
+  bool bias_state = false;
   double bias_length_m = 0.5;
 };
 
@@ -38,19 +40,20 @@ struct AbsoluteFix {
   Eigen::Vector2d z_world = Eigen::Vector2d::Zero();
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();
   Eigen::Vector2d lever_arm = Eigen::Vector2d::Zero();
+  double systematic_std_m = 0.0;  ///< the residual systematic error at this fix, per axis
 };
 
 /// The fix a sensor at `lever_arm` (platform frame) should read at pose T_world_platform,
 /// h(x) = p + R(psi) l, and optionally its Jacobian with respect to (x, y, psi). (The filter
-/// adds its bias state b to h, with Jacobian I.)
+/// adds sigma beta, its bias state scaled by the fix's systematic std, with Jacobian sigma I.)
 Eigen::Vector2d predictFix(const Pose2& T_world_platform, const Eigen::Vector2d& lever_arm,
                            Eigen::Matrix<double, 2, 3>* H = nullptr);
 
 enum class FixOutcome : std::uint8_t {
-  kApplied,     ///< used
-  kGated,       ///< NIS above the gate: an outlier, not used
-  kTooOld,      ///< measured before the oldest step kept
-  kFuture,      ///< measured after the newest step (the caller holds it until the filter gets there)
+  kApplied,  ///< used
+  kGated,    ///< NIS above the gate: an outlier, not used
+  kTooOld,   ///< measured before the oldest step kept
+  kFuture,   ///< measured after the newest step (the caller holds it until the filter gets there)
   kDegenerate,  ///< innovation covariance not positive definite
   kStepFull,    ///< too many fixes at one step to keep for re-propagation
 };
@@ -70,20 +73,21 @@ struct PoseEstimate {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
 };
 
-/// State (x, y, psi, b_x, b_y) with covariance: the pose and the fixes' bias (see
-/// AbsoluteFilterConfig::bias_std_m); pose() and covariance() are the pose part. Each time update records its input (the increment and its
-/// covariance) and result in a ring of the last history_steps steps. A fix measured at a past
-/// time is applied at the step nearest that time, and the steps after it are re-propagated from
-/// their recorded inputs, re-applying the fixes already used there: the result is exactly what
-/// the filter would have computed had the fix arrived on time (up to the step-time rounding of
-/// at most half an odometry interval). Cost of a late fix: one update plus one predict per step
-/// of lateness (23 steps for 180 ms at 125 Hz). Memory is allocated once, at construction.
+/// State (x, y, psi, beta_x, beta_y) with covariance: the pose and the fixes' normalised bias
+/// (see AbsoluteFilterConfig::bias_state); pose() and covariance() are the pose part. Each time
+/// update records its input (the increment and its covariance) and result in a ring of the last
+/// history_steps steps. A fix measured at a past time is applied at the step nearest that time, and
+/// the steps after it are re-propagated from their recorded inputs, re-applying the fixes already
+/// used there: the result is exactly what the filter would have computed had the fix arrived on
+/// time (up to the step-time rounding of at most half an odometry interval). Cost of a late fix:
+/// one update plus one predict per step of lateness (23 steps for 180 ms at 125 Hz). Memory is
+/// allocated once, at construction.
 class AbsoluteFilter {
  public:
   static constexpr int kMaxFixesPerStep = 4;
 
-  AbsoluteFilter(const AbsoluteFilterConfig& config, double t0_s,
-                 const Pose2& T_world_platform, const Eigen::Matrix3d& covariance);
+  AbsoluteFilter(const AbsoluteFilterConfig& config, double t0_s, const Pose2& T_world_platform,
+                 const Eigen::Matrix3d& covariance);
 
   /// Sets the time of the initial state (when it is known only at the first sample).
   void setInitialTime(double t0_s) {
@@ -102,11 +106,14 @@ class AbsoluteFilter {
   double time() const { return newest().t_s; }
   const Pose2& pose() const { return newest().pose; }
   Eigen::Matrix3d covariance() const { return newest().P.topLeftCorner<3, 3>(); }
-  Eigen::Vector2d bias() const { return newest().bias; }
+  /// beta: the residual at a fix is its systematic_std_m times this.
+  Eigen::Vector2d normalisedBias() const { return newest().bias; }
   double oldestTime() const { return entry(0).t_s; }
   /// Half the newest odometry interval (0 before the first step): how far a fix's time may lie
   /// from the step it is applied at.
-  double halfStep() const { return count_ > 1 ? 0.5 * (newest().t_s - entry(count_ - 2).t_s) : 0.0; }
+  double halfStep() const {
+    return count_ > 1 ? 0.5 * (newest().t_s - entry(count_ - 2).t_s) : 0.0;
+  }
   /// Number of steps since construction (the initial state is step 0).
   std::uint64_t stepCount() const { return step_count_; }
   /// Estimate at the step nearest t_s, within the history; nullopt outside it.
@@ -121,6 +128,7 @@ class AbsoluteFilter {
     Eigen::Vector2d z;
     Eigen::Matrix2d R;
     Eigen::Vector2d lever;
+    double systematic_std;
   };
   struct Step {
     double t_s = 0.0;
@@ -139,7 +147,7 @@ class AbsoluteFilter {
   /// Index (0 = oldest) of the stored step nearest t_s.
   std::size_t nearestIndex(double t_s) const;
   void propagate(const Step& from, Step& to) const;
-  static EkfUpdate<5, 2> update(Step& step, const StoredFix& fix, double gate_nis);
+  EkfUpdate<5, 2> update(Step& step, const StoredFix& fix, double gate_nis) const;
 
   AbsoluteFilterConfig config_;
   double gate_nis_;

@@ -32,7 +32,7 @@ YAML::Node simulatorConfigToYaml(const SimulatorConfig& config);
 /// Estimator settings (keys platform, kinematics, odometry, initial_pose, initial_covariance,
 /// gyro, tracker, absolute).
 struct EstimatorConfig {
-  std::optional<Platform> platform;  ///< none: the run's own platform
+  std::optional<Platform> platform;            ///< none: the run's own platform
   std::optional<KinematicsMethod> kinematics;  ///< none: averaging on the rectangle, else lsq
   OdometryNoise odometry;
   std::optional<Pose2> initial_pose;
@@ -41,6 +41,9 @@ struct EstimatorConfig {
   /// tracker.systematic_std: overrides the residual the calibration table states (if any);
   /// a table without one, and no key, gives the thesis's 3 cm.
   std::optional<double> tracker_systematic_std_m;
+  /// tracker.residual_shape (interpolation | uniform); none: interpolation for a table's own
+  /// residual_std (measured at the cell centres), uniform for systematic_std or the thesis's.
+  std::optional<ResidualShape> tracker_residual_shape;
   /// tracker.calibration: a table (as in tracker_calibration.yaml) or the path of one; it
   /// replaces the run's own table.
   std::optional<TrackerCalibrationFile> tracker_calibration;

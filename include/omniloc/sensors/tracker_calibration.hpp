@@ -25,10 +25,41 @@ struct TrackerGrid {
 /// The thesis's 7 x 7 grid: 0, 0.5, 1.5, 2.5, 3.5, 4.5, 5.0 m on each axis.
 std::vector<double> thesisGridAxis();
 
-/// A corrected fix: position in the world frame and its covariance.
+/// A corrected fix: position in the world frame, the covariance of its noise, and the std of
+/// the table's systematic residual at that point (per axis). The residual is the same for every
+/// fix at one place, so it is kept apart from the noise: a filter can model it as a bias state
+/// (AbsoluteFilter) or, as the thesis did, add its variance to every fix.
 struct CorrectedFix {
   Eigen::Vector2d p_world;
   Eigen::Matrix2d covariance;
+  double systematic_std_m = 0.0;
+};
+
+/// How the residual systematic error varies over a cell.
+enum class ResidualShape {
+  /// As bilinear interpolation of a smooth field errs: zero at the survey points, largest
+  /// mid-cell. Per axis the error is (hx^2 s (1 - s) f_xx + hy^2 t (1 - t) f_yy) / 2 at cell
+  /// coordinates (s, t) of a cell hx x hy; with the curvatures random, its std is proportional
+  /// to sqrt((hx^2 s (1 - s))^2 + (hy^2 t (1 - t))^2). The scale is set so that its RMS over
+  /// the cell centres (where the survey's check points measure residual_std) is the given std.
+  kInterpolation,
+  kUniform,  ///< the same std everywhere (the thesis's 3 cm)
+};
+
+/// How a reading is mapped back inside its cell.
+enum class TrackerInterpolation {
+  kBilinear,  ///< the thesis: invert the cell's bilinear map
+  /// Beyond the thesis: the bilinear map misses a smooth field T by about
+  /// E = -(hx^2 s (1 - s) T_xx + hy^2 t (1 - t) T_yy) / 2. The mesh itself gives T_xx and T_yy
+  /// (second differences of the measured points along each grid line, interpolated over the
+  /// cell), so the reading is inverted as Bilinear^-1(raw - E). On the simulated lab this cuts
+  /// the interpolation error three to four times, from the same survey.
+  kCurvatureCorrected,
+};
+
+struct TrackerTableOptions {
+  ResidualShape residual_shape = ResidualShape::kInterpolation;
+  TrackerInterpolation interpolation = TrackerInterpolation::kCurvatureCorrected;
 };
 
 /// T^-1 by the look-up table: a raw reading is located in the distorted mesh of measured grid
@@ -40,12 +71,17 @@ struct CorrectedFix {
 /// count these rejections.
 class TrackerCalibration {
  public:
-  TrackerCalibration(TrackerGrid grid, double systematic_std_m);
+  /// systematic_std_m: the residual's std at the cell centres (kInterpolation) or everywhere
+  /// (kUniform) [m].
+  TrackerCalibration(TrackerGrid grid, double systematic_std_m, TrackerTableOptions options = {});
 
   std::optional<CorrectedFix> correct(const Eigen::Vector2d& raw) const;
 
   const TrackerGrid& grid() const { return grid_; }
   double systematicStd() const { return systematic_std_m_; }
+  const TrackerTableOptions& options() const { return options_; }
+  /// The residual's std at cell coordinates (s, t) of cell (i, j) [m].
+  double systematicStdAt(int i, int j, double s, double t) const;
 
  private:
   struct CellSolution {
@@ -53,12 +89,26 @@ class TrackerCalibration {
     double t;
     Eigen::Matrix2d dm_dst;  ///< d(measured)/d(s, t)
   };
+  /// Inverts the bilinear map of cell (i, j) at `raw` (Newton; the map continued beyond the
+  /// cell where the solution lies outside it).
+  CellSolution invertCellMap(int i, int j, const Eigen::Vector2d& raw) const;
+  /// The same, nullopt when the solution lies outside the cell.
   std::optional<CellSolution> solveInCell(int i, int j, const Eigen::Vector2d& raw) const;
+  /// E(s, t) of TrackerInterpolation::kCurvatureCorrected, in measurement space, and
+  /// optionally dE/d(s, t).
+  Eigen::Vector2d interpolationError(int i, int j, double s, double t,
+                                     Eigen::Matrix2d* dE_dst = nullptr) const;
   const Eigen::Vector2d& m(int i, int j) const { return grid_.measured[j * grid_.nx() + i]; }
   const Eigen::Matrix2d& c(int i, int j) const { return grid_.covariance[j * grid_.nx() + i]; }
 
   TrackerGrid grid_;
   double systematic_std_m_;
+  TrackerTableOptions options_;
+  double mean_centre_shape_ = 1.0;  ///< the shape's mean square over the cell centres
+  /// Second derivatives of the measured mesh along x and along y at every grid point
+  /// (measurement space per true m^2), for kCurvatureCorrected.
+  std::vector<Eigen::Vector2d> curvature_xx_;
+  std::vector<Eigen::Vector2d> curvature_yy_;
   /// Bounding boxes of the measured cells, for a cheap first test.
   std::vector<Eigen::Vector4d> boxes_;  ///< min x, min y, max x, max y
 };

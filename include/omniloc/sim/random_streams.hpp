@@ -13,6 +13,7 @@ enum class NoiseSource : std::uint64_t {
   kTrackerNoise = 3,
   kTrackerSurvey = 4,
   kWheelSlipCommon = 5,
+  kTrackerField = 6,
 };
 
 /// A reproducible normal generator for one noise source of one seed.
@@ -21,10 +22,13 @@ class RandomStream {
   RandomStream(std::uint64_t seed, NoiseSource source);
   /// A draw from N(0, variance); 0 when variance is 0.
   double normal(double variance);
+  /// A draw from the uniform distribution on [lo, hi).
+  double uniform(double lo, double hi);
 
  private:
   std::mt19937_64 engine_;
   std::normal_distribution<double> unit_{0.0, 1.0};
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
 };
 
 }  // namespace omniloc

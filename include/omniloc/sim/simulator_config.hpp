@@ -1,12 +1,11 @@
 #pragma once
 // Every true parameter of the simulated platform and its sensors.
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "omniloc/geometry/pose2.hpp"
 #include "omniloc/platform/platform.hpp"
@@ -62,10 +61,10 @@ struct OdometryErrors {
 /// direction-dependent scale error (Table 3.3: Kg differs by about 0.5 % between ccw and cw)
 /// only with default.
 struct GyroTruth {
-  double scale = 0.9835;                       ///< Kg
+  double scale = 0.9835;                                                  ///< Kg
   double drift_radps = -160.9 * 3.14159265358979323846 / 180.0 / 3600.0;  ///< mean of 3.17
-  double time_variance_rad2_per_s = 9.475e-7;  ///< Vdot_g
-  double rate_variance_rad2_per_rad = 5e-4;    ///< Vbar_g
+  double time_variance_rad2_per_s = 9.475e-7;                             ///< Vdot_g
+  double rate_variance_rad2_per_rad = 5e-4;                               ///< Vbar_g
   double scale_asymmetry = 0.0025;  ///< Kg (1 + a) turning ccw, Kg (1 - a) cw (default noise)
 };
 
@@ -80,6 +79,12 @@ struct DistortionSource {
 /// array: g++ 12 warns falsely (-Wmaybe-uninitialized) about a std::vector member here.
 using DistortionSources = std::array<DistortionSource, 3>;
 DistortionSources defaultDistortionSources();
+/// Three sources drawn from a seed with the statistics of the default ones: each just outside
+/// a random wall (0.4 to 0.8 m out, anywhere along it), 4 to 6.5 cm of displacement in a random
+/// direction, 1.3 to 1.9 m wide. A Monte Carlo over seeds is then one over labs, which is what
+/// a filter that models the table's residual as random needs to be checked against: with one
+/// fixed field, every run ends on the same residual.
+DistortionSources randomDistortionSources(std::uint64_t seed);
 
 /// The tracker's smooth spatial distortion T(p) = p + d(p) (3.21): a scale and rotation about
 /// the lab centre (the transmitter) plus bumps near the walls and floor metal. Several cm at
@@ -88,7 +93,11 @@ struct TrackerDistortion {
   Eigen::Vector2d centre_m{2.5, 2.5};
   double scale_error = 0.016;
   double rotation_rad = 0.010;
+  /// true: the sources are drawn from the run's seed when the run is simulated
+  /// (randomDistortionSources); false: `sources` as given.
+  bool sources_from_seed = true;
   DistortionSources sources = defaultDistortionSources();
+  double source_scale = 1.0;  ///< multiplies every source's amplitude
   Eigen::Vector2d apply(const Eigen::Vector2d& p_world) const;
 };
 
