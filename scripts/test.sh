@@ -3,6 +3,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-cmake --preset release
+cmake --preset release -DOMNILOC_BUILD_TESTS=ON -DOMNILOC_BUILD_BENCHMARKS=ON  # demo.sh turns them off in the same build dir
 cmake --build --preset release
 ctest --preset release -j2

@@ -126,6 +126,8 @@ void Estimator::updateStandstill(const OdometryIncrement& step, double t_s) {
   const std::optional<double> theta = gyro_.angleAt(standstill_end_t_);
   if (theta && duration >= settings_.min_standstill_s) {
     drift_radps_ = *theta / duration;
+    // The mean of white rate noise over the standstill: var = Vdot_g / T. EKF2 carries it.
+    filter_.setDriftErrorVariance(settings_.gyro.time_variance_rad2_per_s / duration);
     counters_.drift_measured = true;
     counters_.drift_radps = drift_radps_;
     counters_.standstill_s = duration;
@@ -151,10 +153,10 @@ void Estimator::processInterval(const OdometrySample& current) {
       // (3.16) sized by |rate| from earlier readings only: independent of this one's noise.
       const double R = gyroIncrementVariance(settings_.gyro, dt, yaw_rate_.value() * dt);
       if (wheelsFighting(step)) {
-        step = replaceHeadingWithGyro(step, z, R);
+        step = replaceHeadingWithGyro(step, z, R, dt / settings_.gyro.scale);
         ++counters_.odometry_heading_from_gyro;
       } else {
-        step = fuseGyroIncrement(step, z, R);
+        step = fuseGyroIncrement(step, z, R, nullptr, dt / settings_.gyro.scale);
       }
       yaw_rate_.add(z, dt);
       ++counters_.odometry_with_gyro;

@@ -26,17 +26,39 @@ AbsoluteFilter::AbsoluteFilter(const AbsoluteFilterConfig& config, double t0_s,
   first.pose = T_world_platform;
   first.P.topLeftCorner<3, 3>() = covariance;
   if (config.bias_state) {
-    first.P.bottomRightCorner<2, 2>() = Eigen::Matrix2d::Identity();  // stationary
+    first.P.block<2, 2>(3, 3) = Eigen::Matrix2d::Identity();  // stationary
   }
   count_ = 1;
+}
+
+void AbsoluteFilter::setDriftErrorVariance(double variance) {
+  if (!(variance >= 0.0) || !std::isfinite(variance)) {
+    throw std::invalid_argument("absolute filter: drift error variance must be finite and >= 0");
+  }
+  for (std::size_t k = 0; k < count_; ++k) {
+    entry(k).P(5, 5) = variance;
+  }
 }
 
 void AbsoluteFilter::propagate(const Step& from, Step& to) const {
   Eigen::Matrix3d J_pose;
   Eigen::Matrix3d J_increment;
-  to.pose = propagatePose(from.pose, to.increment, &J_pose, &J_increment);
-  to.P.topLeftCorner<3, 3>() =
+  const Eigen::Vector3d& g = to.drift_jacobian;
+  const Increment2 corrected = Increment2::fromVector(to.increment.vector() - g * from.drift_error);
+  to.pose = propagatePose(from.pose, corrected, &J_pose, &J_increment);
+  to.drift_error = from.drift_error;
+  // F = [J_pose 0 c; 0 phi I 0; 0 0 1] with c = -J_increment g, the pose's error per unit of
+  // drift error.
+  const Eigen::Vector3d c = -J_increment * g;
+  const Eigen::Vector3d P_pe = J_pose * from.P.topRightCorner<3, 1>();  // J P_pose,eps
+  const double P_ee = from.P(5, 5);
+  Eigen::Matrix3d P_pp =
       propagateCovariance(from.P.topLeftCorner<3, 3>(), J_pose, J_increment, to.Q);
+  P_pp.noalias() += P_pe * c.transpose() + c * P_pe.transpose() + P_ee * c * c.transpose();
+  to.P.topLeftCorner<3, 3>() = P_pp;
+  to.P.topRightCorner<3, 1>() = P_pe + c * P_ee;
+  to.P.bottomLeftCorner<1, 3>() = to.P.topRightCorner<3, 1>().transpose();
+  to.P(5, 5) = P_ee;
   if (!config_.bias_state) {
     return;  // the bias blocks stay zero
   }
@@ -44,10 +66,13 @@ void AbsoluteFilter::propagate(const Step& from, Step& to) const {
   const double ds = std::hypot(to.increment.dx_m, to.increment.dy_m);
   const double phi = std::exp(-ds / config_.bias_length_m);
   to.bias = phi * from.bias;
-  to.P.topRightCorner<3, 2>() = J_pose * from.P.topRightCorner<3, 2>() * phi;
-  to.P.bottomLeftCorner<2, 3>() = to.P.topRightCorner<3, 2>().transpose();
-  to.P.bottomRightCorner<2, 2>() = phi * phi * from.P.bottomRightCorner<2, 2>() +
-                                   Eigen::Matrix2d::Identity() * (1.0 - phi * phi);
+  const Eigen::Vector2d P_be = from.P.block<2, 1>(3, 5);
+  to.P.block<3, 2>(0, 3) = (J_pose * from.P.block<3, 2>(0, 3) + c * P_be.transpose()) * phi;
+  to.P.block<2, 3>(3, 0) = to.P.block<3, 2>(0, 3).transpose();
+  to.P.block<2, 2>(3, 3) =
+      phi * phi * from.P.block<2, 2>(3, 3) + Eigen::Matrix2d::Identity() * (1.0 - phi * phi);
+  to.P.block<2, 1>(3, 5) = phi * P_be;
+  to.P.block<1, 2>(5, 3) = to.P.block<2, 1>(3, 5).transpose();
 }
 
 void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
@@ -65,6 +90,7 @@ void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
   next.bias.setZero();
   next.P.setZero();
   next.increment = increment.increment;
+  next.drift_jacobian = increment.drift_jacobian_s;
   next.Q = increment.covariance;
   // A step in which no wheel turned is a standstill: the platform did not move, so there is no
   // unmodelled motion to cover (zero-velocity update).
@@ -106,21 +132,22 @@ Eigen::Vector2d predictFix(const Pose2& T_world_platform, const Eigen::Vector2d&
   return T_world_platform.translation() + lever_world;
 }
 
-EkfUpdate<5, 2> AbsoluteFilter::update(Step& step, const StoredFix& fix, double gate_nis) const {
+EkfUpdate<6, 2> AbsoluteFilter::update(Step& step, const StoredFix& fix, double gate_nis) const {
   Eigen::Matrix<double, 2, 3> H_pose;
   const double sigma = fix.systematic_std;
   const Eigen::Vector2d nu = fix.z - predictFix(step.pose, fix.lever, &H_pose) - sigma * step.bias;
-  Eigen::Matrix<double, 2, 5> H;
-  H << H_pose, sigma * Eigen::Matrix2d::Identity();
+  Eigen::Matrix<double, 2, 6> H;
+  H << H_pose, sigma * Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero();
   Eigen::Matrix2d R = fix.R;
   if (!config_.bias_state) {
     R.diagonal().array() += sigma * sigma;  // white, as the thesis treated it
   }
-  const EkfUpdate<5, 2> result = ekfUpdate<5, 2>(step.P, nu, H, R, gate_nis);
+  const EkfUpdate<6, 2> result = ekfUpdate<6, 2>(step.P, nu, H, R, gate_nis);
   if (result.accepted) {
     step.pose = Pose2(step.pose.x() + result.correction(0), step.pose.y() + result.correction(1),
                       step.pose.heading() + result.correction(2));
-    step.bias += result.correction.tail<2>();
+    step.bias += result.correction.segment<2>(3);
+    step.drift_error += result.correction(5);
   }
   return result;
 }
@@ -156,7 +183,7 @@ FixResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
   }
   const Eigen::Vector2d z_at_step = fix.z_world + result.velocity_world * (step.t_s - fix.t_s);
   const StoredFix stored{z_at_step, fix.covariance, fix.lever_arm, fix.systematic_std_m};
-  const EkfUpdate<5, 2> applied = update(step, stored, gate_nis_);
+  const EkfUpdate<6, 2> applied = update(step, stored, gate_nis_);
   result.nis = applied.nis;
   result.innovation = applied.innovation;
   if (!applied.accepted) {

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "omniloc/experiments/run_pipeline.hpp"
+#include "omniloc/geometry/angle.hpp"
 #include "support/statistics.hpp"
 
 namespace omniloc {
@@ -180,6 +181,43 @@ TEST(Estimator, AdmissibleWheelsKeepTheOdometryHeading) {
   const EstimateResult result = estimate(run, true, false);
   EXPECT_GT(result.counters.odometry_with_gyro, 0u);
   EXPECT_EQ(result.counters.odometry_heading_from_gyro, 0u);
+}
+
+/// A drift measured from T seconds of standstill is off by a random epsilon of variance
+/// Vdot_g / T, and the heading error it makes grows with the time since: on a 20 s straight
+/// after a 6 s standstill (the estimator needs 5 s), that is several times the gyro's
+/// own noise. The final heading NEES over the seeds must lie in the two-sided 99.9 %
+/// chi-square band of `seeds` dof. Measured: 0.89 per seed; without the drift-error state
+/// (the heading variance growing only linearly) about 3.3.
+TEST(Estimator, HeadingStaysConsistentWithTheDriftsOwnError) {
+  constexpr int kSeeds = 100;
+  double sum = 0.0;
+  for (int s = 0; s < kSeeds; ++s) {
+    ScenarioSpec spec;
+    spec.kind = "straight";
+    spec.length_m = 4.0;
+    spec.speed_mps = 0.2;
+    spec.standstill_s = 6.0;
+    SimulatorConfig config;
+    config.seed = 3000 + s;
+    config.noise = NoiseLevel::kRandom;
+    config.simulate_gyro = true;
+    FusedRun run{simulateScenario(spec, config), {}};
+    run.samples = {run.files.run.odometry, run.files.gyro, {}};
+    EstimateOptions options;
+    options.initial_pose = run.files.info.initial_pose;
+    options.fusion.use_gyro = true;
+    options.fusion.use_tracker = false;
+    const EstimateResult result =
+        estimateRun(run.files.info.platform, run.samples, std::nullopt, options);
+    ASSERT_TRUE(result.counters.drift_measured);
+    const EstimateRow& last = result.rows.back();
+    const double e = angleDifference(run.files.run.groundtruth.back().T_world_platform.heading(),
+                                     last.T_world_platform.heading());
+    sum += e * e / last.covariance(2, 2);
+  }
+  EXPECT_GT(sum, testing::chiSquareQuantile(kSeeds, -testing::kZ999));
+  EXPECT_LT(sum, testing::chiSquareQuantile(kSeeds, testing::kZ999));
 }
 
 }  // namespace omniloc

@@ -148,4 +148,53 @@ TEST(AbsoluteFilter, LateFixEquivalenceHoldsWithTheBiasState) {
   EXPECT_TRUE(testing::matricesNear(late.covariance(), on_time.covariance(), 1e-15));
 }
 
+TEST(AbsoluteFilter, DriftErrorMakesTheHeadingVarianceGrowWithTimeSquared) {
+  // Rotating in place, each increment's heading moves by dt per rad/s of drift error: after n
+  // steps the heading variance is var_eps (n dt)^2, all of it correlated with epsilon.
+  AbsoluteFilterConfig config;
+  config.acceleration_noise = false;
+  AbsoluteFilter filter(config, 0.0, Pose2(1.0, 1.0, 0.0), Eigen::Matrix3d::Zero());
+  const double var_eps = 4.7e-8;
+  filter.setDriftErrorVariance(var_eps);
+  constexpr double kDt = 0.008;
+  constexpr int kSteps = 1250;
+  OdometryIncrement spin;
+  spin.increment = {0.0, 0.0, 0.002};
+  spin.drift_jacobian_s = Eigen::Vector3d(0.0, 0.0, kDt);
+  for (int k = 1; k <= kSteps; ++k) {
+    filter.predict(kDt * k, spin);
+  }
+  const double t = kDt * kSteps;
+  EXPECT_NEAR(filter.covariance()(2, 2), var_eps * t * t, 1e-12 * var_eps * t * t);
+  EXPECT_NEAR(filter.covariance()(0, 0), 0.0, 1e-20);  // in place: no position error
+  EXPECT_DOUBLE_EQ(filter.driftError(), 0.0);          // nothing has informed it
+}
+
+TEST(AbsoluteFilter, FixesEstimateTheDriftErrorAndCorrectTheIncrements) {
+  // Driving straight along x with a drift error: the heading turns the track, the fixes see it.
+  // Fixes on the true straight line pull epsilon towards the error that was injected.
+  AbsoluteFilterConfig config;
+  config.acceleration_noise = false;
+  const Eigen::Matrix3d P0 = Eigen::Vector3d(1e-6, 1e-6, 1e-8).asDiagonal();
+  AbsoluteFilter filter(config, 0.0, Pose2(0.5, 2.5, 0.0), P0);
+  filter.setDriftErrorVariance(1e-6);
+  constexpr double kDt = 0.008;
+  const double eps = 5e-4;  // rad/s: the increments' heading carries +eps dt each step
+  OdometryIncrement step;
+  step.increment = {0.008, 0.0, eps * kDt};
+  step.covariance = Eigen::Vector3d(1e-10, 1e-10, 1e-12).asDiagonal();
+  step.drift_jacobian_s = Eigen::Vector3d(0.0, 0.0, kDt);
+  for (int k = 1; k <= 500; ++k) {
+    filter.predict(kDt * k, step);
+    if (k % 4 == 0) {
+      AbsoluteFix fix = fixAt(kDt * k, {0.5 + 0.008 * k, 2.5});
+      fix.covariance = Eigen::Matrix2d::Identity() * 1e-6;
+      fix.lever_arm.setZero();
+      ASSERT_EQ(filter.applyFix(fix).outcome, FixOutcome::kApplied);
+    }
+  }
+  EXPECT_NEAR(filter.driftError(), eps, 0.1 * eps);
+  EXPECT_NEAR(filter.pose().heading(), 0.0, 0.1 * eps * kDt * 500);
+}
+
 }  // namespace omniloc

@@ -73,8 +73,12 @@ struct PoseEstimate {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
 };
 
-/// State (x, y, psi, beta_x, beta_y) with covariance: the pose and the fixes' normalised bias
-/// (see AbsoluteFilterConfig::bias_state); pose() and covariance() are the pose part. Each time
+/// State (x, y, psi, beta_x, beta_y, epsilon) with covariance: the pose, the fixes' normalised
+/// bias (see AbsoluteFilterConfig::bias_state) and the error epsilon of the gyro drift in use
+/// [rad/s] (see setDriftErrorVariance); pose() and covariance() are the pose part. Each
+/// increment is corrected by its drift_jacobian_s times the estimate of epsilon, and epsilon's
+/// uncertainty enters the pose through the same Jacobian: a drift measured from a finite
+/// standstill makes the heading error grow with time squared, not time. Each time
 /// update records its input (the increment and its covariance) and result in a ring of the last
 /// history_steps steps. A fix measured at a past time is applied at the step nearest that time, and
 /// the steps after it are re-propagated from their recorded inputs, re-applying the fixes already
@@ -108,6 +112,12 @@ class AbsoluteFilter {
   Eigen::Matrix3d covariance() const { return newest().P.topLeftCorner<3, 3>(); }
   /// beta: the residual at a fix is its systematic_std_m times this.
   Eigen::Vector2d normalisedBias() const { return newest().bias; }
+  /// The estimate of epsilon, the gyro drift's error [rad/s] (0 until fixes inform it).
+  double driftError() const { return newest().drift_error; }
+  /// Variance of the gyro drift's error [(rad/s)^2] (Vdot_g / T for a drift measured over T
+  /// seconds of standstill). Set once, when the drift is measured; it applies to every stored
+  /// step (before the motion the drift had no effect, so they carry no correlation with it).
+  void setDriftErrorVariance(double variance);
   double oldestTime() const { return entry(0).t_s; }
   /// Half the newest odometry interval (0 before the first step): how far a fix's time may lie
   /// from the step it is applied at.
@@ -135,8 +145,10 @@ class AbsoluteFilter {
     Increment2 increment;
     Eigen::Matrix3d Q = Eigen::Matrix3d::Zero();  ///< increment covariance incl. a_max term
     Pose2 pose;
+    Eigen::Vector3d drift_jacobian = Eigen::Vector3d::Zero();  ///< of the increment [s]
     Eigen::Vector2d bias = Eigen::Vector2d::Zero();
-    Eigen::Matrix<double, 5, 5> P = Eigen::Matrix<double, 5, 5>::Zero();
+    double drift_error = 0.0;
+    Eigen::Matrix<double, 6, 6> P = Eigen::Matrix<double, 6, 6>::Zero();
     int fix_count = 0;
     std::array<StoredFix, kMaxFixesPerStep> fixes{};
   };
@@ -147,7 +159,7 @@ class AbsoluteFilter {
   /// Index (0 = oldest) of the stored step nearest t_s.
   std::size_t nearestIndex(double t_s) const;
   void propagate(const Step& from, Step& to) const;
-  EkfUpdate<5, 2> update(Step& step, const StoredFix& fix, double gate_nis) const;
+  EkfUpdate<6, 2> update(Step& step, const StoredFix& fix, double gate_nis) const;
 
   AbsoluteFilterConfig config_;
   double gate_nis_;

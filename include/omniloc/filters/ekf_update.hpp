@@ -15,7 +15,8 @@ struct EkfUpdate {
   Eigen::Matrix<double, M, M> innovation_covariance = Eigen::Matrix<double, M, M>::Zero();
   double nis = 0.0;  ///< normalised innovation squared, nu^T S^-1 nu (chi-square, M dof)
   Eigen::Matrix<double, N, 1> correction = Eigen::Matrix<double, N, 1>::Zero();  ///< K nu
-  bool accepted = false;  ///< false: gated or S not positive definite; P untouched
+  Eigen::Matrix<double, N, M> gain = Eigen::Matrix<double, N, M>::Zero();        ///< K
+  bool accepted = false;    ///< false: gated or S not positive definite; P untouched
   bool degenerate = false;  ///< S was not positive definite
 };
 
@@ -62,14 +63,13 @@ EkfUpdate<N, M> ekfUpdate(Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<do
     K = S_gain.solve(PgHt.transpose()).transpose();
   }
   out.correction = K * nu;
+  out.gain = K;
   const Eigen::Matrix<double, N, N> I_KH = Eigen::Matrix<double, N, N>::Identity() - K * H;
-  const Eigen::Matrix<double, N, N> joseph =
-      I_KH * P * I_KH.transpose() + K * R * K.transpose();
+  const Eigen::Matrix<double, N, N> joseph = I_KH * P * I_KH.transpose() + K * R * K.transpose();
   P = 0.5 * (joseph + joseph.transpose());
   out.accepted = true;
   return out;
 }
-
 
 /// The textbook update: the gain from P itself.
 template <int N, int M>

@@ -27,6 +27,9 @@ struct OdometryIncrement {
   /// The same model evaluated at smoothed distances (when asked for; none: use covariance), for
   /// gains: see RolledDistanceSmoother and ekfUpdate.
   std::optional<Eigen::Matrix3d> gain_covariance;
+  /// d(increment) / d(drift error) [s]: how the increment moves when the gyro drift in use is
+  /// off by one rad/s (zero when no gyro was fused). EKF2 carries that error as a state.
+  Eigen::Vector3d drift_jacobian_s = Eigen::Vector3d::Zero();
 };
 
 /// Per-module |ds| smoothed over time. (3.4) evaluates var(ds_i) at the rolled distance, and the
