@@ -40,6 +40,7 @@ TrackerSurveyCalibration calibrateTrackerSurvey(const std::vector<double>& xs,
   out.grid.ys = ys;
   out.grid.measured.resize(n);
   out.grid.covariance.resize(n);
+  out.grid.readings.resize(n);
   double raw_sum = 0.0;
   std::size_t raw_count = 0;
   for (std::size_t k = 0; k < n; ++k) {
@@ -57,6 +58,7 @@ TrackerSurveyCalibration calibrateTrackerSurvey(const std::vector<double>& xs,
                                   " readings; a mean and covariance need at least 2");
     }
     meanAndCovariance(point.readings, out.grid.measured[k], out.grid.covariance[k]);
+    out.grid.readings[k] = static_cast<int>(point.readings.size());
     for (const Eigen::Vector2d& r : point.readings) {
       raw_sum += (r - point.p_true).squaredNorm();
       ++raw_count;

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #include "omniloc/io/csv.hpp"
@@ -66,10 +67,10 @@ TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const 
     const std::string key = entry.first.as<std::string>();
     if (key != "format_version" && key != "xs" && key != "ys" && key != "measured" &&
         key != "covariance" && key != "residual_std" && key != "rms_raw" &&
-        key != "rms_corrected" && key != "interpolation") {
+        key != "rms_corrected" && key != "interpolation" && key != "readings") {
       throw ConfigError(path, key,
                         "unknown key (known: format_version, xs, ys, measured, covariance, "
-                        "interpolation, residual_std, rms_raw, rms_corrected)");
+                        "readings, interpolation, residual_std, rms_raw, rms_corrected)");
     }
   }
   TrackerCalibrationFile file;
@@ -105,6 +106,14 @@ TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const 
     file.interpolation = text == "curvature" ? TrackerInterpolation::kCurvatureCorrected
                                              : TrackerInterpolation::kBilinear;
   }
+  if (root["readings"]) {
+    for (const double count : numbers(root, path, "readings")) {
+      if (!(count >= 1.0) || count != std::floor(count) || count > 1e9) {
+        throw ConfigError(path, "readings", "expected whole numbers >= 1");
+      }
+      file.grid.readings.push_back(static_cast<int>(count));
+    }
+  }
   file.residual_std_m = optionalNumber(root, path, "residual_std");
   file.rms_raw_m = optionalNumber(root, path, "rms_raw");
   file.rms_corrected_m = optionalNumber(root, path, "rms_corrected");
@@ -129,6 +138,10 @@ YAML::Node trackerCalibrationToYaml(const TrackerSurveyCalibration& calibration)
   }
   for (const Eigen::Matrix2d& c : calibration.grid.covariance) {
     node["covariance"].push_back(flow({c(0, 0), c(0, 1), c(1, 1)}));
+  }
+  if (!calibration.grid.readings.empty()) {
+    node["readings"] = flow(
+        std::vector<double>(calibration.grid.readings.begin(), calibration.grid.readings.end()));
   }
   if (!calibration.check_residuals.empty()) {
     node["residual_std"] = calibration.residual_std_m;

@@ -40,11 +40,18 @@ void TrackerGrid::validate() const {
         "tracker grid: expected " + std::to_string(n) + " measured points and covariances, got " +
         std::to_string(measured.size()) + " and " + std::to_string(covariance.size()));
   }
+  if (!readings.empty() && readings.size() != n) {
+    throw std::invalid_argument("tracker grid: expected " + std::to_string(n) +
+                                " reading counts, got " + std::to_string(readings.size()));
+  }
   for (std::size_t k = 0; k < n; ++k) {
     const std::string where = " at grid point (" + std::to_string(k % xs.size()) + ", " +
                               std::to_string(k / xs.size()) + ")";
     if (!measured[k].allFinite() || !covariance[k].allFinite()) {
       throw std::invalid_argument("tracker grid: non-finite value" + where);
+    }
+    if (!readings.empty() && readings[k] < 1) {
+      throw std::invalid_argument("tracker grid: fewer than 1 reading" + where);
     }
     const Eigen::Matrix2d& C = covariance[k];
     if (std::abs(C(0, 1) - C(1, 0)) > 1e-12 * (1.0 + C.norm()) || C(0, 0) < 0.0 ||
@@ -178,6 +185,24 @@ Eigen::Vector2d TrackerCalibration::interpolationError(int i, int j, double s, d
   return -(wx * s * (1 - s) * Cxx + wy * t * (1 - t) * Cyy);
 }
 
+double TrackerCalibration::surveyMeanVariance(int i, int j, double s, double t,
+                                              const Eigen::Matrix2d& J_inverse) const {
+  if (grid_.readings.empty()) {
+    return 0.0;
+  }
+  // The four means' errors C_k / n_k, independent, blended with the squared weights and passed
+  // through the inverse map; per axis, the mean of the two variances.
+  const int nx = grid_.nx();
+  const std::size_t k00 = j * nx + i;
+  const std::size_t corners[4] = {k00, k00 + 1, k00 + nx, k00 + nx + 1};
+  const double weights[4] = {(1 - s) * (1 - t), s * (1 - t), (1 - s) * t, s * t};
+  Eigen::Matrix2d M = Eigen::Matrix2d::Zero();
+  for (int c = 0; c < 4; ++c) {
+    M += weights[c] * weights[c] / grid_.readings[corners[c]] * grid_.covariance[corners[c]];
+  }
+  return 0.5 * (J_inverse * M * J_inverse.transpose()).trace();
+}
+
 double TrackerCalibration::systematicStdAt(int i, int j, double s, double t) const {
   if (options_.residual_shape == ResidualShape::kUniform) {
     return systematic_std_m_;
@@ -269,7 +294,9 @@ std::optional<CorrectedFix> TrackerCalibration::correct(const Eigen::Vector2d& r
                                        (1 - s) * t * c(i, j + 1) + s * t * c(i + 1, j + 1);
     fix.covariance = J_inverse * C_measured * J_inverse.transpose();
     fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose());
-    fix.systematic_std_m = systematicStdAt(i, j, s, t);
+    const double shape_std = systematicStdAt(i, j, s, t);
+    fix.systematic_std_m =
+        std::sqrt(shape_std * shape_std + surveyMeanVariance(i, j, s, t, J_inverse));
     return fix;
   }
   return std::nullopt;

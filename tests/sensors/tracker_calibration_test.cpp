@@ -116,6 +116,27 @@ TEST(TrackerCalibration, ResidualStdVanishesAtSurveyPointsAndIsTheGivenStdAtCell
   EXPECT_DOUBLE_EQ(uniform.correct(field.apply({0.5, 0.5}))->systematic_std_m, std_m);
 }
 
+TEST(TrackerCalibration, SurveyMeansOwnErrorIsPartOfTheResidual) {
+  // Undistorted, 4 mm noise, 100 readings per mean: each mean is off by 0.4 mm per axis. At a
+  // grid point that is the whole residual; at a cell centre the four means blend with weights
+  // 1/4, so their error there has std 0.4 mm * sqrt(4 / 16) = 0.2 mm, on top of the shape.
+  TrackerDistortion none;
+  none.scale_error = 0.0;
+  none.rotation_rad = 0.0;
+  none.source_scale = 0.0;
+  TrackerGrid grid = gridThrough(none, 0.004);
+  grid.readings.assign(grid.measured.size(), 100);
+  const TrackerCalibration table(grid, 0.0);
+  EXPECT_NEAR(table.correct({1.5, 2.5})->systematic_std_m, 0.0004, 1e-12);
+  EXPECT_NEAR(table.correct({2.0, 3.0})->systematic_std_m, 0.0002, 1e-12);
+  const TrackerCalibration shaped(grid, 0.001);
+  // A 1 m cell's centre has shape^2 0.125 against 0.0859 averaged over the thesis grid's centres.
+  const double shape_std = 0.001 * std::sqrt(0.125 / 0.0859375);
+  EXPECT_NEAR(shaped.correct({2.0, 3.0})->systematic_std_m, std::hypot(shape_std, 0.0002), 1e-9);
+  grid.readings[3] = 0;
+  EXPECT_THROW(TrackerCalibration(grid, 0.0), std::invalid_argument);
+}
+
 TEST(TrackerCalibration, ResidualShapeFollowsTheInterpolationError) {
   // Through the default field without noise, the table's error is interpolation error alone.
   // Normalised by the shape's std (scaled by the error's own RMS at the cell centres, as the

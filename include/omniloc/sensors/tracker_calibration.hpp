@@ -14,6 +14,9 @@ struct TrackerGrid {
   std::vector<double> ys;  ///< strictly increasing [m]
   std::vector<Eigen::Vector2d> measured;
   std::vector<Eigen::Matrix2d> covariance;
+  /// How many readings each mean was taken from (empty: unknown, the means taken as exact).
+  /// A mean of n readings is off by covariance / n, the same for every fix near it.
+  std::vector<int> readings;
 
   int nx() const { return static_cast<int>(xs.size()); }
   int ny() const { return static_cast<int>(ys.size()); }
@@ -26,7 +29,9 @@ struct TrackerGrid {
 std::vector<double> thesisGridAxis();
 
 /// A corrected fix: position in the world frame, the covariance of its noise, and the std of
-/// the table's systematic residual at that point (per axis). The residual is the same for every
+/// the table's systematic residual at that point (per axis): the interpolation residual
+/// (ResidualShape) and, when the grid knows its reading counts, the error of the survey's means
+/// interpolated to the point. The residual is the same for every
 /// fix at one place, so it is kept apart from the noise: a filter can model it as a bias state
 /// (AbsoluteFilter) or, as the thesis did, add its variance to every fix.
 struct CorrectedFix {
@@ -80,7 +85,7 @@ class TrackerCalibration {
   const TrackerGrid& grid() const { return grid_; }
   double systematicStd() const { return systematic_std_m_; }
   const TrackerTableOptions& options() const { return options_; }
-  /// The residual's std at cell coordinates (s, t) of cell (i, j) [m].
+  /// The interpolation residual's std at cell coordinates (s, t) of cell (i, j) [m].
   double systematicStdAt(int i, int j, double s, double t) const;
 
  private:
@@ -94,6 +99,10 @@ class TrackerCalibration {
   CellSolution invertCellMap(int i, int j, const Eigen::Vector2d& raw) const;
   /// The same, nullopt when the solution lies outside the cell.
   std::optional<CellSolution> solveInCell(int i, int j, const Eigen::Vector2d& raw) const;
+  /// Variance per axis of the survey means' own error at (s, t) of cell (i, j), in the world
+  /// frame [m^2]; 0 when the grid has no reading counts.
+  double surveyMeanVariance(int i, int j, double s, double t,
+                            const Eigen::Matrix2d& J_inverse) const;
   /// E(s, t) of TrackerInterpolation::kCurvatureCorrected, in measurement space, and
   /// optionally dE/d(s, t).
   Eigen::Vector2d interpolationError(int i, int j, double s, double t,
