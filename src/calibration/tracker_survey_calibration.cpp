@@ -1,5 +1,6 @@
 #include "omniloc/calibration/tracker_survey_calibration.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -75,9 +76,12 @@ TrackerSurveyCalibration calibrateTrackerSurvey(const std::vector<double>& xs,
   double corrected_sum = 0.0;
   std::size_t corrected_count = 0;
   double residual_sum = 0.0;
+  double noise_sum = 0.0;  // what the survey's noise alone puts into the residuals
   for (const SurveyReadings& point : check_points) {
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
     std::size_t used = 0;
+    double reading_variance = 0.0;  // per axis, of one corrected reading
+    double means_variance = 0.0;    // per axis, of the grid means blended to the point
     for (const Eigen::Vector2d& r : point.readings) {
       raw_sum += (r - point.p_true).squaredNorm();
       ++raw_count;
@@ -86,12 +90,16 @@ TrackerSurveyCalibration calibrateTrackerSurvey(const std::vector<double>& xs,
         ++corrected_count;
         mean += fix->p_world;
         ++used;
+        reading_variance += 0.5 * fix->covariance.trace();
+        means_variance += fix->systematic_std_m * fix->systematic_std_m;
       }
     }
     if (used > 0) {
-      const Eigen::Vector2d residual = mean / static_cast<double>(used) - point.p_true;
+      const double count = static_cast<double>(used);
+      const Eigen::Vector2d residual = mean / count - point.p_true;
       out.check_residuals.push_back(residual);
       residual_sum += residual.squaredNorm();
+      noise_sum += 2.0 * (reading_variance / count / count + means_variance / count);
     }
   }
   out.rms_raw_m = std::sqrt(raw_sum / static_cast<double>(raw_count));
@@ -99,8 +107,10 @@ TrackerSurveyCalibration calibrateTrackerSurvey(const std::vector<double>& xs,
     throw std::invalid_argument("tracker survey: no check reading falls inside the grid");
   }
   out.rms_corrected_m = std::sqrt(corrected_sum / static_cast<double>(corrected_count));
-  out.residual_std_m =
-      std::sqrt(residual_sum / (2.0 * static_cast<double>(out.check_residuals.size())));
+  // The check point's own mean and the grid means blended there are noisy too; their share of
+  // the residuals' variance is taken off, leaving the table's systematic error.
+  out.residual_std_m = std::sqrt(std::max(0.0, residual_sum - noise_sum) /
+                                 (2.0 * static_cast<double>(out.check_residuals.size())));
   return out;
 }
 

@@ -13,8 +13,8 @@ AbsoluteFilterConfig absoluteConfig(const FusionSettings& settings,
   AbsoluteFilterConfig config = settings.absolute;
   // Without absolute fixes the filter is the thesis's dead reckoning (3.8): no a_max term.
   config.acceleration_noise = config.acceleration_noise && settings.use_tracker;
-  config.bias_state = settings.use_tracker && calibration && calibration->systematicStd() > 0.0 &&
-                      settings.tracker_residual_correlated;
+  // With a zero residual the state is inert (each fix scales it by its std, 0).
+  config.bias_state = settings.use_tracker && calibration && settings.tracker_residual_correlated;
   config.bias_length_m = settings.tracker_residual_length_m;
   return config;
 }

@@ -76,7 +76,7 @@ void AbsoluteFilter::propagate(const Step& from, Step& to) const {
 }
 
 void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
-  // Written in place into the ring slot it will occupy (a Step is about 600 bytes).
+  // Written in place into the ring slot it will occupy (a Step is about 780 bytes).
   if (count_ < history_.size()) {
     ++count_;
   } else {

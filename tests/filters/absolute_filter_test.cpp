@@ -127,24 +127,38 @@ TEST(AbsoluteFilter, WhiteResidualIsAddedToEachFix) {
   EXPECT_DOUBLE_EQ(filter.normalisedBias().norm(), 0.0);
 }
 
-TEST(AbsoluteFilter, LateFixEquivalenceHoldsWithTheBiasState) {
+TEST(AbsoluteFilter, LateFixEquivalenceHoldsWithTheBiasAndDriftStates) {
   AbsoluteFilterConfig config;
   config.bias_state = true;
   const Eigen::Matrix3d P0 = Eigen::Vector3d(1e-4, 1e-4, 1e-3).asDiagonal();
   AbsoluteFilter on_time(config, 0.0, Pose2(1.0, 2.0, 0.3), P0);
   AbsoluteFilter late(config, 0.0, Pose2(1.0, 2.0, 0.3), P0);
+  on_time.setDriftErrorVariance(1e-6);
+  late.setDriftErrorVariance(1e-6);
   AbsoluteFix a = fixAt(0.08, {1.14, 2.03});
   a.systematic_std_m = 0.003;
+  const AbsoluteFix b = fixAt(0.24, {1.3, 2.1});  // on time for both: re-applied by the late one
+  const auto step = [](int k) {
+    OdometryIncrement inc = turnStep(k);
+    inc.drift_jacobian_s = Eigen::Vector3d(1e-4, -2e-4, 0.008);  // EKF1's gain times dt / Kg
+    return inc;
+  };
   for (int k = 1; k <= 40; ++k) {
-    on_time.predict(0.008 * k, turnStep(k));
-    late.predict(0.008 * k, turnStep(k));
+    on_time.predict(0.008 * k, step(k));
+    late.predict(0.008 * k, step(k));
     if (k == 10) {
       on_time.applyFix(a);
     }
+    if (k == 30) {
+      on_time.applyFix(b);
+      late.applyFix(b);
+    }
   }
   ASSERT_EQ(late.applyFix(a).outcome, FixOutcome::kApplied);
+  EXPECT_NE(on_time.driftError(), 0.0);  // the fixes informed it
   EXPECT_NEAR((late.pose().vector() - on_time.pose().vector()).norm(), 0.0, 1e-12);
   EXPECT_NEAR((late.normalisedBias() - on_time.normalisedBias()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(late.driftError() - on_time.driftError(), 0.0, 1e-12);
   EXPECT_TRUE(testing::matricesNear(late.covariance(), on_time.covariance(), 1e-15));
 }
 

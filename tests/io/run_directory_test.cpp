@@ -58,7 +58,7 @@ TEST(RunDirectory, EachSeedIsALabWithItsOwnFieldAndTable) {
   EXPECT_NE(a.tracker_calibration->grid.measured[10], b.tracker_calibration->grid.measured[10]);
   EXPECT_EQ(a.tracker_calibration->interpolation, TrackerInterpolation::kCurvatureCorrected);
   // The table file keeps how its residual was measured.
-  const auto path = std::filesystem::temp_directory_path() / "omniloc_table.yaml";
+  const auto path = std::filesystem::temp_directory_path() / "omniloc_each_seed_table.yaml";
   writeTrackerCalibration(path.string(), *a.tracker_calibration);
   EXPECT_EQ(readTrackerCalibration(path.string()).interpolation,
             TrackerInterpolation::kCurvatureCorrected);

@@ -7,6 +7,7 @@
 #include "omniloc/calibration/tracker_survey_calibration.hpp"
 #include "omniloc/sim/sensor_simulation.hpp"
 #include "support/numerical_jacobian.hpp"
+#include "support/statistics.hpp"
 
 namespace omniloc {
 
@@ -178,6 +179,32 @@ TEST(TrackerCalibration, ResidualShapeFollowsTheInterpolationError) {
   EXPECT_GT(shaped_sum / n, 2.0 / 3.0);
   EXPECT_LT(shaped_sum / n, 1.5);
   EXPECT_LT(uniform_sum / n, 2.0 / 3.0);
+}
+
+TEST(TrackerCalibration, ResidualStdLeavesOutTheSurveysOwnNoise) {
+  // No distortion, only noise: the table has no systematic error, but each check residual
+  // still carries its point's mean noise and the grid means' blended there. residual_std^2 takes
+  // their expected share off the mean square; with K check points, 2K axis values, it must be
+  // zero to within its own spread, sqrt(2 / 2K) of the mean square (99.9 %: 3.29 of those).
+  SimulatorConfig config;
+  config.noise = NoiseLevel::kRandom;
+  config.seed = 11;
+  const TrackerSurvey survey = simulateTrackerSurvey(config);
+  std::vector<SurveyReadings> grid;
+  std::vector<SurveyReadings> check;
+  for (const SurveyPoint& p : survey.points) {
+    (p.check ? check : grid).push_back({p.p_true, p.readings});
+  }
+  const TrackerSurveyCalibration cal = calibrateTrackerSurvey(survey.xs, survey.ys, grid, check);
+  double mean_square = 0.0;
+  for (const Eigen::Vector2d& r : cal.check_residuals) {
+    mean_square += r.squaredNorm() / 2.0;
+  }
+  const double axes = 2.0 * static_cast<double>(cal.check_residuals.size());
+  mean_square /= static_cast<double>(cal.check_residuals.size());
+  EXPECT_LT(cal.residual_std_m * cal.residual_std_m,
+            testing::kZ999 * std::sqrt(2.0 / axes) * mean_square)
+      << cal.residual_std_m << " vs RMS " << std::sqrt(mean_square);
 }
 
 TEST(TrackerCalibration, CovarianceIsTheGridCovarianceThroughTheInverseJacobian) {

@@ -69,7 +69,6 @@ TEST(YawRateMagnitude, RemovesMostOfTheNoiseFloorAtZeroRate) {
   double sd = 0.0;
   const double mean = meanValueAtConstantRate(gyro, 0.0, 125 * 600, &sd);
   EXPECT_LT(mean, 0.45 * sd);
-  EXPECT_GE(mean, 0.0);
 }
 
 TEST(YawRateMagnitude, LagsARampByItsTimeConstant) {

@@ -21,7 +21,9 @@ struct TrackerSurveyCalibration {
   /// Errors of corrected check-point readings (mean of each point's corrected readings minus
   /// its true position): what the table leaves, the residual systematic error.
   std::vector<Eigen::Vector2d> check_residuals;
-  double residual_std_m = 0.0;   ///< RMS of check_residuals per axis; 0 without check points
+  /// Per axis: the RMS of check_residuals less the part the survey's noise explains (each check
+  /// point's own mean, and the grid means blended to it); 0 without check points.
+  double residual_std_m = 0.0;
   double rms_raw_m = 0.0;        ///< RMS 2-D error of all raw check (or grid) readings
   double rms_corrected_m = 0.0;  ///< RMS 2-D error of the corrected check readings
 };

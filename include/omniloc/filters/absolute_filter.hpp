@@ -112,7 +112,8 @@ class AbsoluteFilter {
   Eigen::Matrix3d covariance() const { return newest().P.topLeftCorner<3, 3>(); }
   /// beta: the residual at a fix is its systematic_std_m times this.
   Eigen::Vector2d normalisedBias() const { return newest().bias; }
-  /// The estimate of epsilon, the gyro drift's error [rad/s] (0 until fixes inform it).
+  /// The estimate of epsilon = true drift - drift in use [rad/s] (0 until fixes inform it): the
+  /// filter's drift is the drift in use plus this.
   double driftError() const { return newest().drift_error; }
   /// Variance of the gyro drift's error [(rad/s)^2] (Vdot_g / T for a drift measured over T
   /// seconds of standstill). Set once, when the drift is measured; it applies to every stored

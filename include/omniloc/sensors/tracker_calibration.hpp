@@ -43,7 +43,7 @@ struct CorrectedFix {
 /// How the residual systematic error varies over a cell.
 enum class ResidualShape {
   /// As bilinear interpolation of a smooth field errs: zero at the survey points, largest
-  /// mid-cell. Per axis the error is (hx^2 s (1 - s) f_xx + hy^2 t (1 - t) f_yy) / 2 at cell
+  /// mid-cell. Per axis the error is -(hx^2 s (1 - s) f_xx + hy^2 t (1 - t) f_yy) / 2 at cell
   /// coordinates (s, t) of a cell hx x hy; with the curvatures random, its std is proportional
   /// to sqrt((hx^2 s (1 - s))^2 + (hy^2 t (1 - t))^2). The scale is set so that its RMS over
   /// the cell centres (where the survey's check points measure residual_std) is the given std.
