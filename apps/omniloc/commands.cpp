@@ -198,8 +198,13 @@ void printCounters(const EstimateResult& result, const std::string& out) {
     std::cerr << "; gyro " << c.gyro.accepted << " used, " << c.gyro.rejected_non_finite
               << " rejected (non-finite), " << c.gyro.rejected_time << " rejected (time), drift "
               << io::formatNumber(radToDeg(c.drift_radps) * 3600.0) << " deg/h "
-              << (c.drift_measured ? "(measured at standstill)" : "(configured)") << ", "
-              << c.odometry_heading_from_gyro << " intervals with the heading from the gyro alone"
+              << (c.drift_measured
+                      ? "(measured over " + io::formatNumber(c.standstill_s) +
+                            " s of standstill, std " +
+                            io::formatNumber(radToDeg(c.drift_std_radps) * 3600.0) + " deg/h)"
+                      : std::string("(configured)"))
+              << ", " << c.odometry_heading_from_gyro
+              << " intervals with the heading from the gyro alone"
               << " (wheels fighting)";
   }
   const TrackerCounters& t = c.tracker;

@@ -127,7 +127,9 @@ void Estimator::updateStandstill(const OdometryIncrement& step, double t_s) {
   if (theta && duration >= settings_.min_standstill_s) {
     drift_radps_ = *theta / duration;
     // The mean of white rate noise over the standstill: var = Vdot_g / T. EKF2 carries it.
-    filter_.setDriftErrorVariance(settings_.gyro.time_variance_rad2_per_s / duration);
+    const double variance = settings_.gyro.time_variance_rad2_per_s / duration;
+    filter_.setDriftErrorVariance(variance);
+    counters_.drift_std_radps = std::sqrt(variance);
     counters_.drift_measured = true;
     counters_.drift_radps = drift_radps_;
     counters_.standstill_s = duration;

@@ -78,8 +78,9 @@ struct EstimatorCounters {
   GyroCounters gyro;
   TrackerCounters tracker;
   bool drift_measured = false;
-  double drift_radps = 0.0;   ///< in use
-  double standstill_s = 0.0;  ///< standstill the drift was measured over
+  double drift_radps = 0.0;      ///< in use
+  double standstill_s = 0.0;     ///< standstill the drift was measured over
+  double drift_std_radps = 0.0;  ///< std of the measured drift, sqrt(Vdot_g / standstill_s)
 };
 
 enum class TrackerOutcome : std::uint8_t {
