@@ -151,18 +151,23 @@ TrackerCalibration::TrackerCalibration(TrackerGrid grid, double systematic_std_m
   }
 }
 
+TrackerCalibration::Corners TrackerCalibration::corners(int i, int j, double s, double t) const {
+  const std::size_t k00 = static_cast<std::size_t>(j * grid_.nx() + i);
+  const std::size_t k01 = k00 + static_cast<std::size_t>(grid_.nx());
+  return {{k00, k00 + 1, k01, k01 + 1}, {(1 - s) * (1 - t), s * (1 - t), (1 - s) * t, s * t}};
+}
+
 Eigen::Vector2d TrackerCalibration::interpolationError(int i, int j, double s, double t,
                                                        Eigen::Matrix2d* dE_dst) const {
-  const int nx = grid_.nx();
-  const std::size_t k00 = j * nx + i;
-  const std::size_t k10 = k00 + 1;
-  const std::size_t k01 = k00 + nx;
-  const std::size_t k11 = k01 + 1;
+  const Corners q = corners(i, j, s, t);
+  const auto [k00, k10, k01, k11] = q.k;
   // The curvatures blended over the cell, and their slopes in s and t.
   const auto blend = [&](const std::vector<Eigen::Vector2d>& v) {
-    return ((1 - s) * (1 - t) * v[k00] + s * (1 - t) * v[k10] + (1 - s) * t * v[k01] +
-            s * t * v[k11])
-        .eval();
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (int c = 0; c < 4; ++c) {
+      sum += q.w[c] * v[q.k[c]];
+    }
+    return sum;
   };
   const auto slopeS = [&](const std::vector<Eigen::Vector2d>& v) {
     return ((1 - t) * (v[k10] - v[k00]) + t * (v[k11] - v[k01])).eval();
@@ -192,13 +197,10 @@ double TrackerCalibration::surveyMeanVariance(int i, int j, double s, double t,
   }
   // The four means' errors C_k / n_k, independent, blended with the squared weights and passed
   // through the inverse map; per axis, the mean of the two variances.
-  const int nx = grid_.nx();
-  const std::size_t k00 = j * nx + i;
-  const std::size_t corners[4] = {k00, k00 + 1, k00 + nx, k00 + nx + 1};
-  const double weights[4] = {(1 - s) * (1 - t), s * (1 - t), (1 - s) * t, s * t};
+  const Corners q = corners(i, j, s, t);
   Eigen::Matrix2d M = Eigen::Matrix2d::Zero();
   for (int c = 0; c < 4; ++c) {
-    M += weights[c] * weights[c] / grid_.readings[corners[c]] * grid_.covariance[corners[c]];
+    M += q.w[c] * q.w[c] / grid_.readings[q.k[c]] * grid_.covariance[q.k[c]];
   }
   return 0.5 * (J_inverse * M * J_inverse.transpose()).trace();
 }
@@ -290,8 +292,11 @@ std::optional<CorrectedFix> TrackerCalibration::correct(const Eigen::Vector2d& r
     const Eigen::Matrix2d J_inverse = Eigen::Vector2d(hx, hy).asDiagonal() * dm_dst.inverse();
     const double s = cell.s;
     const double t = cell.t;
-    const Eigen::Matrix2d C_measured = (1 - s) * (1 - t) * c(i, j) + s * (1 - t) * c(i + 1, j) +
-                                       (1 - s) * t * c(i, j + 1) + s * t * c(i + 1, j + 1);
+    const Corners q = corners(i, j, s, t);
+    Eigen::Matrix2d C_measured = Eigen::Matrix2d::Zero();
+    for (int corner = 0; corner < 4; ++corner) {
+      C_measured += q.w[corner] * grid_.covariance[q.k[corner]];
+    }
     fix.covariance = J_inverse * C_measured * J_inverse.transpose();
     fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose());
     const double shape_std = systematicStdAt(i, j, s, t);

@@ -27,6 +27,17 @@ TrackerGrid gridThrough(const TrackerDistortion& field, double std_m) {
   return grid;
 }
 
+/// The lab's survey of `config`'s field, split into grid and check points and calibrated.
+TrackerSurveyCalibration calibrateSimulatedSurvey(const SimulatorConfig& config) {
+  const TrackerSurvey survey = simulateTrackerSurvey(config);
+  std::vector<SurveyReadings> grid;
+  std::vector<SurveyReadings> check;
+  for (const SurveyPoint& p : survey.points) {
+    (p.check ? check : grid).push_back({p.p_true, p.readings});
+  }
+  return calibrateTrackerSurvey(survey.xs, survey.ys, grid, check);
+}
+
 }  // namespace
 
 TEST(TrackerCalibration, GridPointsMapBackExactly) {
@@ -44,13 +55,7 @@ TEST(TrackerCalibration, GridPointsMapBackExactly) {
 TEST(TrackerCalibration, CutsTheErrorOverTheAreaAtLeastFiveTimes) {
   SimulatorConfig config;  // default noise: distortion and noise
   config.seed = 7;
-  const TrackerSurvey survey = simulateTrackerSurvey(config);
-  std::vector<SurveyReadings> grid;
-  std::vector<SurveyReadings> check;
-  for (const SurveyPoint& p : survey.points) {
-    (p.check ? check : grid).push_back({p.p_true, p.readings});
-  }
-  const TrackerSurveyCalibration cal = calibrateTrackerSurvey(survey.xs, survey.ys, grid, check);
+  const TrackerSurveyCalibration cal = calibrateSimulatedSurvey(config);
   // Independent test positions on a fine lattice, read through the same field (no noise).
   const TrackerCalibration table(cal.grid, 0.0);
   const TrackerCalibration bilinear(cal.grid, 0.0,
@@ -189,13 +194,7 @@ TEST(TrackerCalibration, ResidualStdLeavesOutTheSurveysOwnNoise) {
   SimulatorConfig config;
   config.noise = NoiseLevel::kRandom;
   config.seed = 11;
-  const TrackerSurvey survey = simulateTrackerSurvey(config);
-  std::vector<SurveyReadings> grid;
-  std::vector<SurveyReadings> check;
-  for (const SurveyPoint& p : survey.points) {
-    (p.check ? check : grid).push_back({p.p_true, p.readings});
-  }
-  const TrackerSurveyCalibration cal = calibrateTrackerSurvey(survey.xs, survey.ys, grid, check);
+  const TrackerSurveyCalibration cal = calibrateSimulatedSurvey(config);
   double mean_square = 0.0;
   for (const Eigen::Vector2d& r : cal.check_residuals) {
     mean_square += r.squaredNorm() / 2.0;

@@ -2,6 +2,7 @@
 // The magnetic tracker's calibration table (thesis 3.3, eqs. 3.21-3.24).
 
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -108,7 +109,13 @@ class TrackerCalibration {
   Eigen::Vector2d interpolationError(int i, int j, double s, double t,
                                      Eigen::Matrix2d* dE_dst = nullptr) const;
   const Eigen::Vector2d& m(int i, int j) const { return grid_.measured[j * grid_.nx() + i]; }
-  const Eigen::Matrix2d& c(int i, int j) const { return grid_.covariance[j * grid_.nx() + i]; }
+  /// The grid indices of cell (i, j)'s corners (00, 10, 01, 11) and their bilinear weights at
+  /// (s, t).
+  struct Corners {
+    std::array<std::size_t, 4> k;
+    std::array<double, 4> w;
+  };
+  Corners corners(int i, int j, double s, double t) const;
 
   TrackerGrid grid_;
   double systematic_std_m_;
