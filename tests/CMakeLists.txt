@@ -14,6 +14,7 @@ add_executable(omniloc_tests
   odometry/odometry_model_test.cpp
   odometry/dead_reckoning_test.cpp
   filters/ekf_update_test.cpp
+  filters/small_ldlt_test.cpp
   filters/absolute_filter_test.cpp
   sensors/gyro_test.cpp
   sensors/tracker_calibration_test.cpp

@@ -147,8 +147,15 @@ void Estimator::processInterval(const OdometrySample& current) {
   OdometryIncrement step = model_.increment(previous, current, directions_, distances_);
   updateStandstill(step, current.t_s);
   if (settings_.use_gyro) {
-    const std::optional<double> theta0 = gyro_.angleAt(previous.t_s);
+    // The angle at the interval's start is the last one's end, unless that went without gyro.
+    const std::optional<double> theta0 = last_gyro_angle_ && last_gyro_angle_->t_s == previous.t_s
+                                             ? std::optional<double>(last_gyro_angle_->theta_rad)
+                                             : gyro_.angleAt(previous.t_s);
     const std::optional<double> theta1 = gyro_.angleAt(current.t_s);
+    last_gyro_angle_.reset();
+    if (theta1) {
+      last_gyro_angle_ = GyroAngle{current.t_s, *theta1};
+    }
     if (theta0 && theta1) {
       const double dt = current.t_s - previous.t_s;
       const double z = correctedGyroIncrement(settings_.gyro, *theta1 - *theta0, drift_radps_, dt);

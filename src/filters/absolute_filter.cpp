@@ -8,6 +8,21 @@
 
 namespace omniloc {
 
+namespace {
+
+/// exp(-x) for x >= 0. A step moves the bias by ds / L of about 0.005: below 0.01 the series
+/// through x^6 is exact to double precision (the first omitted term, x^7 / 7!, is below 2e-18).
+double expOfNegative(double x) {
+  if (x >= 0.01) {
+    return std::exp(-x);
+  }
+  constexpr double c2 = 1.0 / 2.0, c3 = -1.0 / 6.0, c4 = 1.0 / 24.0, c5 = -1.0 / 120.0,
+                   c6 = 1.0 / 720.0;
+  return 1.0 + x * (-1.0 + x * (c2 + x * (c3 + x * (c4 + x * (c5 + x * c6)))));
+}
+
+}  // namespace
+
 AbsoluteFilter::AbsoluteFilter(const AbsoluteFilterConfig& config, double t0_s,
                                const Pose2& T_world_platform, const Eigen::Matrix3d& covariance)
     : config_(config), gate_nis_(chiSquareQuantile(2, config.gate_probability)) {
@@ -60,11 +75,18 @@ void AbsoluteFilter::propagate(const Step& from, Step& to) const {
   to.P.bottomLeftCorner<1, 3>() = to.P.topRightCorner<3, 1>().transpose();
   to.P(5, 5) = P_ee;
   if (!config_.bias_state) {
-    return;  // the bias blocks stay zero
+    to.bias.setZero();
+    to.P.block<3, 2>(0, 3).setZero();
+    to.P.block<2, 3>(3, 0).setZero();
+    to.P.block<2, 2>(3, 3).setZero();
+    to.P.block<2, 1>(3, 5).setZero();
+    to.P.block<1, 2>(5, 3).setZero();
+    return;
   }
   // beta' = phi beta, phi = exp(-ds / L); var(w) = 1 - phi^2 keeps it stationary.
-  const double ds = std::hypot(to.increment.dx_m, to.increment.dy_m);
-  const double phi = std::exp(-ds / config_.bias_length_m);
+  const double ds =
+      std::sqrt(to.increment.dx_m * to.increment.dx_m + to.increment.dy_m * to.increment.dy_m);
+  const double phi = expOfNegative(ds / config_.bias_length_m);
   to.bias = phi * from.bias;
   const Eigen::Vector2d P_be = from.P.block<2, 1>(3, 5);
   to.P.block<3, 2>(0, 3) = (J_pose * from.P.block<3, 2>(0, 3) + c * P_be.transpose()) * phi;
@@ -86,9 +108,7 @@ void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
   Step& next = entry(count_ - 1);
   const double dt = t_s - last.t_s;
   next.t_s = t_s;
-  next.fix_count = 0;
-  next.bias.setZero();
-  next.P.setZero();
+  next.fix_count = 0;  // propagate() writes every other field
   next.increment = increment.increment;
   next.drift_jacobian = increment.drift_jacobian_s;
   next.Q = increment.covariance;
@@ -144,8 +164,8 @@ EkfUpdate<6, 2> AbsoluteFilter::update(Step& step, const StoredFix& fix, double 
   }
   const EkfUpdate<6, 2> result = ekfUpdate<6, 2>(step.P, nu, H, R, gate_nis);
   if (result.accepted) {
-    step.pose = Pose2(step.pose.x() + result.correction(0), step.pose.y() + result.correction(1),
-                      step.pose.heading() + result.correction(2));
+    step.pose = Pose2(step.pose.translation() + result.correction.head<2>(),
+                      step.pose.rotation().turnedBy(result.correction(2)));
     step.bias += result.correction.segment<2>(3);
     step.drift_error += result.correction(5);
   }

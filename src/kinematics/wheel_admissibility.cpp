@@ -1,6 +1,5 @@
 #include "omniloc/kinematics/wheel_admissibility.hpp"
 
-#include <Eigen/LU>  // determinant
 #include <algorithm>
 #include <cmath>
 
@@ -26,20 +25,29 @@ double WheelAdmissibility::misalignmentRad(const ModuleDirections& directions) c
   if (module_count_ < 3) {
     return 0.0;
   }
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  // A = N^T N by its six distinct entries (a call into Eigen's rank update cost more than the
+  // whole accumulation).
+  double a00 = 0.0, a01 = 0.0, a02 = 0.0, a11 = 0.0, a12 = 0.0, a22 = 0.0;
   for (int i = 0; i < module_count_; ++i) {
     const Eigen::Vector2d& p = p_over_length_[i];
     const UnitDirection& e = directions[i];
-    const Eigen::Vector3d row(-e.sin, e.cos, p.x() * e.cos + p.y() * e.sin);
-    A.selfadjointView<Eigen::Lower>().rankUpdate(row);
+    const double r0 = -e.sin;
+    const double r1 = e.cos;
+    const double r2 = p.x() * e.cos + p.y() * e.sin;
+    a00 += r0 * r0;
+    a01 += r0 * r1;
+    a02 += r0 * r2;
+    a11 += r1 * r1;
+    a12 += r1 * r2;
+    a22 += r2 * r2;
   }
-  A.triangularView<Eigen::StrictlyUpper>() = A.transpose();
-  const double c2 = A(0, 0) * A(1, 1) - A(0, 1) * A(0, 1) + A(0, 0) * A(2, 2) - A(0, 2) * A(0, 2) +
-                    A(1, 1) * A(2, 2) - A(1, 2) * A(1, 2);
+  const double c2 = a00 * a11 - a01 * a01 + a00 * a22 - a02 * a02 + a11 * a22 - a12 * a12;
   if (!(c2 > 0.0)) {
     return 0.0;
   }
-  const double lambda_min = std::max(0.0, A.determinant() / c2);
+  const double det =
+      a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) + a02 * (a01 * a12 - a11 * a02);
+  const double lambda_min = std::max(0.0, det / c2);
   return std::sqrt(lambda_min / module_count_);
 }
 

@@ -1,6 +1,7 @@
 #include "omniloc/sensors/tracker_calibration.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -214,8 +215,9 @@ double TrackerCalibration::systematicStdAt(int i, int j, double s, double t) con
   return systematic_std_m_ * std::sqrt(g / mean_centre_shape_);
 }
 
-TrackerCalibration::CellSolution TrackerCalibration::invertCellMap(
-    int i, int j, const Eigen::Vector2d& raw) const {
+TrackerCalibration::CellSolution TrackerCalibration::invertCellMap(int i, int j,
+                                                                   const Eigen::Vector2d& raw,
+                                                                   double s, double t) const {
   const Eigen::Vector2d& m00 = m(i, j);
   const Eigen::Vector2d& m10 = m(i + 1, j);
   const Eigen::Vector2d& m01 = m(i, j + 1);
@@ -224,20 +226,24 @@ TrackerCalibration::CellSolution TrackerCalibration::invertCellMap(
   const Eigen::Vector2d a = m10 - m00;
   const Eigen::Vector2d b = m01 - m00;
   const Eigen::Vector2d c = m11 - m10 - m01 + m00;
-  double s = 0.5;
-  double t = 0.5;
-  Eigen::Matrix2d J;
   for (int iteration = 0; iteration < 20; ++iteration) {
     const Eigen::Vector2d r = m00 + s * a + t * b + s * t * c - raw;
-    J.col(0) = a + t * c;
-    J.col(1) = b + s * c;
-    const Eigen::Vector2d step = J.partialPivLu().solve(r);
-    s -= step.x();
-    t -= step.y();
-    if (step.norm() < 1e-13) {
+    // Newton step J^-1 r by Cramer's rule, J = [a + t c, b + s c].
+    const Eigen::Vector2d js = a + t * c;
+    const Eigen::Vector2d jt = b + s * c;
+    const double det = js.x() * jt.y() - jt.x() * js.y();
+    if (!(det != 0.0)) {
+      break;  // only far outside a convex cell; the caller's range test rejects the result
+    }
+    const double ds = (jt.y() * r.x() - jt.x() * r.y()) / det;
+    const double dt = (js.x() * r.y() - js.y() * r.x()) / det;
+    s -= ds;
+    t -= dt;
+    if (ds * ds + dt * dt < 1e-26) {
       break;
     }
   }
+  Eigen::Matrix2d J;
   J.col(0) = a + t * c;
   J.col(1) = b + s * c;
   return CellSolution{s, t, J};
@@ -253,12 +259,27 @@ std::optional<TrackerCalibration::CellSolution> TrackerCalibration::solveInCell(
   return cell;
 }
 
+int TrackerCalibration::guessCell(const Eigen::Vector2d& raw) const {
+  const auto axisCell = [](const std::vector<double>& axis, double v) {
+    const auto above = std::upper_bound(axis.begin() + 1, axis.end() - 1, v);
+    return static_cast<int>(above - axis.begin()) - 1;
+  };
+  return axisCell(grid_.ys, raw.y()) * (grid_.nx() - 1) + axisCell(grid_.xs, raw.x());
+}
+
 std::optional<CorrectedFix> TrackerCalibration::correct(const Eigen::Vector2d& raw) const {
   if (!raw.allFinite()) {
     return std::nullopt;
   }
   const int cells_x = grid_.nx() - 1;
-  for (int k = 0; k < static_cast<int>(boxes_.size()); ++k) {
+  // The mesh is the grid moved by a few centimetres: the true grid's cell holding the reading
+  // is nearly always the measured one, so it is tried first and the others only if it fails.
+  const int hint = guessCell(raw);
+  for (int n = -1; n < static_cast<int>(boxes_.size()); ++n) {
+    if (n == hint) {
+      continue;  // tried first
+    }
+    const int k = n < 0 ? hint : n;
     const Eigen::Vector4d& box = boxes_[k];
     if (raw.x() < box(0) || raw.y() < box(1) || raw.x() > box(2) || raw.y() > box(3)) {
       continue;
@@ -275,7 +296,7 @@ std::optional<CorrectedFix> TrackerCalibration::correct(const Eigen::Vector2d& r
       // fixed-point steps converge. The solution may leave the cell by as much: the same
       // cell's map, continued, is what the neighbour's would give there.
       for (int iteration = 0; iteration < 2; ++iteration) {
-        cell = invertCellMap(i, j, raw - interpolationError(i, j, cell.s, cell.t));
+        cell = invertCellMap(i, j, raw - interpolationError(i, j, cell.s, cell.t), cell.s, cell.t);
       }
     }
     const double hx = grid_.xs[i + 1] - grid_.xs[i];

@@ -19,11 +19,12 @@ TEST(ChiSquare, QuantilesMatchTables) {
 
 TEST(EkfUpdate, ScalarCaseIsTheTextbookKalmanGain) {
   Eigen::Matrix<double, 1, 1> P(4.0);
-  const auto u = ekfUpdate<1, 1>(P, Eigen::Matrix<double, 1, 1>(2.0),
-                                 Eigen::Matrix<double, 1, 1>(1.0), Eigen::Matrix<double, 1, 1>(1.0));
+  const auto u =
+      ekfUpdate<1, 1>(P, Eigen::Matrix<double, 1, 1>(2.0), Eigen::Matrix<double, 1, 1>(1.0),
+                      Eigen::Matrix<double, 1, 1>(1.0));
   ASSERT_TRUE(u.accepted);
   EXPECT_NEAR(u.correction(0), 0.8 * 2.0, 1e-15);  // K = 4 / (4 + 1)
-  EXPECT_NEAR(P(0, 0), 0.8, 1e-15);                 // (1 - K) P
+  EXPECT_NEAR(P(0, 0), 0.8, 1e-15);                // (1 - K) P
   EXPECT_NEAR(u.nis, 4.0 / 5.0, 1e-15);
 }
 
@@ -54,10 +55,42 @@ TEST(EkfUpdate, JosephFormStaysSymmetricPositiveSemiDefinite) {
 
 TEST(EkfUpdate, NonPositiveInnovationCovarianceIsReportedNotUsed) {
   Eigen::Matrix<double, 1, 1> P(0.0);
-  const auto u = ekfUpdate<1, 1>(P, Eigen::Matrix<double, 1, 1>(1.0),
-                                 Eigen::Matrix<double, 1, 1>(1.0), Eigen::Matrix<double, 1, 1>(0.0));
+  const auto u =
+      ekfUpdate<1, 1>(P, Eigen::Matrix<double, 1, 1>(1.0), Eigen::Matrix<double, 1, 1>(1.0),
+                      Eigen::Matrix<double, 1, 1>(0.0));
   EXPECT_FALSE(u.accepted);
   EXPECT_TRUE(u.degenerate);
+}
+
+/// A random symmetric positive definite N x N matrix (fixed seed).
+template <int N>
+Eigen::Matrix<double, N, N> randomSpd(unsigned seed) {
+  std::srand(seed);
+  const Eigen::Matrix<double, N, N> A = Eigen::Matrix<double, N, N>::Random();
+  return A * A.transpose() + 0.1 * Eigen::Matrix<double, N, N>::Identity();
+}
+
+TEST(EkfUpdate, CovarianceIsJosephsProductForAnyGain) {
+  // The update associates Joseph's product to avoid N x N x N products; with a gain from a
+  // different P_gain (not optimal for P) it must still equal the textbook expression.
+  const Eigen::Matrix<double, 6, 6> P0 = randomSpd<6>(1);
+  const Eigen::Matrix<double, 6, 6> P_gain = randomSpd<6>(2);
+  Eigen::Matrix<double, 2, 6> H = Eigen::Matrix<double, 2, 6>::Random();
+  const Eigen::Matrix2d R = randomSpd<2>(3);
+  Eigen::Matrix<double, 6, 6> P = P0;
+  const auto u = ekfUpdate<6, 2>(P, P_gain, Eigen::Vector2d(0.1, -0.2), H, R,
+                                 std::numeric_limits<double>::infinity());
+  ASSERT_TRUE(u.accepted);
+  const Eigen::Matrix<double, 6, 2> K =
+      P_gain * H.transpose() * (H * P_gain * H.transpose() + R).inverse();
+  EXPECT_LT((u.gain - K).norm(), 1e-12 * K.norm());
+  const Eigen::Matrix<double, 6, 6> I_KH = Eigen::Matrix<double, 6, 6>::Identity() - K * H;
+  const Eigen::Matrix<double, 6, 6> joseph = I_KH * P0 * I_KH.transpose() + K * R * K.transpose();
+  EXPECT_LT((P - joseph).norm(), 1e-12 * joseph.norm());
+  EXPECT_NEAR(u.nis,
+              Eigen::Vector2d(0.1, -0.2).dot((H * P0 * H.transpose() + R).inverse() *
+                                             Eigen::Vector2d(0.1, -0.2)),
+              1e-12);
 }
 
 }  // namespace omniloc

@@ -159,6 +159,13 @@ class Estimator {
   double standstill_end_t_ = 0.0;
   double drift_radps_ = 0.0;
   YawRateMagnitude yaw_rate_;  ///< sizes (3.16); see its header
+  /// The gyro's angle at the last processed odometry time: the next interval's start. (Later
+  /// gyro readings cannot change an interpolation between readings already held.)
+  struct GyroAngle {
+    double t_s;
+    double theta_rad;
+  };
+  std::optional<GyroAngle> last_gyro_angle_;
   std::optional<double> next_fix_due_t_;
   double newest_t_ = -std::numeric_limits<double>::infinity();
   EstimatorCounters counters_;

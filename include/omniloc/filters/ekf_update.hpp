@@ -1,9 +1,10 @@
 #pragma once
 // The EKF measurement update shared by every filter: gain by solving, Joseph form, NIS gate.
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <limits>
+
+#include "omniloc/filters/small_ldlt.hpp"
 
 namespace omniloc {
 
@@ -22,8 +23,8 @@ struct EkfUpdate {
 
 /// Corrects the covariance P (N x N) with a linearised measurement of innovation `nu`
 /// (already z - h(x), with any angle wrapped), Jacobian H and noise R. Returns the state
-/// correction K nu for the caller to apply (so it can wrap angles). The gain comes from an LDLT
-/// solve of S = H P H^T + R, never an inverse; the covariance from the Joseph form
+/// correction K nu for the caller to apply (so it can wrap angles). The gain comes from an LDL^T
+/// solve of S = H P H^T + R (SmallLdlt), never an inverse; the covariance from the Joseph form
 /// (I - K H) P (I - K H)^T + K R K^T, symmetrised, which stays positive semi-definite under
 /// rounding. With gate_nis finite, an innovation whose NIS exceeds it is rejected.
 ///
@@ -38,9 +39,10 @@ EkfUpdate<N, M> ekfUpdate(Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<do
                           const Eigen::Matrix<double, M, M>& R, double gate_nis) {
   EkfUpdate<N, M> out;
   out.innovation = nu;
-  out.innovation_covariance = H * P * H.transpose() + R;
-  const Eigen::LDLT<Eigen::Matrix<double, M, M>> S(out.innovation_covariance);
-  if (S.info() != Eigen::Success || !(S.vectorD().array() > 0.0).all()) {
+  const Eigen::Matrix<double, M, N> HP = H * P;
+  out.innovation_covariance = HP * H.transpose() + R;
+  const SmallLdlt<M> S(out.innovation_covariance);
+  if (!S.positive()) {
     out.degenerate = true;
     out.nis = std::numeric_limits<double>::infinity();
     return out;
@@ -49,23 +51,31 @@ EkfUpdate<N, M> ekfUpdate(Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<do
   if (!(out.nis <= gate_nis)) {
     return out;
   }
-  // K = P_g H^T S_g^-1, i.e. K^T = S_g^-1 (H P_g) with S_g symmetric.
-  const Eigen::Matrix<double, N, M> PgHt = P_gain * H.transpose();
+  // K = P_g H^T S_g^-1, i.e. K^T = S_g^-1 (H P_g) with P_g and S_g symmetric.
   Eigen::Matrix<double, N, M> K;
   if (&P_gain == &P) {
-    K = S.solve(PgHt.transpose()).transpose();
+    K = S.solve(HP).transpose();
   } else {
-    const Eigen::LDLT<Eigen::Matrix<double, M, M>> S_gain(H * PgHt + R);
-    if (S_gain.info() != Eigen::Success || !(S_gain.vectorD().array() > 0.0).all()) {
+    const Eigen::Matrix<double, M, N> HPg = H * P_gain;
+    const SmallLdlt<M> S_gain(HPg * H.transpose() + R);
+    if (!S_gain.positive()) {
       out.degenerate = true;
       return out;
     }
-    K = S_gain.solve(PgHt.transpose()).transpose();
+    K = S_gain.solve(HPg).transpose();
   }
   out.correction = K * nu;
   out.gain = K;
-  const Eigen::Matrix<double, N, N> I_KH = Eigen::Matrix<double, N, N>::Identity() - K * H;
-  const Eigen::Matrix<double, N, N> joseph = I_KH * P * I_KH.transpose() + K * R * K.transpose();
+  // Joseph's product (I - K H) P (I - K H)^T, associated so that no N x N x N product is formed:
+  // X = (I - K H) P = P - K (H P), then X (I - K H)^T = X - (X H^T) K^T. With M < N this is
+  // a few rank-M corrections instead of two dense N x N products.
+  Eigen::Matrix<double, N, N> X = P;
+  X.noalias() -= K * HP;
+  const Eigen::Matrix<double, N, M> XHt = X * H.transpose();
+  Eigen::Matrix<double, N, N> joseph = X;
+  joseph.noalias() -= XHt * K.transpose();
+  const Eigen::Matrix<double, N, M> KR = K * R;
+  joseph.noalias() += KR * K.transpose();
   P = 0.5 * (joseph + joseph.transpose());
   out.accepted = true;
   return out;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "omniloc/geometry/angle.hpp"
+#include "omniloc/geometry/small_angle.hpp"
 
 namespace omniloc {
 
@@ -26,6 +27,15 @@ class Rotation2 {
     r.cos_ = c * inverse_norm;
     r.sin_ = s * inverse_norm;
     return r;
+  }
+
+  /// This rotation turned further by delta_rad: the cosine and sine composed with delta's
+  /// (a series for small angles, see arcTerms) instead of recomputed from the sum, which saves
+  /// the library calls when a filter corrects a heading by a small amount.
+  Rotation2 turnedBy(double delta_rad) const {
+    const ArcTerms d = arcTerms(delta_rad);
+    return fromAngleAndUnit(angle_ + delta_rad, d.cos * cos_ - d.sin * sin_,
+                            d.sin * cos_ + d.cos * sin_);
   }
 
   double angle() const { return angle_; }

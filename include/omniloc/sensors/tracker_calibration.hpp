@@ -95,9 +95,12 @@ class TrackerCalibration {
     double t;
     Eigen::Matrix2d dm_dst;  ///< d(measured)/d(s, t)
   };
-  /// Inverts the bilinear map of cell (i, j) at `raw` (Newton; the map continued beyond the
-  /// cell where the solution lies outside it).
-  CellSolution invertCellMap(int i, int j, const Eigen::Vector2d& raw) const;
+  /// Inverts the bilinear map of cell (i, j) at `raw` (Newton from (s, t); the map continued
+  /// beyond the cell where the solution lies outside it).
+  CellSolution invertCellMap(int i, int j, const Eigen::Vector2d& raw, double s = 0.5,
+                             double t = 0.5) const;
+  /// Index (j * (nx - 1) + i) of the true grid's cell holding `raw`, clamped to the grid.
+  int guessCell(const Eigen::Vector2d& raw) const;
   /// The same, nullopt when the solution lies outside the cell.
   std::optional<CellSolution> solveInCell(int i, int j, const Eigen::Vector2d& raw) const;
   /// Variance per axis of the survey means' own error at (s, t) of cell (i, j), in the world
