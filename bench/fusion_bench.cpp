@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "omniloc/estimator/estimator.hpp"
+#include "omniloc/filters/small_ldlt.hpp"
 
 namespace {
 
@@ -105,7 +106,11 @@ void BM_FusionWorkload60s(benchmark::State& state) {
   }
   state.counters["events"] = static_cast<double>(w.events.size());
 }
-BENCHMARK(BM_FusionWorkload60s)->Arg(0)->Arg(180)->ArgNames({"delay_ms"})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FusionWorkload60s)
+    ->Arg(0)
+    ->Arg(180)
+    ->ArgNames({"delay_ms"})
+    ->Unit(benchmark::kMicrosecond);
 
 /// Per event kind, with the latency distribution of each call (p50, p99) as counters.
 void BM_FusionPerEvent(benchmark::State& state) {
@@ -123,7 +128,8 @@ void BM_FusionPerEvent(benchmark::State& state) {
       const auto start = std::chrono::steady_clock::now();
       feed(e, ev);
       const double ns =
-          std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count();
+          std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start)
+              .count();
       if (ev.kind == Workload::Event::kTracker) {
         fix_ns.push_back(ns);
       } else if (ev.kind == Workload::Event::kOdometry) {
@@ -141,11 +147,30 @@ void BM_FusionPerEvent(benchmark::State& state) {
   state.counters["fix_p50_ns"] = quantile(fix_ns, 0.5);
   state.counters["fix_p99_ns"] = quantile(fix_ns, 0.99);
 }
-BENCHMARK(BM_FusionPerEvent)->Arg(0)->Arg(180)->ArgNames({"delay_ms"})->Unit(benchmark::kMicrosecond)->Iterations(20);
+BENCHMARK(BM_FusionPerEvent)
+    ->Arg(0)
+    ->Arg(180)
+    ->ArgNames({"delay_ms"})
+    ->Unit(benchmark::kMicrosecond)
+    ->Iterations(20);
+
+/// The 2 x 3 gain K^T = S^-1 (H P) of the yardstick's position update: Eigen's pivoted LDLT as a
+/// textbook would write it, or the SmallLdlt the estimator uses.
+Eigen::Matrix<double, 2, 3> yardstickGainTransposed(const Eigen::Matrix2d& S,
+                                                    const Eigen::Matrix<double, 2, 3>& HP,
+                                                    bool small_ldlt) {
+  if (small_ldlt) {
+    return SmallLdlt<2>(S).solve(HP);
+  }
+  return Eigen::LDLT<Eigen::Matrix2d>(S).solve(HP);
+}
 
 /// Yardstick: a textbook 3-state EKF doing 7,500 predicts, 7,500 scalar (gyro) updates and
-/// 1,800 position updates, fixed-size Eigen, gain by LDLT solve, Joseph form.
+/// 1,800 position updates, fixed-size Eigen, gain by LDLT solve, Joseph form. Arg 1 solves for
+/// the gain as the estimator does (SmallLdlt), so the comparison does not credit the estimator
+/// with the solver alone.
 void BM_FusionYardstick60s(benchmark::State& state) {
+  const bool small_ldlt = state.range(0) != 0;
   for (auto _ : state) {
     Eigen::Vector3d x(2.5, 0.75, 0.0);
     Eigen::Matrix3d P = Eigen::Matrix3d::Identity() * 1e-4;
@@ -174,7 +199,7 @@ void BM_FusionYardstick60s(benchmark::State& state) {
         const Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * 1e-4;
         const Eigen::Matrix2d S = H * P * H.transpose() + R;
         const Eigen::Matrix<double, 3, 2> K =
-            Eigen::LDLT<Eigen::Matrix2d>(S).solve(H * P).transpose();
+            yardstickGainTransposed(S, H * P, small_ldlt).transpose();
         x += K * (Eigen::Vector2d(x(0), x(1)) + Eigen::Vector2d(1e-3, 0) - H * x);
         const Eigen::Matrix3d IKH = Eigen::Matrix3d::Identity() - K * H;
         P = IKH * P * IKH.transpose() + K * R * K.transpose();
@@ -184,6 +209,10 @@ void BM_FusionYardstick60s(benchmark::State& state) {
     benchmark::DoNotOptimize(P);
   }
 }
-BENCHMARK(BM_FusionYardstick60s)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FusionYardstick60s)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgNames({"small_ldlt"})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -63,9 +63,19 @@ void AbsoluteFilter::propagate(const Step& from, Step& to) const {
   to.pose = propagatePose(from.pose, corrected, &J_pose, &J_increment);
   to.drift_error = from.drift_error;
   // F = [J_pose 0 c; 0 phi I 0; 0 0 1] with c = -J_increment g, the pose's error per unit of
-  // drift error.
-  const Eigen::Vector3d c = -J_increment * g;
-  const Eigen::Vector3d P_pe = J_pose * from.P.topRightCorner<3, 1>();  // J P_pose,eps
+  // drift error. J_pose = I + u e3^T (eq. 3.10), so J_pose X adds u times X's heading row to its
+  // position rows; J_increment's last row is (0, 0, 1).
+  const Eigen::Vector2d u(J_pose(0, 2), J_pose(1, 2));
+  const auto turned = [&u](auto block) {
+    Eigen::Matrix<double, 3, decltype(block)::ColsAtCompileTime> out = block;
+    out.template topRows<2>().noalias() += u * block.row(2);
+    return out;
+  };
+  Eigen::Vector3d c;
+  c.head<2>() = -(J_increment.topLeftCorner<2, 2>() * g.head<2>() +
+                  J_increment.topRightCorner<2, 1>() * g(2));
+  c(2) = -g(2);
+  const Eigen::Vector3d P_pe = turned(from.P.block<3, 1>(0, 5));  // J_pose P_pose,eps
   const double P_ee = from.P(5, 5);
   Eigen::Matrix3d P_pp =
       propagateCovariance(from.P.topLeftCorner<3, 3>(), J_pose, J_increment, to.Q);
@@ -89,7 +99,7 @@ void AbsoluteFilter::propagate(const Step& from, Step& to) const {
   const double phi = expOfNegative(ds / config_.bias_length_m);
   to.bias = phi * from.bias;
   const Eigen::Vector2d P_be = from.P.block<2, 1>(3, 5);
-  to.P.block<3, 2>(0, 3) = (J_pose * from.P.block<3, 2>(0, 3) + c * P_be.transpose()) * phi;
+  to.P.block<3, 2>(0, 3) = (turned(from.P.block<3, 2>(0, 3)) + c * P_be.transpose()) * phi;
   to.P.block<2, 3>(3, 0) = to.P.block<3, 2>(0, 3).transpose();
   to.P.block<2, 2>(3, 3) =
       phi * phi * from.P.block<2, 2>(3, 3) + Eigen::Matrix2d::Identity() * (1.0 - phi * phi);

@@ -46,7 +46,19 @@ Eigen::Matrix3d propagateCovariance(const Eigen::Matrix3d& P, const Eigen::Matri
   const Eigen::Vector3d p = P.col(2);
   const Eigen::Vector3d w = p + 0.5 * P(2, 2) * u;
   Eigen::Matrix3d next = P + u * w.transpose() + w * u.transpose();
-  next.noalias() += J_pose_increment * C_increment * J_pose_increment.transpose();
+  // J_pose_increment = [B j; 0 1] (eq. 3.11: the increment's heading passes straight through),
+  // so with C = [C11 c; c^T c22], J C J^T = [E B^T + t j^T, t; t^T, c22], E = B C11 + j c^T,
+  // t = B c + c22 j: 2 x 2 products only.
+  const Eigen::Matrix2d B = J_pose_increment.topLeftCorner<2, 2>();
+  const Eigen::Vector2d j = J_pose_increment.topRightCorner<2, 1>();
+  const Eigen::Vector2d c = C_increment.topRightCorner<2, 1>();
+  const double c22 = C_increment(2, 2);
+  const Eigen::Matrix2d E = B * C_increment.topLeftCorner<2, 2>() + j * c.transpose();
+  const Eigen::Vector2d t = B * c + c22 * j;
+  next.topLeftCorner<2, 2>().noalias() += E * B.transpose() + t * j.transpose();
+  next.topRightCorner<2, 1>() += t;
+  next.bottomLeftCorner<1, 2>() += t.transpose();
+  next(2, 2) += c22;
   return 0.5 * (next + next.transpose());
 }
 

@@ -14,9 +14,10 @@ Pose2 propagatePose(const Pose2& T_world_platform, const Increment2& increment,
                     Eigen::Matrix3d* J_pose_pose = nullptr,
                     Eigen::Matrix3d* J_pose_increment = nullptr);
 
-/// P_{k+1} = Jx P_k Jx^T + Ju C_inc Ju^T (eq. 3.8), symmetrised. Jx must have the form
-/// propagatePose gives it (identity but for the heading column (-dy, dx, 1), eq. 3.10): the
-/// product is evaluated as the rank-two update that form allows.
+/// P_{k+1} = Jx P_k Jx^T + Ju C_inc Ju^T (eq. 3.8), symmetrised. Jx and Ju must have the forms
+/// propagatePose gives them (Jx: identity but for the heading column (-dy, dx, 1), eq. 3.10;
+/// Ju: last row (0, 0, 1), eq. 3.11): the products are evaluated as the rank-two update and
+/// the 2 x 2 blocks those forms allow.
 Eigen::Matrix3d propagateCovariance(const Eigen::Matrix3d& P, const Eigen::Matrix3d& J_pose_pose,
                                     const Eigen::Matrix3d& J_pose_increment,
                                     const Eigen::Matrix3d& C_increment);
