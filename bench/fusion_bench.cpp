@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "omniloc/estimator/estimator.hpp"
@@ -36,14 +37,18 @@ TrackerGrid flatGrid() {
 }
 
 /// A 60 s circle of R = 1.75 m at 0.3 m/s: odometry, gyro and tracker events in arrival order.
+/// Each kind's samples are kept in their own vector and an event names one of them, so the
+/// benchmark streams about 1.2 MB per pass (mostly the odometry, 144 bytes a sample) rather than
+/// 3.2 MB of mostly empty fat events: a driver hands each sample over once, fresh in cache.
 struct Workload {
   struct Event {
-    enum Kind { kOdometry, kGyro, kTracker } kind;
-    OdometrySample odometry;
-    GyroSample gyro;
-    TrackerSample fix;
+    enum Kind : std::uint32_t { kOdometry, kGyro, kTracker } kind;
+    std::uint32_t index;  ///< into the kind's vector
   };
   std::vector<Event> events;
+  std::vector<OdometrySample> odometry;
+  std::vector<GyroSample> gyro;
+  std::vector<TrackerSample> fixes;
 
   explicit Workload(double delay_s) {
     const Platform platform = thesisPlatform();
@@ -60,14 +65,21 @@ struct Workload {
         s.steer_rad[i] = std::atan2(wheel.y(), wheel.x()) + 0.002 * std::sin(3.0 * t + i);
         s.drive_rad[i] = wheel.norm() * t / platform.modules[i].wheel_radius_m;
       }
-      events.push_back({Event::kGyro, {}, {t, 0.9835 * omega}, {}});
-      events.push_back({Event::kOdometry, s, {}, {}});
+      add(Event::kGyro, gyro, GyroSample{t, 0.9835 * omega});
+      add(Event::kOdometry, odometry, s);
       if (k % kFixEvery == 0 && t >= delay_s) {
         const double a = omega * (t - delay_s);
         const Eigen::Vector2d p(2.5 + 1.75 * std::sin(a), 0.75 + 1.75 * (1.0 - std::cos(a)));
-        events.push_back({Event::kTracker, {}, {}, {t, p}});
+        add(Event::kTracker, fixes, TrackerSample{t, p});
       }
     }
+  }
+
+ private:
+  template <typename Sample>
+  void add(Event::Kind kind, std::vector<Sample>& samples, const Sample& sample) {
+    events.push_back({kind, static_cast<std::uint32_t>(samples.size())});
+    samples.push_back(sample);
   }
 };
 
@@ -78,16 +90,16 @@ FusionSettings settings(double delay_s) {
   return f;
 }
 
-void feed(Estimator& e, const Workload::Event& ev) {
+void feed(Estimator& e, const Workload& w, const Workload::Event& ev) {
   switch (ev.kind) {
     case Workload::Event::kOdometry:
-      e.addOdometry(ev.odometry);
+      e.addOdometry(w.odometry[ev.index]);
       break;
     case Workload::Event::kGyro:
-      e.addGyro(ev.gyro);
+      e.addGyro(w.gyro[ev.index]);
       break;
     case Workload::Event::kTracker:
-      e.addTracker(ev.fix);
+      e.addTracker(w.fixes[ev.index]);
       break;
   }
 }
@@ -100,7 +112,7 @@ void BM_FusionWorkload60s(benchmark::State& state) {
     Estimator e(OdometryModel(thesisPlatform(), KinematicsMethod::kLeastSquares, {}),
                 settings(delay), table, Pose2(2.5, 0.75, 0.0));
     for (const Workload::Event& ev : w.events) {
-      feed(e, ev);
+      feed(e, w, ev);
     }
     benchmark::DoNotOptimize(e.pose());
   }
@@ -126,7 +138,7 @@ void BM_FusionPerEvent(benchmark::State& state) {
                 settings(delay), table, Pose2(2.5, 0.75, 0.0));
     for (const Workload::Event& ev : w.events) {
       const auto start = std::chrono::steady_clock::now();
-      feed(e, ev);
+      feed(e, w, ev);
       const double ns =
           std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start)
               .count();
