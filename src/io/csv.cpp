@@ -66,8 +66,8 @@ bool skippable(const std::string& line) {
 CsvTable readCsv(const std::string& path) {
   std::ifstream in(path);
   if (!in) {
-    throw InputError(path, 0, 0, "", std::filesystem::exists(path) ? "cannot be read"
-                                                                    : "no such file");
+    throw InputError(path, 0, 0, "",
+                     std::filesystem::exists(path) ? "cannot be read" : "no such file");
   }
   CsvTable table;
   table.path = path;
@@ -80,6 +80,7 @@ CsvTable readCsv(const std::string& path) {
     }
     if (table.header.empty()) {
       table.header = splitFields(trim(line));
+      table.header_line = line_number;
       continue;
     }
     const std::vector<std::string> fields = splitFields(trim(line));
@@ -91,9 +92,9 @@ CsvTable readCsv(const std::string& path) {
                            std::to_string(expected) + " fields)");
     }
     if (got > expected) {
-      throw InputError(path, line_number, expected + 1, "",
-                       "row has " + std::to_string(got) + " fields, header has " +
-                           std::to_string(expected));
+      throw InputError(
+          path, line_number, expected + 1, "",
+          "row has " + std::to_string(got) + " fields, header has " + std::to_string(expected));
     }
     std::vector<double> row(expected);
     for (int c = 0; c < expected; ++c) {
@@ -111,16 +112,17 @@ CsvTable readCsv(const std::string& path) {
 void requireHeader(const CsvTable& table, const std::vector<std::string>& expected) {
   for (std::size_t c = 0; c < expected.size(); ++c) {
     if (c >= table.header.size()) {
-      throw InputError(table.path, 1, static_cast<int>(c) + 1, expected[c], "missing column");
+      throw InputError(table.path, table.header_line, static_cast<int>(c) + 1, expected[c],
+                       "missing column");
     }
     if (table.header[c] != expected[c]) {
-      throw InputError(table.path, 1, static_cast<int>(c) + 1, expected[c],
-                       "header has '" + table.header[c] + "' where '" + expected[c] +
-                           "' is expected");
+      throw InputError(
+          table.path, table.header_line, static_cast<int>(c) + 1, expected[c],
+          "header has '" + table.header[c] + "' where '" + expected[c] + "' is expected");
     }
   }
   if (table.header.size() > expected.size()) {
-    throw InputError(table.path, 1, static_cast<int>(expected.size()) + 1,
+    throw InputError(table.path, table.header_line, static_cast<int>(expected.size()) + 1,
                      table.header[expected.size()], "unexpected extra column");
   }
 }

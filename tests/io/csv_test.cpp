@@ -57,6 +57,8 @@ TEST(Csv, ErrorsNameFileLineColumnAndField) {
   expectError("t,a,b\n0,,2\n", 2, 2, "a");                     // empty field
   expectError("t,a\n0,1\n", 1, 3, "b");                        // missing column
   expectError("t,a,c\n0,1,2\n", 1, 3, "b");                    // wrong column
+  expectError("# run 7\n\nt,a,c\n0,1,2\n", 3, 3, "b");         // header after comments
+  expectError("# run 7\nt,a,b,d\n0,1,2,3\n", 2, 4, "d");       // extra column
   expectError("t,a,b\n0,1,2\n0.5,1,2\n0.4,1,2\n", 4, 1, "t");  // time backwards
   expectError("t,a,b\n0,1,2\n0,1,2\n", 3, 1, "t");             // duplicate time
 }

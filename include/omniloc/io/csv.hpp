@@ -11,6 +11,7 @@ namespace omniloc::io {
 struct CsvTable {
   std::string path;
   std::vector<std::string> header;
+  int header_line = 0;  ///< 1-based file line of the header (after any comments and blanks)
   std::vector<std::vector<double>> rows;
   std::vector<int> line_numbers;  ///< 1-based file line of each row
 };
@@ -20,7 +21,7 @@ struct CsvTable {
 /// is not a number.
 CsvTable readCsv(const std::string& path);
 
-/// Throws InputError (line 1) unless the header is exactly `expected`.
+/// Throws InputError (at the header's line) unless the header is exactly `expected`.
 void requireHeader(const CsvTable& table, const std::vector<std::string>& expected);
 
 /// Throws InputError at the first row whose time column does not increase. Rows with a
