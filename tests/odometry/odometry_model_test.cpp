@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <ostream>
+#include <string>
+
 #include "omniloc/odometry/pose_propagation.hpp"
 #include "support/numerical_jacobian.hpp"
 #include "support/odometry_fixtures.hpp"
@@ -13,6 +16,11 @@ namespace {
 class IncrementJacobian : public ::testing::TestWithParam<KinematicsMethod> {};
 
 }  // namespace
+
+/// gtest prints a parameter in test listings; without this it dumps the enum's bytes.
+void PrintTo(KinematicsMethod method, std::ostream* os) {
+  *os << toString(method);
+}
 
 TEST_P(IncrementJacobian, MatchesCentralDifferencesInRolledDistance) {
   const Platform platform = thesisPlatform();
@@ -39,7 +47,10 @@ TEST_P(IncrementJacobian, MatchesCentralDifferencesInRolledDistance) {
 
 INSTANTIATE_TEST_SUITE_P(BothSolutions, IncrementJacobian,
                          ::testing::Values(KinematicsMethod::kLeastSquares,
-                                           KinematicsMethod::kAveraging));
+                                           KinematicsMethod::kAveraging),
+                         [](const ::testing::TestParamInfo<KinematicsMethod>& param_info) {
+                           return std::string(toString(param_info.param));
+                         });
 
 TEST(OdometryModel, AveragingCovarianceOfAStraightStepIsEquation312) {
   // One straight step of ds on the rectangle: var(dPx) = Vo ds / 4, var(dpsi) = Vo ds /(16 w^2)

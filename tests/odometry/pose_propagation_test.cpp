@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <ostream>
+#include <string>
 
 #include "support/numerical_jacobian.hpp"
 
@@ -15,9 +17,15 @@ Eigen::Vector3d stateDifference(const Pose2& a, const Pose2& b) {
 }
 
 struct Case {
+  const char* name;  ///< the test's name suffix
   Pose2 pose;
   Increment2 increment;
 };
+
+/// gtest prints a parameter in test listings; without this it dumps the struct's bytes.
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name;
+}
 
 class PosePropagationJacobians : public ::testing::TestWithParam<Case> {};
 
@@ -43,12 +51,15 @@ TEST_P(PosePropagationJacobians, MatchCentralDifferences) {
 
 INSTANTIATE_TEST_SUITE_P(
     HardCases, PosePropagationJacobians,
-    ::testing::Values(Case{Pose2(1.0, 2.0, 0.3), Increment2{0.01, 0.002, 0.004}},
-                      Case{Pose2(0.0, 0.0, 0.0), Increment2{0.01, 0.0, 0.0}},      // straight
-                      Case{Pose2(-1.0, 0.5, 3.1), Increment2{0.02, -0.01, 0.08}},  // through pi
-                      Case{Pose2(0.2, 0.1, -2.0), Increment2{0.0, 0.0, 0.5}},      // rotation
-                      Case{Pose2(0.0, 0.0, 1.0), Increment2{0.3, 0.1, 1e-9}},      // tiny turn
-                      Case{Pose2(0.0, 0.0, 1.0), Increment2{0.5, -0.2, 2.5}}));    // large turn
+    ::testing::Values(Case{"general", Pose2(1.0, 2.0, 0.3), Increment2{0.01, 0.002, 0.004}},
+                      Case{"straight", Pose2(0.0, 0.0, 0.0), Increment2{0.01, 0.0, 0.0}},
+                      Case{"through_pi", Pose2(-1.0, 0.5, 3.1), Increment2{0.02, -0.01, 0.08}},
+                      Case{"rotation", Pose2(0.2, 0.1, -2.0), Increment2{0.0, 0.0, 0.5}},
+                      Case{"tiny_turn", Pose2(0.0, 0.0, 1.0), Increment2{0.3, 0.1, 1e-9}},
+                      Case{"large_turn", Pose2(0.0, 0.0, 1.0), Increment2{0.5, -0.2, 2.5}}),
+    [](const ::testing::TestParamInfo<Case>& param_info) {
+      return std::string(param_info.param.name);
+    });
 
 TEST(PosePropagation, IntegratesACircleExactly) {
   // 100 equal constant-curvature steps round a 1 m circle end at the start (eqs. 2.8-2.9 are
