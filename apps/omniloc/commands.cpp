@@ -202,7 +202,8 @@ void printCounters(const EstimateResult& result, const std::string& out) {
                       ? "(measured over " + io::formatNumber(c.standstill_s) +
                             " s of standstill, std " +
                             io::formatNumber(radToDeg(c.drift_std_radps) * 3600.0) + " deg/h)"
-                      : std::string("(configured)"))
+                      : "(configured, std " +
+                            io::formatNumber(radToDeg(c.drift_std_radps) * 3600.0) + " deg/h)")
               << ", " << c.odometry_heading_from_gyro
               << " intervals with the heading from the gyro alone"
               << " (wheels fighting)";
@@ -351,13 +352,12 @@ int runEvaluate(const EvaluateOptions& o) {
 int runExportTum(const ExportOptions& o) {
   return guarded([&] {
     const io::CsvTable table = io::readCsv(o.input);
-    io::requireHeader(
-        io::CsvTable{table.path,
-                     {table.header.begin(),
-                      table.header.begin() + std::min<std::size_t>(4, table.header.size())},
-                     {},
-                     {}},
-        {"t", "x", "y", "psi"});
+    io::CsvTable leading_columns;  // the pose columns; covariance columns may follow
+    leading_columns.path = table.path;
+    leading_columns.header_line = table.header_line;
+    leading_columns.header.assign(
+        table.header.begin(), table.header.begin() + std::min<std::size_t>(4, table.header.size()));
+    io::requireHeader(leading_columns, {"t", "x", "y", "psi"});
     std::vector<TimedPose> poses;
     for (const std::vector<double>& row : table.rows) {
       poses.push_back({row[0], Pose2(row[1], row[2], row[3])});

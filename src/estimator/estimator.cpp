@@ -1,6 +1,7 @@
 #include "omniloc/estimator/estimator.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "omniloc/filters/dead_reckoning_filter.hpp"
 
@@ -40,7 +41,14 @@ Estimator::Estimator(const OdometryModel& model, const FusionSettings& settings,
               initial_covariance),
       drift_radps_(settings.gyro.drift_radps),
       yaw_rate_(settings.gyro) {
+  const double drift_std = settings.gyro.drift_std_radps;
+  if (!(std::isfinite(drift_std) && drift_std >= 0.0)) {
+    throw std::invalid_argument("estimator: gyro drift std must be finite and >= 0");
+  }
+  // The configured drift's error, until (and unless) a standstill measures the drift.
+  filter_.setDriftErrorVariance(drift_std * drift_std);
   counters_.drift_radps = drift_radps_;
+  counters_.drift_std_radps = drift_std;
 }
 
 void Estimator::noteTime(double t_s) {

@@ -400,10 +400,11 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   EstimatorConfig config;
   FusionSettings& f = config.fusion;
   const MapReader gyro = r.map("gyro");
-  gyro.requireOnly({"scale", "drift", "time_variance", "rate_variance", "drift_from_standstill",
-                    "min_standstill", "max_wait"});
+  gyro.requireOnly({"scale", "drift", "drift_std", "time_variance", "rate_variance",
+                    "drift_from_standstill", "min_standstill", "max_wait"});
   gyro.read("scale", f.gyro.scale);
   gyro.read("drift", f.gyro.drift_radps);
+  gyro.read("drift_std", f.gyro.drift_std_radps);
   gyro.read("time_variance", f.gyro.time_variance_rad2_per_s);
   gyro.read("rate_variance", f.gyro.rate_variance_rad2_per_rad);
   gyro.read("drift_from_standstill", f.drift_from_standstill);
@@ -412,6 +413,9 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   if (!(f.gyro.scale > 0.0) || f.gyro.time_variance_rad2_per_s < 0.0 ||
       f.gyro.rate_variance_rad2_per_rad < 0.0) {
     throw ConfigError(source, "gyro", "scale must be > 0 and variances >= 0");
+  }
+  if (!(f.gyro.drift_std_radps >= 0.0)) {
+    throw ConfigError(source, "gyro.drift_std", "must be >= 0 [rad/s]");
   }
   const MapReader tracker = r.map("tracker");
   tracker.requireOnly({"delay", "delay_compensation", "rate", "systematic_std", "uncalibrated_std",

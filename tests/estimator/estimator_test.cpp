@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
+#include <stdexcept>
 
 #include "omniloc/experiments/run_pipeline.hpp"
 #include "omniloc/geometry/angle.hpp"
@@ -218,6 +220,62 @@ TEST(Estimator, HeadingStaysConsistentWithTheDriftsOwnError) {
   }
   EXPECT_GT(sum, testing::chiSquareQuantile(kSeeds, -testing::kZ999));
   EXPECT_LT(sum, testing::chiSquareQuantile(kSeeds, testing::kZ999));
+}
+
+/// Without a standstill measurement the configured drift is used, and it is off by some error. Here
+/// the error is drawn per seed from N(0, sigma^2) and gyro.drift_std says sigma: on a 20 s straight
+/// it makes a heading error of about sigma * 20 s = 0.01 rad, twice the gyro noise's own 0.0044,
+/// so the final heading NEES over the seeds must lie in the two-sided 99.9 % chi-square band of
+/// `seeds` dof only when the filter carries it. Measured: 0.91 per seed; taken as exact, 4.3.
+TEST(Estimator, ConfiguredDriftStdKeepsTheHeadingConsistent) {
+  constexpr int kSeeds = 100;
+  constexpr double kSigma = 5e-4;  // [rad/s]
+  std::mt19937_64 draw(99);
+  std::normal_distribution<double> error(0.0, kSigma);
+  double with_std = 0.0;
+  double exact = 0.0;
+  for (int s = 0; s < kSeeds; ++s) {
+    ScenarioSpec spec;
+    spec.kind = "straight";
+    spec.length_m = 4.0;
+    spec.speed_mps = 0.2;
+    SimulatorConfig config;
+    config.seed = 4000 + s;
+    config.noise = NoiseLevel::kRandom;
+    config.simulate_gyro = true;
+    FusedRun run{simulateScenario(spec, config), {}};
+    run.samples = {run.files.run.odometry, run.files.gyro, {}};
+    EstimateOptions options;
+    options.initial_pose = run.files.info.initial_pose;
+    options.fusion.use_gyro = true;
+    options.fusion.use_tracker = false;
+    options.fusion.drift_from_standstill = false;
+    options.fusion.gyro.drift_radps = GyroTruth{}.drift_radps + error(draw);
+    const double truth = run.files.run.groundtruth.back().T_world_platform.heading();
+    const auto headingNees = [&](double drift_std) {
+      options.fusion.gyro.drift_std_radps = drift_std;
+      const EstimateResult result =
+          estimateRun(run.files.info.platform, run.samples, std::nullopt, options);
+      EXPECT_FALSE(result.counters.drift_measured);
+      EXPECT_EQ(result.counters.drift_std_radps, drift_std);
+      const EstimateRow& last = result.rows.back();
+      const double e = angleDifference(truth, last.T_world_platform.heading());
+      return e * e / last.covariance(2, 2);
+    };
+    with_std += headingNees(kSigma);
+    exact += headingNees(0.0);
+  }
+  EXPECT_GT(with_std, testing::chiSquareQuantile(kSeeds, -testing::kZ999));
+  EXPECT_LT(with_std, testing::chiSquareQuantile(kSeeds, testing::kZ999));
+  EXPECT_GT(exact, testing::chiSquareQuantile(kSeeds, testing::kZ999));  // the test can fail
+}
+
+TEST(Estimator, RejectsANegativeDriftStd) {
+  FusionSettings settings;
+  settings.gyro.drift_std_radps = -1e-4;
+  EXPECT_THROW(Estimator(OdometryModel(thesisPlatform(), KinematicsMethod::kLeastSquares, {}),
+                         settings, std::nullopt, Pose2()),
+               std::invalid_argument);
 }
 
 }  // namespace omniloc

@@ -84,6 +84,10 @@ TEST(YamlConfig, EstimatorConfig) {
   EXPECT_THROW(estimatorConfigFromYaml(YAML::Load("initial_pose: [1, 2]"), "e"), ConfigError);
   EXPECT_THROW(estimatorConfigFromYaml(YAML::Load("odometry: {max_misalignment: -1}"), "e"),
                ConfigError);
+  EXPECT_EQ(estimatorConfigFromYaml(YAML::Load("gyro: {drift: 1e-3, drift_std: 2e-4}"), "e")
+                .fusion.gyro.drift_std_radps,
+            2e-4);
+  EXPECT_THROW(estimatorConfigFromYaml(YAML::Load("gyro: {drift_std: -1e-4}"), "e"), ConfigError);
 }
 
 TEST(YamlConfig, DistortionSourcesFromSeedFixedOrListed) {

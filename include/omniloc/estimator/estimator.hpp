@@ -78,9 +78,10 @@ struct EstimatorCounters {
   GyroCounters gyro;
   TrackerCounters tracker;
   bool drift_measured = false;
-  double drift_radps = 0.0;      ///< in use
-  double standstill_s = 0.0;     ///< standstill the drift was measured over
-  double drift_std_radps = 0.0;  ///< std of the measured drift, sqrt(Vdot_g / standstill_s)
+  double drift_radps = 0.0;   ///< in use
+  double standstill_s = 0.0;  ///< standstill the drift was measured over
+  /// Std of the drift in use: sqrt(Vdot_g / standstill_s) when measured, else gyro.drift_std.
+  double drift_std_radps = 0.0;
 };
 
 enum class TrackerOutcome : std::uint8_t {

@@ -12,8 +12,12 @@ struct GyroSample {
 
 /// dpsi_g = Kg dpsi + drift dt + noise (3.15), var(noise) = Vdot_g dt + Vbar_g |dpsi| (3.16).
 struct GyroParameters {
-  double scale = 0.9835;                       ///< Kg; the correction factor is 1/Kg
-  double drift_radps = 0.0;                    ///< used when no standstill measures it
+  double scale = 0.9835;     ///< Kg; the correction factor is 1/Kg
+  double drift_radps = 0.0;  ///< used when no standstill measures it
+  /// Std of drift_radps's own error [rad/s] (a drift taken from a data sheet or an earlier run
+  /// is off by some amount): the filter carries it as the drift-error state's variance, so the
+  /// heading uncertainty grows with t^2. 0: the configured drift is exact.
+  double drift_std_radps = 0.0;
   double time_variance_rad2_per_s = 9.475e-7;  ///< Vdot_g
   double rate_variance_rad2_per_rad = 5e-4;    ///< Vbar_g
 };
