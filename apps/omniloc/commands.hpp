@@ -45,6 +45,10 @@ struct ReportOptions {
   std::string out = "omniloc-report";
   bool quick = false;
   int runs = 10;
+  /// Which simulated runs of Table 2.1 to write under OUT/runs: "first" of each case (the one
+  /// plotted, about 9 MB), "all" (about 90 MB) or "none". Each holds its run.yaml, so any run
+  /// can be simulated again.
+  std::string keep_runs = "first";
 };
 
 struct ExportOptions {

@@ -14,7 +14,8 @@ int g_status = 0;  // set by the subcommand that ran
 
 void addSimulate(CLI::App& app, SimulateOptions& o) {
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate the platform and write a run directory");
-  cmd->add_option("--scenario", o.scenario, "straight | circle | figure8 | standstill | grid-survey")
+  cmd->add_option("--scenario", o.scenario,
+                  "straight | circle | figure8 | standstill | grid-survey")
       ->capture_default_str();
   cmd->add_option("--length", o.length, "straight: length [m] (default 4)");
   cmd->add_option("--radius", o.radius, "circle, figure8: radius [m] (default 1)");
@@ -46,7 +47,8 @@ void addEstimate(CLI::App& app, EstimateCliOptions& o) {
   cmd->add_option("--config", o.config,
                   "estimator YAML (docs/configuration.md); repeatable, merged in order");
   cmd->add_option("--initial-pose", o.initial_pose, "X,Y,PSI [m, m, rad] (default: run.yaml)");
-  cmd->add_option("--tracker-rate", o.tracker_rate, "use at most this many tracker fixes per second");
+  cmd->add_option("--tracker-rate", o.tracker_rate,
+                  "use at most this many tracker fixes per second");
   cmd->add_flag("--no-delay-compensation", o.no_delay_compensation,
                 "use tracker fixes as if measured on arrival (as the thesis did)");
   cmd->add_flag("--strict", o.strict, "treat a non-finite reading as an error");
@@ -56,7 +58,8 @@ void addEstimate(CLI::App& app, EstimateCliOptions& o) {
 }
 
 void addEvaluate(CLI::App& app, EvaluateOptions& o) {
-  CLI::App* cmd = app.add_subcommand("evaluate", "Score an estimate against the run's ground truth");
+  CLI::App* cmd =
+      app.add_subcommand("evaluate", "Score an estimate against the run's ground truth");
   cmd->add_option("run_dir", o.run_dir, "run directory with groundtruth.csv")->required();
   cmd->add_option("estimate", o.estimate, "estimate file (CSV)")->required();
   cmd->add_flag("--json", o.json, "print one JSON object");
@@ -68,6 +71,10 @@ void addReport(CLI::App& app, ReportOptions& o) {
   cmd->add_option("--out", o.out, "output folder")->capture_default_str();
   cmd->add_flag("--quick", o.quick, "3 runs per case instead of 10");
   cmd->add_option("--runs", o.runs, "runs per case")->capture_default_str();
+  cmd->add_option("--keep-runs", o.keep_runs,
+                  "simulated runs written to OUT/runs: first (of each case) | all | none")
+      ->check(CLI::IsMember({"first", "all", "none"}))
+      ->capture_default_str();
   cmd->callback([&o] { g_status = runReport(o); });
 }
 
@@ -82,15 +89,20 @@ void addCalibrate(CLI::App& app, CalibrateOptions& o) {
       ->required();
   cmd->add_option("--report", o.report, "also write the report as Markdown");
   cmd->add_flag("--json", o.json, "print one JSON object instead of the report");
-  cmd->add_option("--config", o.config, "estimator YAML with known parameters (gyro-noise: Vdot_g)");
+  cmd->add_option("--config", o.config,
+                  "estimator YAML with known parameters (gyro-noise: Vdot_g)");
   cmd->add_option("--kinematics", o.kinematics, "odometry: lsq | averaging (default as estimate)");
   cmd->add_option("--model", o.model,
                   "odometry: write the independent (thesis) or the correlated wheel model")
       ->capture_default_str();
-  cmd->add_option("--segment", o.segment_s, "gyro-static: segment length [s]")->capture_default_str();
-  cmd->add_option("--warmup", o.warmup_s, "gyro-static: warm-up to discard [s]")->capture_default_str();
-  cmd->add_option("--delay-min", o.delay_min_s, "tracker-delay: search from [s]")->capture_default_str();
-  cmd->add_option("--delay-max", o.delay_max_s, "tracker-delay: search to [s]")->capture_default_str();
+  cmd->add_option("--segment", o.segment_s, "gyro-static: segment length [s]")
+      ->capture_default_str();
+  cmd->add_option("--warmup", o.warmup_s, "gyro-static: warm-up to discard [s]")
+      ->capture_default_str();
+  cmd->add_option("--delay-min", o.delay_min_s, "tracker-delay: search from [s]")
+      ->capture_default_str();
+  cmd->add_option("--delay-max", o.delay_max_s, "tracker-delay: search to [s]")
+      ->capture_default_str();
   cmd->callback([&o] { g_status = runCalibrate(o); });
 }
 

@@ -311,7 +311,10 @@ std::string svgRatePlot(const std::vector<TrackerRatePoint>& fig) {
 int runReport(const ReportOptions& o) {
   try {
     const fs::path out(o.out);
-    fs::create_directories(out / "runs");
+    fs::create_directories(out);
+    if (o.keep_runs != "none") {
+      fs::create_directories(out / "runs");
+    }
     Table21Options options;
     options.runs = o.quick ? 3 : o.runs;
     if (options.runs < 1) {
@@ -321,16 +324,21 @@ int runReport(const ReportOptions& o) {
     options.on_run =
         [&](const Table21Case& c, int run, const SimulatedRunFiles& files,
             const std::vector<std::pair<KinematicsMethod, EstimateResult>>& estimates) {
+          const bool keep = o.keep_runs == "all" || (o.keep_runs == "first" && run == 0);
           const fs::path dir = out / "runs" / (caseSlug(c) + "-" + std::to_string(run + 1));
-          writeRunDirectory(dir.string(), files);
+          if (keep) {
+            writeRunDirectory(dir.string(), files);
+          }
           PlotTracks tracks;
           for (const TimedPose& p : files.run.groundtruth) {
             tracks.truth.push_back(p.T_world_platform.translation());
           }
           for (const auto& [method, result] : estimates) {
-            io::writeEstimate(
-                (dir / ("estimate_" + std::string(toString(method)) + ".csv")).string(),
-                result.rows);
+            if (keep) {
+              io::writeEstimate(
+                  (dir / ("estimate_" + std::string(toString(method)) + ".csv")).string(),
+                  result.rows);
+            }
             auto& pts = tracks.estimates[std::string(toString(method))];
             for (const EstimateRow& r : result.rows) {
               pts.push_back(r.T_world_platform.translation());
@@ -340,8 +348,11 @@ int runReport(const ReportOptions& o) {
             plots += svgPlot(c.label + (c.ccw ? " ccw" : " cw"), tracks);
           }
         };
-    std::cerr << "omniloc report: Table 2.1, " << options.runs << " runs per case, writing runs to "
-              << (out / "runs").string() << "\n";
+    std::cerr << "omniloc report: Table 2.1, " << options.runs << " runs per case"
+              << (o.keep_runs == "none" ? std::string(", no runs written")
+                                        : ", writing " + o.keep_runs + " runs of each case to " +
+                                              (out / "runs").string())
+              << "\n";
     const std::vector<Table21Row> rows = runTable21(options);
     std::ostringstream table;
     printTable(rows, table);

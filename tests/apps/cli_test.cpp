@@ -1,6 +1,7 @@
 // The omniloc CLI driven as a user would: simulate, estimate, evaluate, bad input.
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
@@ -8,7 +9,6 @@
 #include <fstream>
 #include <memory>
 #include <sstream>
-#include <sys/wait.h>
 
 namespace {
 
@@ -102,11 +102,12 @@ TEST(Cli, CalibrateWritesConfigsThatEstimateReads) {
   std::string runs;
   for (int s = 1; s <= 6; ++s) {
     const std::string run_dir = (dir / ("r" + std::to_string(s))).string();
-    ASSERT_EQ(run("simulate --scenario circle --radius 1 --wheels awc --noise random --sensors "
-                  "odometry,gyro,tracker --seed " + std::to_string(s) + " --direction " +
-                  (s % 2 ? "ccw" : "cw") + " --out " + run_dir)
-                  .status,
-              0);
+    ASSERT_EQ(
+        run("simulate --scenario circle --radius 1 --wheels awc --noise random --sensors "
+            "odometry,gyro,tracker --seed " +
+            std::to_string(s) + " --direction " + (s % 2 ? "ccw" : "cw") + " --out " + run_dir)
+            .status,
+        0);
     runs += " " + run_dir;
   }
   const std::string odo = (dir / "odometry.yaml").string();
@@ -122,7 +123,8 @@ TEST(Cli, CalibrateWritesConfigsThatEstimateReads) {
   const std::string noise = (dir / "noise.yaml").string();
   ASSERT_EQ(run("calibrate gyro-noise" + runs + " --json --out " + noise).status, 0);
   const std::string delay = (dir / "delay.yaml").string();
-  const Result d = run("calibrate tracker-delay " + (dir / "r1").string() + " --json --out " + delay);
+  const Result d =
+      run("calibrate tracker-delay " + (dir / "r1").string() + " --json --out " + delay);
   ASSERT_EQ(d.status, 0) << d.output;
   // The lab's survey of the same tracker (random errors: noise, no distortion).
   ASSERT_EQ(run("simulate --scenario grid-survey --noise random --out " + (dir / "survey").string())
@@ -134,9 +136,9 @@ TEST(Cli, CalibrateWritesConfigsThatEstimateReads) {
   EXPECT_NE(t.output.find("\"rms_corrected\""), std::string::npos);
   // Every file at once, merged, into an estimate.
   const std::string est = (dir / "e.csv").string();
-  const Result e = run("estimate " + (dir / "r2").string() + " --config " + odo + " --config " +
-                       scale + " --config " + noise + " --config " + delay + " --config " + table +
-                       " --out " + est);
+  const Result e =
+      run("estimate " + (dir / "r2").string() + " --config " + odo + " --config " + scale +
+          " --config " + noise + " --config " + delay + " --config " + table + " --out " + est);
   ASSERT_EQ(e.status, 0) << e.output;
   const auto rmse = [&](const std::string& estimate) {
     const Result j = run("evaluate " + (dir / "r2").string() + " " + estimate + " --json");
@@ -152,19 +154,23 @@ TEST(Cli, CalibrationInputsThatCannotSupportAnEstimateAreErrors) {
   const fs::path dir = scratch("calibrate_bad");
   const std::string one = (dir / "one").string();
   ASSERT_EQ(run("simulate --scenario straight --noise random --out " + one).status, 0);
-  const Result single = run("calibrate odometry " + one + " " + one + "_missing --out " +
-                            (dir / "x.yaml").string());
+  const Result single =
+      run("calibrate odometry " + one + " " + one + "_missing --out " + (dir / "x.yaml").string());
   EXPECT_NE(single.status, 0);
   const Result r1 = run("calibrate odometry " + one + " --out " + (dir / "x.yaml").string());
   EXPECT_NE(r1.status, 0);
   EXPECT_NE(r1.output.find("at least 2"), std::string::npos) << r1.output;
   const std::string still = (dir / "still").string();
-  ASSERT_EQ(run("simulate --scenario standstill --duration 600 --sensors gyro --out " + still).status, 0);
-  const Result short_log = run("calibrate gyro-static " + still + " --out " + (dir / "g.yaml").string());
+  ASSERT_EQ(
+      run("simulate --scenario standstill --duration 600 --sensors gyro --out " + still).status, 0);
+  const Result short_log =
+      run("calibrate gyro-static " + still + " --out " + (dir / "g.yaml").string());
   EXPECT_NE(short_log.status, 0);
   EXPECT_NE(short_log.output.find("segment"), std::string::npos) << short_log.output;
   const std::string survey = (dir / "survey").string();
-  ASSERT_EQ(run("simulate --scenario grid-survey --set tracker.survey_duration=1 --out " + survey).status, 0);
+  ASSERT_EQ(
+      run("simulate --scenario grid-survey --set tracker.survey_duration=1 --out " + survey).status,
+      0);
   {
     // Drop every reading of one grid point.
     std::ifstream in(survey + "/survey.csv");
@@ -189,11 +195,13 @@ TEST(Cli, SimulateEstimateEvaluateNoiseFreeCircle) {
   const fs::path dir = scratch("circle");
   const fs::path runDir = dir / "run";
   ASSERT_EQ(run("simulate --scenario circle --radius 1 --wheels awc --noise none --out " +
-                runDir.string()).status, 0);
+                runDir.string())
+                .status,
+            0);
   for (const char* k : {"lsq", "averaging"}) {
     const fs::path est = dir / (std::string(k) + ".csv");
-    const Result e = run("estimate " + runDir.string() + " --kinematics " + k + " --out " +
-                         est.string());
+    const Result e =
+        run("estimate " + runDir.string() + " --kinematics " + k + " --out " + est.string());
     ASSERT_EQ(e.status, 0) << e.output;
     const Result j = run("evaluate " + runDir.string() + " " + est.string() + " --json");
     ASSERT_EQ(j.status, 0) << j.output;
@@ -204,8 +212,9 @@ TEST(Cli, SimulateEstimateEvaluateNoiseFreeCircle) {
     jsonValue(j.output, "rmse_heading");
     jsonValue(j.output, "nees_mean");
   }
-  ASSERT_EQ(run("estimate " + runDir.string() + " --format tum --out " + (dir / "e.tum").string())
-                .status, 0);
+  ASSERT_EQ(
+      run("estimate " + runDir.string() + " --format tum --out " + (dir / "e.tum").string()).status,
+      0);
   std::ifstream tum(dir / "e.tum");
   std::string header;
   std::getline(tum, header);
@@ -214,14 +223,17 @@ TEST(Cli, SimulateEstimateEvaluateNoiseFreeCircle) {
 
 TEST(Cli, SetOverridesATrueParameterAndUnknownPathsFail) {
   const fs::path dir = scratch("set");
-  EXPECT_EQ(run("simulate --scenario straight --length 1 --set odometry.variance_basis=2e-4 --out " +
-                (dir / "a").string()).status, 0);
+  EXPECT_EQ(
+      run("simulate --scenario straight --length 1 --set odometry.variance_basis=2e-4 --out " +
+          (dir / "a").string())
+          .status,
+      0);
   std::ifstream yaml(dir / "a" / "run.yaml");
   std::stringstream text;
   text << yaml.rdbuf();
   EXPECT_NE(text.str().find("variance_basis: 0.0002"), std::string::npos) << text.str();
-  const Result bad = run("simulate --scenario straight --set odometry.varianse=2 --out " +
-                         (dir / "b").string());
+  const Result bad =
+      run("simulate --scenario straight --set odometry.varianse=2 --out " + (dir / "b").string());
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.output.find("odometry.varianse"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(dir / "b" / "odometry.csv"));
@@ -262,8 +274,8 @@ TEST(Cli, NonFiniteSampleIsCountedOrWithStrictAnError) {
   std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(content.find("nan"), std::string::npos);
 
-  const Result strict = run("estimate " + runDir.string() + " --strict --out " +
-                            (dir / "strict.csv").string());
+  const Result strict =
+      run("estimate " + runDir.string() + " --strict --out " + (dir / "strict.csv").string());
   EXPECT_NE(strict.status, 0);
   EXPECT_NE(strict.output.find("odometry.csv:6:2"), std::string::npos) << strict.output;
   EXPECT_FALSE(fs::exists(dir / "strict.csv"));
@@ -277,6 +289,24 @@ TEST(Cli, EverySubcommandHasHelp) {
   }
 }
 
+TEST(Cli, ReportKeepsTheRunsAskedFor) {
+  const fs::path dir = scratch("report");
+  ASSERT_EQ(run("report --quick --keep-runs none --out " + (dir / "none").string()).status, 0);
+  EXPECT_TRUE(fs::exists(dir / "none" / "index.html"));
+  EXPECT_TRUE(fs::exists(dir / "none" / "results.json"));
+  EXPECT_FALSE(fs::exists(dir / "none" / "runs"));
+  ASSERT_EQ(run("report --quick --out " + (dir / "first").string()).status, 0);
+  int kept = 0;
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir / "first" / "runs")) {
+    EXPECT_TRUE(fs::exists(entry.path() / "run.yaml")) << entry.path();
+    EXPECT_EQ(entry.path().filename().string().substr(entry.path().filename().string().size() - 2),
+              "-1");  // the first run of its case
+    ++kept;
+  }
+  EXPECT_EQ(kept, 4);  // Table 2.1's four cases
+  EXPECT_NE(run("report --keep-runs some --out " + (dir / "bad").string()).status, 0);
+}
+
 TEST(Cli, UnsupportedSensorIsAClearError) {
   const Result r = run("simulate --sensors odometry,sonar --out " + scratch("sonar").string());
   EXPECT_NE(r.status, 0);
@@ -285,15 +315,15 @@ TEST(Cli, UnsupportedSensorIsAClearError) {
 
 TEST(Cli, SimulatesADifferentialDriveFromAPreset) {
   const fs::path dir = scratch("diff");
-  {
-    std::ofstream(dir / "sim.yaml") << "platform: {preset: differential, half_track: 0.25}\n";
-  }
-  const Result s = run("simulate --scenario circle --radius 1 --config " + (dir / "sim.yaml").string() +
-                       " --noise none --out " + (dir / "run").string());
+  { std::ofstream(dir / "sim.yaml") << "platform: {preset: differential, half_track: 0.25}\n"; }
+  const Result s =
+      run("simulate --scenario circle --radius 1 --config " + (dir / "sim.yaml").string() +
+          " --noise none --out " + (dir / "run").string());
   ASSERT_EQ(s.status, 0) << s.output;
   const Result e = run("estimate " + (dir / "run").string() + " --out " + (dir / "e.csv").string());
   ASSERT_EQ(e.status, 0) << e.output;
   EXPECT_NE(e.output.find("kinematics lsq"), std::string::npos) << e.output;
-  const Result j = run("evaluate " + (dir / "run").string() + " " + (dir / "e.csv").string() + " --json");
+  const Result j =
+      run("evaluate " + (dir / "run").string() + " " + (dir / "e.csv").string() + " --json");
   EXPECT_LT(std::abs(jsonValue(j.output, "e_long")), 1e-6) << j.output;
 }
