@@ -80,11 +80,11 @@ void TrackerGrid::validate() const {
 
 namespace {
 
-/// Square of the interpolation residual's shape in a cell hx x hy at cell coordinates (s, t).
-double interpolationShape2(double hx, double hy, double s, double t) {
-  const double ex = hx * hx * s * (1.0 - s);
-  const double ey = hy * hy * t * (1.0 - t);
-  return ex * ex + ey * ey;
+/// Square of the interpolation residual's shape at cell coordinates (s, t), 1 at the centre.
+double interpolationShape2(double s, double t) {
+  const double ex = s * (1.0 - s);
+  const double ey = t * (1.0 - t);
+  return (ex * ex + ey * ey) / 0.125;
 }
 
 /// Second derivative of the points value(k) at coordinates x[k], k = 0 .. n-1, written to
@@ -129,14 +129,6 @@ TrackerCalibration::TrackerCalibration(TrackerGrid grid, double systematic_std_m
       boxes_.push_back(box);
     }
   }
-  double sum = 0.0;
-  for (int j = 0; j + 1 < grid_.ny(); ++j) {
-    for (int i = 0; i + 1 < grid_.nx(); ++i) {
-      sum += interpolationShape2(grid_.xs[i + 1] - grid_.xs[i], grid_.ys[j + 1] - grid_.ys[j], 0.5,
-                                 0.5);
-    }
-  }
-  mean_centre_shape_ = sum / static_cast<double>(boxes_.size());
   const int nx = grid_.nx();
   curvature_xx_.resize(grid_.measured.size());
   curvature_yy_.resize(grid_.measured.size());
@@ -210,9 +202,9 @@ double TrackerCalibration::systematicStdAt(int i, int j, double s, double t) con
   if (options_.residual_shape == ResidualShape::kUniform) {
     return systematic_std_m_;
   }
-  const double g =
-      interpolationShape2(grid_.xs[i + 1] - grid_.xs[i], grid_.ys[j + 1] - grid_.ys[j], s, t);
-  return systematic_std_m_ * std::sqrt(g / mean_centre_shape_);
+  (void)i;  // the same at every cell's centre: see ResidualShape::kInterpolation
+  (void)j;
+  return systematic_std_m_ * std::sqrt(interpolationShape2(s, t));
 }
 
 TrackerCalibration::CellSolution TrackerCalibration::invertCellMap(int i, int j,

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 
 #include "omniloc/calibration/tracker_survey_calibration.hpp"
 #include "omniloc/sim/sensor_simulation.hpp"
@@ -114,12 +115,54 @@ TEST(TrackerCalibration, ResidualStdVanishesAtSurveyPointsAndIsTheGivenStdAtCell
     }
   }
   EXPECT_NEAR(std::sqrt(sum2 / n), std_m, 1e-5 * std_m);  // the centres found by inversion
-  // A 1 m cell's centre has 16 times the shape of a 0.5 m cell's (h^2 per axis).
+  // Every cell's centre has the same std, whatever the cell's size; mid-edge it is sqrt(1/2)
+  // of that ((1/4)^2 of one axis against (1/4)^2 + (1/4)^2).
   const auto inner = table.correct(field.apply({2.0, 2.0}));
   const auto corner = table.correct(field.apply({0.25, 0.25}));
-  EXPECT_NEAR(inner->systematic_std_m / corner->systematic_std_m, 4.0, 1e-4);
+  EXPECT_NEAR(inner->systematic_std_m / corner->systematic_std_m, 1.0, 1e-4);
+  EXPECT_NEAR(table.correct(field.apply({2.0, 1.5}))->systematic_std_m, std_m * std::sqrt(0.5),
+              1e-4 * std_m);
   const TrackerCalibration uniform(gridThrough(field, 0.003), std_m, {ResidualShape::kUniform});
   EXPECT_DOUBLE_EQ(uniform.correct(field.apply({0.5, 0.5}))->systematic_std_m, std_m);
+}
+
+TEST(TrackerCalibration, ResidualStdFitsSmallAndLargeCellsAlike) {
+  // The thesis's grid has 0.5 m cells along the walls and 1 m cells inside. Interpolation
+  // error grows with h^2 in a field of even curvature, but a lab's metal sits in its walls,
+  // where the field bends most: over simulated labs the tables' actual residual at the cell
+  // centres is about the same in both kinds of cell (0.16-0.29 mm with the curvature
+  // correction), and an h^2 scaling claimed twice the variance inside and half along the
+  // walls. Required: the mean of e^2 / sigma^2 at the centres within a factor 2 of 1 for
+  // each kind (measured over 60 labs: 0.71 inside, 1.24 along the walls).
+  double inner = 0.0;
+  double outer = 0.0;
+  int inner_n = 0;
+  int outer_n = 0;
+  const std::vector<double> axis = thesisGridAxis();
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+    SimulatorConfig config;
+    config.seed = seed;
+    config.tracker.distortion.sources = randomDistortionSources(seed);  // lab `seed`
+    config.tracker.distortion.sources_from_seed = false;
+    const TrackerSurveyCalibration cal = calibrateSimulatedSurvey(config);
+    const TrackerCalibration table = tableFromSurvey(cal);
+    for (std::size_t i = 0; i + 1 < axis.size(); ++i) {
+      for (std::size_t j = 0; j + 1 < axis.size(); ++j) {
+        const Eigen::Vector2d c(0.5 * (axis[i] + axis[i + 1]), 0.5 * (axis[j] + axis[j + 1]));
+        const auto fix = table.correct(config.tracker.distortion.apply(c));
+        ASSERT_TRUE(fix.has_value());
+        const double ratio = (fix->p_world - c).squaredNorm() / 2.0 /
+                             (fix->systematic_std_m * fix->systematic_std_m);
+        const bool wall = i == 0 || j == 0 || i + 2 == axis.size() || j + 2 == axis.size();
+        (wall ? outer : inner) += ratio;
+        ++(wall ? outer_n : inner_n);
+      }
+    }
+  }
+  EXPECT_GT(inner / inner_n, 0.5);
+  EXPECT_LT(inner / inner_n, 2.0);
+  EXPECT_GT(outer / outer_n, 0.5);
+  EXPECT_LT(outer / outer_n, 2.0);
 }
 
 TEST(TrackerCalibration, SurveyMeansOwnErrorIsPartOfTheResidual) {
@@ -135,10 +178,8 @@ TEST(TrackerCalibration, SurveyMeansOwnErrorIsPartOfTheResidual) {
   const TrackerCalibration table(grid, 0.0);
   EXPECT_NEAR(table.correct({1.5, 2.5})->systematic_std_m, 0.0004, 1e-12);
   EXPECT_NEAR(table.correct({2.0, 3.0})->systematic_std_m, 0.0002, 1e-12);
-  const TrackerCalibration shaped(grid, 0.001);
-  // A 1 m cell's centre has shape^2 0.125 against 0.0859 averaged over the thesis grid's centres.
-  const double shape_std = 0.001 * std::sqrt(0.125 / 0.0859375);
-  EXPECT_NEAR(shaped.correct({2.0, 3.0})->systematic_std_m, std::hypot(shape_std, 0.0002), 1e-9);
+  const TrackerCalibration shaped(grid, 0.001);  // 1 mm at every cell centre
+  EXPECT_NEAR(shaped.correct({2.0, 3.0})->systematic_std_m, std::hypot(0.001, 0.0002), 1e-9);
   grid.readings[3] = 0;
   EXPECT_THROW(TrackerCalibration(grid, 0.0), std::invalid_argument);
 }
@@ -180,7 +221,7 @@ TEST(TrackerCalibration, ResidualShapeFollowsTheInterpolationError) {
       ++n;
     }
   }
-  // Measured: 1.15 shaped, 0.51 uniform (the uniform std claims twice the variance there is).
+  // Measured: 1.00 shaped, 0.51 uniform (the uniform std claims twice the variance there is).
   EXPECT_GT(shaped_sum / n, 2.0 / 3.0);
   EXPECT_LT(shaped_sum / n, 1.5);
   EXPECT_LT(uniform_sum / n, 2.0 / 3.0);

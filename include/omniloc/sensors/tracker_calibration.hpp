@@ -43,11 +43,13 @@ struct CorrectedFix {
 
 /// How the residual systematic error varies over a cell.
 enum class ResidualShape {
-  /// As bilinear interpolation of a smooth field errs: zero at the survey points, largest
-  /// mid-cell. Per axis the error is -(hx^2 s (1 - s) f_xx + hy^2 t (1 - t) f_yy) / 2 at cell
-  /// coordinates (s, t) of a cell hx x hy; with the curvatures random, its std is proportional
-  /// to sqrt((hx^2 s (1 - s))^2 + (hy^2 t (1 - t))^2). The scale is set so that its RMS over
-  /// the cell centres (where the survey's check points measure residual_std) is the given std.
+  /// As interpolation of a smooth field errs within a cell: zero at the survey points, largest
+  /// mid-cell, with std proportional to sqrt((s (1 - s))^2 + (t (1 - t))^2) at cell
+  /// coordinates (s, t), and the given std (what the survey's check points measure) at every
+  /// cell's centre. Not scaled by the cell's size: in a field of even curvature the error grows
+  /// with h^2, but a lab's metal is in its walls, where the thesis's grid has its small cells,
+  /// and over simulated labs the actual residual at small and large cells' centres is about
+  /// the same (TrackerCalibration.ResidualStdFitsSmallAndLargeCellsAlike).
   kInterpolation,
   kUniform,  ///< the same std everywhere (the thesis's 3 cm)
 };
@@ -123,7 +125,6 @@ class TrackerCalibration {
   TrackerGrid grid_;
   double systematic_std_m_;
   TrackerTableOptions options_;
-  double mean_centre_shape_ = 1.0;  ///< the shape's mean square over the cell centres
   /// Second derivatives of the measured mesh along x and along y at every grid point
   /// (measurement space per true m^2), for kCurvatureCorrected.
   std::vector<Eigen::Vector2d> curvature_xx_;
