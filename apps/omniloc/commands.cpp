@@ -7,6 +7,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "omniloc/calibration/tracker_survey_calibration.hpp"
 #include "omniloc/experiments/table_2_1.hpp"
 #include "omniloc/geometry/angle.hpp"
 #include "omniloc/io/csv.hpp"
@@ -376,13 +377,13 @@ std::optional<TrackerCalibration> loadTrackerCalibration(const std::string& run_
   const io::TrackerCalibrationFile file = config.tracker_calibration
                                               ? *config.tracker_calibration
                                               : io::readTrackerCalibration(path.string());
-  constexpr double kThesisSystematicStd = 0.03;
-  const bool measured = !config.tracker_systematic_std_m && file.residual_std_m;
-  const double systematic =
-      config.tracker_systematic_std_m.value_or(file.residual_std_m.value_or(kThesisSystematicStd));
-  const ResidualShape shape = config.tracker_residual_shape.value_or(
-      measured ? ResidualShape::kInterpolation : ResidualShape::kUniform);
-  return TrackerCalibration(file.grid, systematic, {shape, file.interpolation});
+  // A configured std replaces the table's own (and, measured nowhere, is the same everywhere).
+  const TableResidual residual =
+      config.tracker_systematic_std_m
+          ? TableResidual{*config.tracker_systematic_std_m, ResidualShape::kUniform}
+          : defaultTableResidual(file.residual_std_m);
+  const ResidualShape shape = config.tracker_residual_shape.value_or(residual.shape);
+  return TrackerCalibration(file.grid, residual.std_m, {shape, file.interpolation});
 }
 
 }  // namespace omniloc::cli

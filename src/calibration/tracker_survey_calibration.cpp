@@ -114,10 +114,20 @@ TrackerSurveyCalibration calibrateTrackerSurvey(const std::vector<double>& xs,
   return out;
 }
 
+TableResidual defaultTableResidual(std::optional<double> measured_std_m) {
+  if (measured_std_m) {
+    return {*measured_std_m, ResidualShape::kInterpolation};
+  }
+  return {kThesisTrackerSystematicStd_m, ResidualShape::kUniform};
+}
+
 TrackerCalibration tableFromSurvey(const TrackerSurveyCalibration& calibration,
-                                   ResidualShape shape) {
-  return TrackerCalibration(calibration.grid, calibration.residual_std_m,
-                            {shape, calibration.interpolation});
+                                   std::optional<ResidualShape> shape) {
+  const TableResidual residual = defaultTableResidual(
+      calibration.check_residuals.empty() ? std::nullopt
+                                          : std::optional<double>(calibration.residual_std_m));
+  return TrackerCalibration(calibration.grid, residual.std_m,
+                            {shape.value_or(residual.shape), calibration.interpolation});
 }
 
 }  // namespace omniloc

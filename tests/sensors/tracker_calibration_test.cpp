@@ -227,6 +227,28 @@ TEST(TrackerCalibration, ResidualShapeFollowsTheInterpolationError) {
   EXPECT_LT(uniform_sum / n, 2.0 / 3.0);
 }
 
+TEST(TrackerCalibration, ASurveyWithoutCheckPointsClaimsTheThesisResidual) {
+  // Nothing measured what the table leaves: it must not claim to be exact.
+  SimulatorConfig config;
+  const TrackerSurvey survey = simulateTrackerSurvey(config);
+  std::vector<SurveyReadings> grid;
+  for (const SurveyPoint& p : survey.points) {
+    if (!p.check) {
+      grid.push_back({p.p_true, p.readings});
+    }
+  }
+  const TrackerSurveyCalibration cal = calibrateTrackerSurvey(survey.xs, survey.ys, grid, {});
+  const TrackerCalibration table = tableFromSurvey(cal);
+  EXPECT_EQ(table.systematicStd(), kThesisTrackerSystematicStd_m);
+  EXPECT_EQ(table.options().residual_shape, ResidualShape::kUniform);
+  // With check points: the measured std, shaped like interpolation error.
+  const TrackerSurveyCalibration checked = calibrateSimulatedSurvey(config);
+  EXPECT_EQ(tableFromSurvey(checked).systematicStd(), checked.residual_std_m);
+  EXPECT_EQ(tableFromSurvey(checked).options().residual_shape, ResidualShape::kInterpolation);
+  EXPECT_EQ(tableFromSurvey(checked, ResidualShape::kUniform).options().residual_shape,
+            ResidualShape::kUniform);
+}
+
 TEST(TrackerCalibration, ResidualStdLeavesOutTheSurveysOwnNoise) {
   // No distortion, only noise: the table has no systematic error, but each check residual
   // still carries its point's mean noise and the grid means' blended there. residual_std^2 takes

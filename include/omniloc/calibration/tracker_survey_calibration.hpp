@@ -2,6 +2,7 @@
 // A tracker calibration table from a grid survey (thesis 3.3, steps 1-3).
 
 #include <Eigen/Core>
+#include <optional>
 #include <vector>
 
 #include "omniloc/sensors/tracker_calibration.hpp"
@@ -37,9 +38,21 @@ TrackerSurveyCalibration calibrateTrackerSurvey(
     const std::vector<SurveyReadings>& grid_points, const std::vector<SurveyReadings>& check_points,
     TrackerInterpolation interpolation = TrackerInterpolation::kCurvatureCorrected);
 
-/// The table a survey yields: its grid, its measured residual (0 without check points) with
-/// the interpolation it was measured with, and `shape` for how the residual varies.
+/// The thesis's residual systematic error of its table, per axis [m].
+inline constexpr double kThesisTrackerSystematicStd_m = 0.03;
+
+/// The residual a table claims unless told otherwise: the std its survey's check points
+/// measured, shaped like interpolation error; without a measurement (no check points) the
+/// thesis's 3 cm per axis, the same everywhere, rather than a claim that the table is exact.
+struct TableResidual {
+  double std_m;
+  ResidualShape shape;
+};
+TableResidual defaultTableResidual(std::optional<double> measured_std_m);
+
+/// The table a survey yields: its grid with the interpolation its residual was measured with,
+/// and defaultTableResidual of that residual (`shape`, when given, replaces its shape).
 TrackerCalibration tableFromSurvey(const TrackerSurveyCalibration& calibration,
-                                   ResidualShape shape = ResidualShape::kInterpolation);
+                                   std::optional<ResidualShape> shape = std::nullopt);
 
 }  // namespace omniloc
