@@ -13,23 +13,29 @@ constexpr double kDt = 0.008;  // 125 Hz, the reference gyro
 /// Feeds n corrected increments of a constant true rate with the noise of (3.16) and returns
 /// the mean of value() over them (after a settling second).
 double meanValueAtConstantRate(const GyroParameters& gyro, double rate_radps, int n,
-                               double* sd_of_mean_rate = nullptr) {
+                               double* sd_of_mean_rate = nullptr,
+                               double* mean_uncorrected = nullptr) {
   std::mt19937_64 rng(42);
   std::normal_distribution<double> unit(0.0, 1.0);
   YawRateMagnitude magnitude(gyro);
   const double dpsi = rate_radps * kDt;
   const double sd = std::sqrt(gyroIncrementVariance(gyro, kDt, dpsi));
   double sum = 0.0;
+  double sum_abs = 0.0;  // |mean| without Rice's correction
   int used = 0;
   for (int k = 0; k < n; ++k) {
     magnitude.add(dpsi + sd * unit(rng), kDt);
     if (k >= 125) {
       sum += magnitude.value();
+      sum_abs += std::abs(magnitude.mean());
       ++used;
     }
   }
   if (sd_of_mean_rate != nullptr) {
     *sd_of_mean_rate = std::sqrt(magnitude.meanVariance());
+  }
+  if (mean_uncorrected != nullptr) {
+    *mean_uncorrected = sum_abs / used;
   }
   return sum / used;
 }
@@ -60,6 +66,23 @@ TEST(YawRateMagnitude, IsNearlyUnbiasedAtTheCircleRate) {
   const double mean = meanValueAtConstantRate(gyro, rate, n, &sd);
   const double independent = n * kDt / (2.0 * YawRateMagnitude::kDefaultTimeConstant_s);
   EXPECT_NEAR(mean, rate, sd * sd / (2.0 * rate) + 4.0 * sd / std::sqrt(independent));
+}
+
+TEST(YawRateMagnitude, RiceCorrectionIsNoWorseWhereTheRateIsAsSmallAsTheNoise) {
+  // At the circle rate |mean| is unbiased to second order and the correction does not matter
+  // (the test above); at zero rate it removes most of the noise floor (the test below). In
+  // between, at a true rate of sd(mean), |mean| runs high (a folded normal: measured +26 %) and
+  // the corrected value low (-21 %): the correction must not be the worse of the two there.
+  const GyroParameters gyro;
+  double sd = 0.0;
+  meanValueAtConstantRate(gyro, 0.003, 1000, &sd);  // sd(mean) near that rate
+  const double rate = sd;
+  double uncorrected = 0.0;
+  const double corrected = meanValueAtConstantRate(gyro, rate, 125 * 600, &sd, &uncorrected);
+  EXPECT_GT(uncorrected, rate * 1.1);  // the bias the correction is for
+  EXPECT_LT(corrected, rate);
+  EXPECT_LT(std::abs(corrected - rate), uncorrected - rate)
+      << "rate " << rate << " corrected " << corrected << " uncorrected " << uncorrected;
 }
 
 TEST(YawRateMagnitude, RemovesMostOfTheNoiseFloorAtZeroRate) {

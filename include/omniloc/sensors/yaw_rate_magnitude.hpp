@@ -19,7 +19,8 @@ namespace omniloc {
 /// is noisy, and noise biases |m| upwards (by sqrt(2/pi) sd(m) at zero rate). So the mean's
 /// variance v is tracked through the same recursion, v' = (1 - a)^2 v + a^2 var(rate sample),
 /// and value() = sqrt(max(m^2 - v, 0)) removes the noise's share of m^2 (Rice's correction;
-/// at zero rate it leaves 0.34 sd(m) instead of 0.80 sd(m)).
+/// at zero rate it leaves 0.34 sd(m) instead of 0.80 sd(m); at a true rate of sd(m) it runs
+/// about 20 % low where |m| runs about 25 % high; well above sd(m) neither is biased).
 class YawRateMagnitude {
  public:
   static constexpr double kDefaultTimeConstant_s = 0.05;
