@@ -198,12 +198,10 @@ double TrackerCalibration::surveyMeanVariance(int i, int j, double s, double t,
   return 0.5 * (J_inverse * M * J_inverse.transpose()).trace();
 }
 
-double TrackerCalibration::systematicStdAt(int i, int j, double s, double t) const {
+double TrackerCalibration::systematicStdAt(double s, double t) const {
   if (options_.residual_shape == ResidualShape::kUniform) {
     return systematic_std_m_;
   }
-  (void)i;  // the same at every cell's centre: see ResidualShape::kInterpolation
-  (void)j;
   return systematic_std_m_ * std::sqrt(interpolationShape2(s, t));
 }
 
@@ -312,7 +310,7 @@ std::optional<CorrectedFix> TrackerCalibration::correct(const Eigen::Vector2d& r
     }
     fix.covariance = J_inverse * C_measured * J_inverse.transpose();
     fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose());
-    const double shape_std = systematicStdAt(i, j, s, t);
+    const double shape_std = systematicStdAt(s, t);
     fix.systematic_std_m =
         std::sqrt(shape_std * shape_std + surveyMeanVariance(i, j, s, t, J_inverse));
     return fix;

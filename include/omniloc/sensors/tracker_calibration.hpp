@@ -88,8 +88,8 @@ class TrackerCalibration {
   const TrackerGrid& grid() const { return grid_; }
   double systematicStd() const { return systematic_std_m_; }
   const TrackerTableOptions& options() const { return options_; }
-  /// The interpolation residual's std at cell coordinates (s, t) of cell (i, j) [m].
-  double systematicStdAt(int i, int j, double s, double t) const;
+  /// The residual's std at cell coordinates (s, t) of any cell [m] (see ResidualShape).
+  double systematicStdAt(double s, double t) const;
 
  private:
   struct CellSolution {
