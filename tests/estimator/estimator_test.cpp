@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -56,6 +57,40 @@ TrajectoryEvaluation evaluate(const FusedRun& run, const EstimateResult& result)
 
 double endPositionError(const TrajectoryEvaluation& e) {
   return std::hypot(e.end_error.longitudinal_m, e.end_error.lateral_m);
+}
+
+/// A 4 m straight at 0.2 m/s (20 s) with odometry and a gyro, random errors, after a standstill
+/// of standstill_s (0: the simulator's default with a gyro, 20 s).
+FusedRun simulateGyroStraight(std::uint64_t seed, double standstill_s) {
+  ScenarioSpec spec;
+  spec.kind = "straight";
+  spec.length_m = 4.0;
+  spec.speed_mps = 0.2;
+  spec.standstill_s = standstill_s;
+  SimulatorConfig config;
+  config.seed = seed;
+  config.noise = NoiseLevel::kRandom;
+  config.simulate_gyro = true;
+  FusedRun run{simulateScenario(spec, config), {}};
+  run.samples = {run.files.run.odometry, run.files.gyro, {}};
+  return run;
+}
+
+/// Odometry + gyro, from the run's initial pose.
+EstimateOptions odometryAndGyro(const FusedRun& run) {
+  EstimateOptions options;
+  options.initial_pose = run.files.info.initial_pose;
+  options.fusion.use_gyro = true;
+  options.fusion.use_tracker = false;
+  return options;
+}
+
+/// e_psi^2 / P_psi of the last estimate.
+double finalHeadingNees(const FusedRun& run, const EstimateResult& result) {
+  const EstimateRow& last = result.rows.back();
+  const double e = angleDifference(run.files.run.groundtruth.back().T_world_platform.heading(),
+                                   last.T_world_platform.heading());
+  return e * e / last.covariance(2, 2);
 }
 
 }  // namespace
@@ -195,28 +230,11 @@ TEST(Estimator, HeadingStaysConsistentWithTheDriftsOwnError) {
   constexpr int kSeeds = 100;
   double sum = 0.0;
   for (int s = 0; s < kSeeds; ++s) {
-    ScenarioSpec spec;
-    spec.kind = "straight";
-    spec.length_m = 4.0;
-    spec.speed_mps = 0.2;
-    spec.standstill_s = 6.0;
-    SimulatorConfig config;
-    config.seed = 3000 + s;
-    config.noise = NoiseLevel::kRandom;
-    config.simulate_gyro = true;
-    FusedRun run{simulateScenario(spec, config), {}};
-    run.samples = {run.files.run.odometry, run.files.gyro, {}};
-    EstimateOptions options;
-    options.initial_pose = run.files.info.initial_pose;
-    options.fusion.use_gyro = true;
-    options.fusion.use_tracker = false;
+    const FusedRun run = simulateGyroStraight(3000 + s, 6.0);
     const EstimateResult result =
-        estimateRun(run.files.info.platform, run.samples, std::nullopt, options);
+        estimateRun(run.files.info.platform, run.samples, std::nullopt, odometryAndGyro(run));
     ASSERT_TRUE(result.counters.drift_measured);
-    const EstimateRow& last = result.rows.back();
-    const double e = angleDifference(run.files.run.groundtruth.back().T_world_platform.heading(),
-                                     last.T_world_platform.heading());
-    sum += e * e / last.covariance(2, 2);
+    sum += finalHeadingNees(run, result);
   }
   EXPECT_GT(sum, testing::chiSquareQuantile(kSeeds, -testing::kZ999));
   EXPECT_LT(sum, testing::chiSquareQuantile(kSeeds, testing::kZ999));
@@ -235,32 +253,17 @@ TEST(Estimator, ConfiguredDriftStdKeepsTheHeadingConsistent) {
   double with_std = 0.0;
   double exact = 0.0;
   for (int s = 0; s < kSeeds; ++s) {
-    ScenarioSpec spec;
-    spec.kind = "straight";
-    spec.length_m = 4.0;
-    spec.speed_mps = 0.2;
-    SimulatorConfig config;
-    config.seed = 4000 + s;
-    config.noise = NoiseLevel::kRandom;
-    config.simulate_gyro = true;
-    FusedRun run{simulateScenario(spec, config), {}};
-    run.samples = {run.files.run.odometry, run.files.gyro, {}};
-    EstimateOptions options;
-    options.initial_pose = run.files.info.initial_pose;
-    options.fusion.use_gyro = true;
-    options.fusion.use_tracker = false;
+    const FusedRun run = simulateGyroStraight(4000 + s, 0.0);
+    EstimateOptions options = odometryAndGyro(run);
     options.fusion.drift_from_standstill = false;
     options.fusion.gyro.drift_radps = GyroTruth{}.drift_radps + error(draw);
-    const double truth = run.files.run.groundtruth.back().T_world_platform.heading();
     const auto headingNees = [&](double drift_std) {
       options.fusion.gyro.drift_std_radps = drift_std;
       const EstimateResult result =
           estimateRun(run.files.info.platform, run.samples, std::nullopt, options);
       EXPECT_FALSE(result.counters.drift_measured);
       EXPECT_EQ(result.counters.drift_std_radps, drift_std);
-      const EstimateRow& last = result.rows.back();
-      const double e = angleDifference(truth, last.T_world_platform.heading());
-      return e * e / last.covariance(2, 2);
+      return finalHeadingNees(run, result);
     };
     with_std += headingNees(kSigma);
     exact += headingNees(0.0);
