@@ -73,6 +73,39 @@ SimulatorConfig simulatorConfig(const SimulateOptions& o) {
   return config;
 }
 
+/// A finite number, the whole of `text`; else an error naming the option.
+double parseNumber(const std::string& text, const std::string& option) {
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(value)) {
+    throw std::invalid_argument(option + ": '" + text + "' is not a number");
+  }
+  return value;
+}
+
+/// "X,Y;X,Y;..." [m] -> points.
+std::vector<Eigen::Vector2d> parseWaypoints(const std::string& text) {
+  std::vector<Eigen::Vector2d> points;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ';')) {
+    const std::vector<std::string> xy = splitList(item);
+    if (xy.size() != 2) {
+      throw std::invalid_argument("--waypoints expects X,Y;X,Y;..., got '" + item + "'");
+    }
+    points.emplace_back(parseNumber(xy[0], "--waypoints"), parseNumber(xy[1], "--waypoints"));
+  }
+  if (points.empty()) {
+    throw std::invalid_argument("--waypoints: no points in '" + text + "'");
+  }
+  return points;
+}
+
 ScenarioSpec scenarioSpec(const SimulateOptions& o) {
   ScenarioSpec spec;
   spec.kind = o.scenario;
@@ -93,6 +126,12 @@ ScenarioSpec scenarioSpec(const SimulateOptions& o) {
     }
     spec.standstill_s = *o.duration;
   }
+  if ((o.scenario == "waypoints") != o.waypoints.has_value()) {
+    throw std::invalid_argument("--scenario waypoints and --waypoints go together");
+  }
+  if (o.waypoints) {
+    spec.waypoints = parseWaypoints(*o.waypoints);
+  }
   return spec;
 }
 
@@ -101,19 +140,8 @@ Pose2 parsePose(const std::string& text) {
   if (parts.size() != 3) {
     throw std::invalid_argument("--initial-pose expects X,Y,PSI, got '" + text + "'");
   }
-  double v[3];
-  for (int i = 0; i < 3; ++i) {
-    std::size_t used = 0;
-    try {
-      v[i] = std::stod(parts[i], &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != parts[i].size() || !std::isfinite(v[i])) {
-      throw std::invalid_argument("--initial-pose: '" + parts[i] + "' is not a number");
-    }
-  }
-  return {v[0], v[1], v[2]};
+  return {parseNumber(parts[0], "--initial-pose"), parseNumber(parts[1], "--initial-pose"),
+          parseNumber(parts[2], "--initial-pose")};
 }
 
 /// With --strict a non-finite reading is an error naming its line and column.

@@ -12,6 +12,7 @@ namespace omniloc::cli {
 struct SimulateOptions {
   std::string scenario = "circle";
   std::optional<double> length, radius, turns, speed, duration, standstill;
+  std::optional<std::string> waypoints;  ///< "X,Y;X,Y;..." for --scenario waypoints
   std::string direction = "ccw";
   std::string wheels = "iwc";
   std::string sensors = "odometry";

@@ -15,8 +15,11 @@ int g_status = 0;  // set by the subcommand that ran
 void addSimulate(CLI::App& app, SimulateOptions& o) {
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate the platform and write a run directory");
   cmd->add_option("--scenario", o.scenario,
-                  "straight | circle | figure8 | standstill | grid-survey")
+                  "straight | circle | figure8 | waypoints | standstill | grid-survey")
       ->capture_default_str();
+  cmd->add_option("--waypoints", o.waypoints,
+                  "waypoints: X,Y;X,Y;... [m], each faced on the spot then driven to in a "
+                  "straight line, from (2.5, 2.5) heading +x");
   cmd->add_option("--length", o.length, "straight: length [m] (default 4)");
   cmd->add_option("--radius", o.radius, "circle, figure8: radius [m] (default 1)");
   cmd->add_option("--turns", o.turns, "circle: number of turns (default 1)");

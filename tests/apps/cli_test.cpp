@@ -307,6 +307,34 @@ TEST(Cli, ReportKeepsTheRunsAskedFor) {
   EXPECT_NE(run("report --keep-runs some --out " + (dir / "bad").string()).status, 0);
 }
 
+TEST(Cli, SimulatesAWaypointRoute) {
+  const fs::path dir = scratch("waypoints");
+  // AWC: the wheels are steered exactly (with IWC's servos the route ends a few cm off).
+  const Result r =
+      run("simulate --scenario waypoints --waypoints '3.5,2.5;3.5,3.5' --noise none --wheels awc "
+          "--out " +
+          (dir / "run").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream truth(dir / "run" / "groundtruth.csv");
+  std::string line;
+  std::string last;
+  while (std::getline(truth, line)) {
+    last = line;
+  }
+  double t = 0.0;
+  double x = 0.0;
+  double y = 0.0;
+  ASSERT_EQ(std::sscanf(last.c_str(), "%lf,%lf,%lf", &t, &x, &y), 3) << last;
+  EXPECT_NEAR(x, 3.5, 1e-4);  // the last waypoint, from (2.5, 2.5)
+  EXPECT_NEAR(y, 3.5, 1e-4);
+  const Result bad =
+      run("simulate --scenario waypoints --waypoints '3.5,x' --out " + (dir / "bad").string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("'x' is not a number"), std::string::npos) << bad.output;
+  EXPECT_NE(run("simulate --scenario waypoints --out " + (dir / "none").string()).status, 0);
+  EXPECT_NE(run("simulate --waypoints '1,1' --out " + (dir / "circle").string()).status, 0);
+}
+
 TEST(Cli, UnsupportedSensorIsAClearError) {
   const Result r = run("simulate --sensors odometry,sonar --out " + scratch("sonar").string());
   EXPECT_NE(r.status, 0);
