@@ -85,12 +85,8 @@ void AbsoluteFilter::propagate(const Step& from, Step& to) const {
   to.P.bottomLeftCorner<1, 3>() = to.P.topRightCorner<3, 1>().transpose();
   to.P(5, 5) = P_ee;
   if (!config_.bias_state) {
-    to.bias.setZero();
-    to.P.block<3, 2>(0, 3).setZero();
-    to.P.block<2, 3>(3, 0).setZero();
-    to.P.block<2, 2>(3, 3).setZero();
-    to.P.block<2, 1>(3, 5).setZero();
-    to.P.block<1, 2>(5, 3).setZero();
+    // The bias and its blocks are zero from construction, and stay so: nothing writes them, and
+    // an update with zero bias rows and columns in P leaves them exactly zero.
     return;
   }
   // beta' = phi beta, phi = exp(-ds / L); var(w) = 1 - phi^2 keeps it stationary.
