@@ -101,10 +101,10 @@ class TrackerCalibration {
   /// beyond the cell where the solution lies outside it).
   CellSolution invertCellMap(int i, int j, const Eigen::Vector2d& raw, double s = 0.5,
                              double t = 0.5) const;
-  /// Index (j * (nx - 1) + i) of the true grid's cell holding `raw`, clamped to the grid.
-  int guessCell(const Eigen::Vector2d& raw) const;
   /// The same, nullopt when the solution lies outside the cell.
   std::optional<CellSolution> solveInCell(int i, int j, const Eigen::Vector2d& raw) const;
+  /// Index (j * (nx - 1) + i) of the true grid's cell holding `raw`, clamped to the grid.
+  int guessCell(const Eigen::Vector2d& raw) const;
   /// Variance per axis of the survey means' own error at (s, t) of cell (i, j), in the world
   /// frame [m^2]; 0 when the grid has no reading counts.
   double surveyMeanVariance(int i, int j, double s, double t,
