@@ -228,11 +228,9 @@ void printCounters(const EstimateResult& result, const std::string& out) {
               << " rejected (non-finite), " << c.gyro.rejected_time << " rejected (time), drift "
               << io::formatNumber(radToDeg(c.drift_radps) * 3600.0) << " deg/h "
               << (c.drift_measured
-                      ? "(measured over " + io::formatNumber(c.standstill_s) +
-                            " s of standstill, std " +
-                            io::formatNumber(radToDeg(c.drift_std_radps) * 3600.0) + " deg/h)"
-                      : "(configured, std " +
-                            io::formatNumber(radToDeg(c.drift_std_radps) * 3600.0) + " deg/h)")
+                      ? "(measured over " + io::formatNumber(c.standstill_s) + " s of standstill"
+                      : std::string("(configured"))
+              << ", std " << io::formatNumber(radToDeg(c.drift_std_radps) * 3600.0) << " deg/h)"
               << ", " << c.odometry_heading_from_gyro
               << " intervals with the heading from the gyro alone"
               << " (wheels fighting)";

@@ -324,29 +324,29 @@ int runReport(const ReportOptions& o) {
     options.on_run =
         [&](const Table21Case& c, int run, const SimulatedRunFiles& files,
             const std::vector<std::pair<KinematicsMethod, EstimateResult>>& estimates) {
-          const bool keep = o.keep_runs == "all" || (o.keep_runs == "first" && run == 0);
-          const fs::path dir = out / "runs" / (caseSlug(c) + "-" + std::to_string(run + 1));
-          if (keep) {
+          if (o.keep_runs == "all" || (o.keep_runs == "first" && run == 0)) {
+            const fs::path dir = out / "runs" / (caseSlug(c) + "-" + std::to_string(run + 1));
             writeRunDirectory(dir.string(), files);
+            for (const auto& [method, result] : estimates) {
+              io::writeEstimate(
+                  (dir / ("estimate_" + std::string(toString(method)) + ".csv")).string(),
+                  result.rows);
+            }
+          }
+          if (run != 0) {
+            return;  // the first run of each case is the one plotted
           }
           PlotTracks tracks;
           for (const TimedPose& p : files.run.groundtruth) {
             tracks.truth.push_back(p.T_world_platform.translation());
           }
           for (const auto& [method, result] : estimates) {
-            if (keep) {
-              io::writeEstimate(
-                  (dir / ("estimate_" + std::string(toString(method)) + ".csv")).string(),
-                  result.rows);
-            }
             auto& pts = tracks.estimates[std::string(toString(method))];
             for (const EstimateRow& r : result.rows) {
               pts.push_back(r.T_world_platform.translation());
             }
           }
-          if (run == 0) {
-            plots += svgPlot(c.label + (c.ccw ? " ccw" : " cw"), tracks);
-          }
+          plots += svgPlot(c.label + (c.ccw ? " ccw" : " cw"), tracks);
         };
     std::cerr << "omniloc report: Table 2.1, " << options.runs << " runs per case"
               << (o.keep_runs == "none" ? std::string(", no runs written")
