@@ -28,15 +28,38 @@ TrackerGrid gridThrough(const TrackerDistortion& field, double std_m) {
   return grid;
 }
 
-/// The lab's survey of `config`'s field, split into grid and check points and calibrated.
-TrackerSurveyCalibration calibrateSimulatedSurvey(const SimulatorConfig& config) {
+/// The lab's survey of `config`'s field, split into grid and check points and calibrated
+/// (without its check points when with_check_points is false).
+TrackerSurveyCalibration calibrateSimulatedSurvey(const SimulatorConfig& config,
+                                                  bool with_check_points = true) {
   const TrackerSurvey survey = simulateTrackerSurvey(config);
   std::vector<SurveyReadings> grid;
   std::vector<SurveyReadings> check;
   for (const SurveyPoint& p : survey.points) {
     (p.check ? check : grid).push_back({p.p_true, p.readings});
   }
+  if (!with_check_points) {
+    check.clear();
+  }
   return calibrateTrackerSurvey(survey.xs, survey.ys, grid, check);
+}
+
+/// The centre of every cell of the thesis's grid, and whether the cell lies along a wall (one
+/// of the 0.5 m rows or columns at the edge).
+struct CellCentre {
+  Eigen::Vector2d p;
+  bool wall;
+};
+std::vector<CellCentre> thesisCellCentres() {
+  const std::vector<double> axis = thesisGridAxis();
+  std::vector<CellCentre> centres;
+  for (std::size_t i = 0; i + 1 < axis.size(); ++i) {
+    for (std::size_t j = 0; j + 1 < axis.size(); ++j) {
+      centres.push_back({{0.5 * (axis[i] + axis[i + 1]), 0.5 * (axis[j] + axis[j + 1])},
+                         i == 0 || j == 0 || i + 2 == axis.size() || j + 2 == axis.size()});
+    }
+  }
+  return centres;
 }
 
 }  // namespace
@@ -105,14 +128,11 @@ TEST(TrackerCalibration, ResidualStdVanishesAtSurveyPointsAndIsTheGivenStdAtCell
   }
   double sum2 = 0.0;
   int n = 0;
-  for (std::size_t i = 0; i + 1 < axis.size(); ++i) {
-    for (std::size_t j = 0; j + 1 < axis.size(); ++j) {
-      const Eigen::Vector2d centre(0.5 * (axis[i] + axis[i + 1]), 0.5 * (axis[j] + axis[j + 1]));
-      const auto fix = table.correct(field.apply(centre));
-      ASSERT_TRUE(fix.has_value());
-      sum2 += fix->systematic_std_m * fix->systematic_std_m;
-      ++n;
-    }
+  for (const CellCentre& centre : thesisCellCentres()) {
+    const auto fix = table.correct(field.apply(centre.p));
+    ASSERT_TRUE(fix.has_value());
+    sum2 += fix->systematic_std_m * fix->systematic_std_m;
+    ++n;
   }
   EXPECT_NEAR(std::sqrt(sum2 / n), std_m, 1e-5 * std_m);  // the centres found by inversion
   // Every cell's centre has the same std, whatever the cell's size; mid-edge it is sqrt(1/2)
@@ -138,7 +158,6 @@ TEST(TrackerCalibration, ResidualStdFitsSmallAndLargeCellsAlike) {
   double outer = 0.0;
   int inner_n = 0;
   int outer_n = 0;
-  const std::vector<double> axis = thesisGridAxis();
   for (std::uint64_t seed = 1; seed <= 60; ++seed) {
     SimulatorConfig config;
     config.seed = seed;
@@ -146,17 +165,13 @@ TEST(TrackerCalibration, ResidualStdFitsSmallAndLargeCellsAlike) {
     config.tracker.distortion.sources_from_seed = false;
     const TrackerSurveyCalibration cal = calibrateSimulatedSurvey(config);
     const TrackerCalibration table = tableFromSurvey(cal);
-    for (std::size_t i = 0; i + 1 < axis.size(); ++i) {
-      for (std::size_t j = 0; j + 1 < axis.size(); ++j) {
-        const Eigen::Vector2d c(0.5 * (axis[i] + axis[i + 1]), 0.5 * (axis[j] + axis[j + 1]));
-        const auto fix = table.correct(config.tracker.distortion.apply(c));
-        ASSERT_TRUE(fix.has_value());
-        const double ratio = (fix->p_world - c).squaredNorm() / 2.0 /
-                             (fix->systematic_std_m * fix->systematic_std_m);
-        const bool wall = i == 0 || j == 0 || i + 2 == axis.size() || j + 2 == axis.size();
-        (wall ? outer : inner) += ratio;
-        ++(wall ? outer_n : inner_n);
-      }
+    for (const CellCentre& centre : thesisCellCentres()) {
+      const auto fix = table.correct(config.tracker.distortion.apply(centre.p));
+      ASSERT_TRUE(fix.has_value());
+      const double ratio = (fix->p_world - centre.p).squaredNorm() / 2.0 /
+                           (fix->systematic_std_m * fix->systematic_std_m);
+      (centre.wall ? outer : inner) += ratio;
+      ++(centre.wall ? outer_n : inner_n);
     }
   }
   EXPECT_GT(inner / inner_n, 0.5);
@@ -193,15 +208,11 @@ TEST(TrackerCalibration, ResidualShapeFollowsTheInterpolationError) {
   const TrackerGrid grid = gridThrough(field, 0.0);
   constexpr TrackerInterpolation kBilinear = TrackerInterpolation::kBilinear;
   const TrackerCalibration unscaled(grid, 1.0, {ResidualShape::kInterpolation, kBilinear});
-  const std::vector<double> axis = thesisGridAxis();
   double centre2 = 0.0;
   int centres = 0;
-  for (std::size_t i = 0; i + 1 < axis.size(); ++i) {
-    for (std::size_t j = 0; j + 1 < axis.size(); ++j) {
-      const Eigen::Vector2d c(0.5 * (axis[i] + axis[i + 1]), 0.5 * (axis[j] + axis[j + 1]));
-      centre2 += (unscaled.correct(field.apply(c))->p_world - c).squaredNorm() / 2.0;
-      ++centres;
-    }
+  for (const CellCentre& centre : thesisCellCentres()) {
+    centre2 += (unscaled.correct(field.apply(centre.p))->p_world - centre.p).squaredNorm() / 2.0;
+    ++centres;
   }
   const double residual_std = std::sqrt(centre2 / centres);
   const TrackerCalibration shaped(grid, residual_std, {ResidualShape::kInterpolation, kBilinear});
@@ -230,15 +241,7 @@ TEST(TrackerCalibration, ResidualShapeFollowsTheInterpolationError) {
 TEST(TrackerCalibration, ASurveyWithoutCheckPointsClaimsTheThesisResidual) {
   // Nothing measured what the table leaves: it must not claim to be exact.
   SimulatorConfig config;
-  const TrackerSurvey survey = simulateTrackerSurvey(config);
-  std::vector<SurveyReadings> grid;
-  for (const SurveyPoint& p : survey.points) {
-    if (!p.check) {
-      grid.push_back({p.p_true, p.readings});
-    }
-  }
-  const TrackerSurveyCalibration cal = calibrateTrackerSurvey(survey.xs, survey.ys, grid, {});
-  const TrackerCalibration table = tableFromSurvey(cal);
+  const TrackerCalibration table = tableFromSurvey(calibrateSimulatedSurvey(config, false));
   EXPECT_EQ(table.systematicStd(), kThesisTrackerSystematicStd_m);
   EXPECT_EQ(table.options().residual_shape, ResidualShape::kUniform);
   // With check points: the measured std, shaped like interpolation error.
