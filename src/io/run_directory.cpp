@@ -25,9 +25,8 @@ std::string join(const std::vector<std::string>& columns) {
 }
 
 const std::vector<std::string> kPoseColumns{"t", "x", "y", "psi"};
-const std::vector<std::string> kEstimateColumns{"t",      "x",        "y",      "psi",
-                                                "cov_xx", "cov_xy",   "cov_xpsi",
-                                                "cov_yy", "cov_ypsi", "cov_psipsi"};
+const std::vector<std::string> kEstimateColumns{
+    "t", "x", "y", "psi", "cov_xx", "cov_xy", "cov_xpsi", "cov_yy", "cov_ypsi", "cov_psipsi"};
 
 std::vector<std::string> odometryColumns(int module_count) {
   std::vector<std::string> columns{"t"};
@@ -41,8 +40,8 @@ std::vector<std::string> odometryColumns(int module_count) {
 void requireFiniteRow(const CsvTable& table, std::size_t r) {
   for (std::size_t c = 0; c < table.header.size(); ++c) {
     if (!std::isfinite(table.rows[r][c])) {
-      throw InputError(table.path, table.line_numbers[r], static_cast<int>(c) + 1,
-                       table.header[c], "value must be finite");
+      throw InputError(table.path, table.line_numbers[r], static_cast<int>(c) + 1, table.header[c],
+                       "value must be finite");
     }
   }
 }
@@ -95,11 +94,23 @@ void writeRunInfo(const std::string& run_dir, const RunInfo& info) {
   writeFileAtomically(runYamlPath(run_dir), std::string(out.c_str()) + "\n");
 }
 
-std::string odometryHeader(int module_count) { return join(odometryColumns(module_count)); }
+std::string odometryHeader(int module_count) {
+  return join(odometryColumns(module_count));
+}
 
 std::vector<OdometrySample> readOdometry(const std::string& path, int module_count,
                                          std::vector<int>& line_numbers) {
   const CsvTable table = readCsv(path);
+  // A well-formed header for another number of modules means the file and the platform disagree
+  // (often a damaged run.yaml): say so, rather than point at the first column that differs.
+  const int file_modules = static_cast<int>(table.header.size() - 1) / 2;
+  if (file_modules != module_count && table.header.size() % 2 == 1 &&
+      table.header == odometryColumns(file_modules)) {
+    throw InputError(path, table.header_line, 0, "",
+                     "the header has the columns of " + std::to_string(file_modules) +
+                         " modules, but the platform (run.yaml's, or the config's) has " +
+                         std::to_string(module_count));
+  }
   requireHeader(table, odometryColumns(module_count));
   requireIncreasingTime(table);
   std::vector<OdometrySample> samples;
@@ -192,8 +203,8 @@ std::string tumTrajectory(const std::vector<TimedPose>& poses) {
   for (const TimedPose& p : poses) {
     const double half = 0.5 * p.T_world_platform.heading();
     text += formatNumber(p.t_s) + " " + formatNumber(p.T_world_platform.x()) + " " +
-            formatNumber(p.T_world_platform.y()) + " 0 0 0 " + formatNumber(std::sin(half)) +
-            " " + formatNumber(std::cos(half)) + "\n";
+            formatNumber(p.T_world_platform.y()) + " 0 0 0 " + formatNumber(std::sin(half)) + " " +
+            formatNumber(std::cos(half)) + "\n";
   }
   return text;
 }
@@ -213,8 +224,8 @@ void writeEstimate(const std::string& path, const std::vector<EstimateRow>& rows
   for (const EstimateRow& r : rows) {
     const Pose2& T = r.T_world_platform;
     const Eigen::Matrix3d& P = r.covariance;
-    for (double v : {r.t_s, T.x(), T.y(), T.heading(), P(0, 0), P(0, 1), P(0, 2), P(1, 1), P(1, 2),
-                     P(2, 2)}) {
+    for (double v :
+         {r.t_s, T.x(), T.y(), T.heading(), P(0, 0), P(0, 1), P(0, 2), P(1, 1), P(1, 2), P(2, 2)}) {
       text += formatNumber(v);
       text += ',';
     }

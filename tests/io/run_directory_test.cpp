@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "omniloc/experiments/run_pipeline.hpp"
+#include "omniloc/io/input_error.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
 
 namespace omniloc::io {
@@ -79,6 +80,24 @@ TEST(RunDirectory, MissingRunYamlIsAClearError) {
     FAIL();
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/run/run.yaml"), std::string::npos);
+  }
+}
+
+TEST(RunDirectory, OdometryForAnotherModuleCountNamesBothCounts) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "omniloc_modules";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "odometry.csv").string();
+  OdometrySample sample;
+  sample.module_count = 4;
+  writeOdometry(path, {sample});
+  try {
+    readOdometry(path, 3);
+    FAIL() << "a 4-module file read for a 3-module platform";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("odometry.csv:1:"), std::string::npos) << what;
+    EXPECT_NE(what.find("columns of 4 modules"), std::string::npos) << what;
+    EXPECT_NE(what.find("run.yaml's, or the config's) has 3"), std::string::npos) << what;
   }
 }
 
