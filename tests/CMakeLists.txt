@@ -38,7 +38,8 @@ target_link_libraries(omniloc_allocation_tests PRIVATE omniloc_core omniloc_warn
 gtest_discover_tests(omniloc_allocation_tests)
 
 # Drives the built CLI as a user would.
-add_executable(omniloc_cli_tests apps/cli_test.cpp)
+add_executable(omniloc_cli_tests apps/cli_test.cpp apps/cli_damaged_input_test.cpp)
+target_include_directories(omniloc_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(omniloc_cli_tests PRIVATE omniloc_io omniloc_warnings GTest::gtest_main)
 target_compile_definitions(omniloc_cli_tests PRIVATE OMNILOC_CLI="$<TARGET_FILE:omniloc>")
 add_dependencies(omniloc_cli_tests omniloc)

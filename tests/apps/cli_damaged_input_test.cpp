@@ -1,0 +1,191 @@
+// Damaged input through the CLI: the files of a run, and of a tracker survey, damaged at random
+// (fixed seed) as a broken logger or a careless edit would leave them. Whatever the damage,
+// omniloc must exit 0 with finite numbers or 1 with a message naming the damaged file: never
+// crash, never write NaN.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "apps/cli_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using omniloc::test::CliResult;
+using omniloc::test::runCli;
+
+/// What a damaged field or character becomes: non-numbers, overflow, underflow, separators,
+/// YAML syntax.
+constexpr auto kTokens = std::to_array<const char*>(
+    {"nan", "inf", "-inf", "1e400", "",  "x", ",", ",,", "\n", "-0", "1e-400", "#",
+     "\"",  "\t",  "-1",   "0",     "[", "]", "{", "}",  ":",  "~",  "null",   "999999999999"});
+
+std::vector<std::string> readLines(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) {
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+void writeLines(const fs::path& file, const std::vector<std::string>& lines) {
+  std::ofstream out(file);
+  for (const std::string& line : lines) {
+    out << line << "\n";
+  }
+}
+
+std::string readText(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// Whether printed numbers include a NaN or an infinity ("nan", "inf", as printf and iostreams
+/// write them, in any case).
+bool hasNonFinite(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return text.find("nan") != std::string::npos || text.find("inf") != std::string::npos;
+}
+
+/// One to four damages to a file's lines, each one of: a comma-separated field replaced by a
+/// token, a line deleted, a line copied elsewhere, a character replaced by a token, a line cut
+/// short.
+void damage(std::vector<std::string>& lines, std::mt19937& rng) {
+  auto pick = [&rng](std::size_t n) {
+    return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng);
+  };
+  auto token = [&] { return std::string(kTokens[pick(kTokens.size())]); };
+  const int damages = std::uniform_int_distribution<int>(1, 4)(rng);
+  for (int d = 0; d < damages && !lines.empty(); ++d) {
+    const std::size_t i = pick(lines.size());
+    std::string& line = lines[i];
+    switch (pick(5)) {
+      case 0: {
+        std::vector<std::size_t> commas{0};
+        for (std::size_t k = 0; k < line.size(); ++k) {
+          if (line[k] == ',') {
+            commas.push_back(k + 1);
+          }
+        }
+        const std::size_t begin = commas[pick(commas.size())];
+        const std::size_t end = std::min(line.find(',', begin), line.size());
+        line.replace(begin, end - begin, token());
+        break;
+      }
+      case 1:
+        lines.erase(lines.begin() + static_cast<std::ptrdiff_t>(i));
+        break;
+      case 2:
+        lines.insert(lines.begin() + static_cast<std::ptrdiff_t>(pick(lines.size())), line);
+        break;
+      case 3:
+        if (!line.empty()) {
+          line.replace(pick(line.size()), 1, token());
+        }
+        break;
+      default:
+        line.resize(pick(line.size() + 1));
+        break;
+    }
+  }
+}
+
+/// Copies `base` to `trial`, damages one of `files` there, and returns its name.
+std::string damagedCopy(const fs::path& base, const fs::path& trial,
+                        const std::vector<std::string>& files, std::mt19937& rng) {
+  fs::remove_all(trial);
+  fs::copy(base, trial, fs::copy_options::recursive);
+  const std::string& file =
+      files[std::uniform_int_distribution<std::size_t>(0, files.size() - 1)(rng)];
+  std::vector<std::string> lines = readLines(trial / file);
+  damage(lines, rng);
+  writeLines(trial / file, lines);
+  return file;
+}
+
+/// Exit 0, or exit 1 with a message naming the damaged file.
+void expectCleanOutcome(const CliResult& r, const std::string& file, const std::string& what) {
+  ASSERT_TRUE(r.status == 0 || r.status == 1) << what << ": exit " << r.status << "\n" << r.output;
+  if (r.status == 1) {
+    EXPECT_NE(r.output.find(file), std::string::npos)
+        << what << ": the error does not name " << file << "\n"
+        << r.output;
+  }
+}
+
+TEST(CliDamagedInput, RunFilesGiveAnErrorNamingTheFileOrAFiniteEstimate) {
+  const fs::path dir = omniloc::test::scratchFolder("damaged_run");
+  const fs::path base = dir / "base";
+  // A tenth of a turn after the 20 s standstill: every file of a fused run, small.
+  ASSERT_EQ(runCli("simulate --scenario circle --radius 1.75 --turns 0.1 --sensors "
+                   "odometry,gyro,tracker --out " +
+                   base.string())
+                .status,
+            0);
+  const std::vector<std::string> files = {"run.yaml", "odometry.csv", "gyro.csv", "tracker.csv",
+                                          "tracker_calibration.yaml"};
+  std::mt19937 rng(20261213);
+  int errors = 0;
+  constexpr int kTrials = 60;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const fs::path run = dir / "trial";
+    const std::string file = damagedCopy(base, run, files, rng);
+    for (const char* strict : {"", " --strict"}) {
+      const fs::path estimate = dir / "e.csv";
+      fs::remove(estimate);
+      const std::string what = "trial " + std::to_string(trial) + ", " + file + strict;
+      const CliResult r =
+          runCli("estimate " + run.string() + strict + " --out " + estimate.string());
+      expectCleanOutcome(r, file, what);
+      errors += r.status;
+      if (r.status == 0) {
+        EXPECT_FALSE(hasNonFinite(readText(estimate))) << what;
+      } else {
+        EXPECT_FALSE(fs::exists(estimate)) << what << ": an error still wrote the estimate";
+      }
+    }
+  }
+  // The damage is real: most trials are refused, and some (a deleted or copied sample, a
+  // comment) are still read.
+  EXPECT_GT(errors, 0);
+  EXPECT_LT(errors, 2 * kTrials);
+}
+
+TEST(CliDamagedInput, SurveyFilesGiveAnErrorNamingTheFileOrAFiniteTable) {
+  const fs::path dir = omniloc::test::scratchFolder("damaged_survey");
+  const fs::path base = dir / "base";
+  ASSERT_EQ(runCli("simulate --scenario grid-survey --set tracker.survey_duration=2 --out " +
+                   base.string())
+                .status,
+            0);
+  std::mt19937 rng(1213);
+  for (int trial = 0; trial < 30; ++trial) {
+    const fs::path survey = dir / "trial";
+    const std::string file = damagedCopy(base, survey, {"run.yaml", "survey.csv"}, rng);
+    const fs::path table = dir / "table.yaml";
+    fs::remove(table);
+    const std::string what = "trial " + std::to_string(trial) + ", " + file;
+    const CliResult r =
+        runCli("calibrate tracker " + survey.string() + " --json --out " + table.string());
+    expectCleanOutcome(r, file, what);
+    if (r.status == 0) {
+      EXPECT_FALSE(hasNonFinite(r.output)) << what << "\n" << r.output;
+      EXPECT_FALSE(hasNonFinite(readText(table))) << what;
+    }
+  }
+}
+
+}  // namespace
