@@ -22,7 +22,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string num(double v) { return std::isfinite(v) ? io::formatNumber(v) : "null"; }
+std::string num(double v) {
+  return std::isfinite(v) ? io::formatNumber(v) : "null";
+}
 
 std::string line(const char* format, ...) __attribute__((format(printf, 1, 2)));
 std::string line(const char* format, ...) {
@@ -75,8 +77,8 @@ Output calibrateOdometryRuns(const CalibrateOptions& o) {
                 axis[a], m[a]->mean, m[a]->variance, m[a]->std, m[a]->m2, s.Vo_axis(a));
     }
   }
-  r << "\nMeasured m2 against the model's variance: diagonal model (3.5) with Vo = "
-    << num(c.Vo) << ", and the correlated model fitted to all axes (Vo = " << num(c.Vo_correlated)
+  r << "\nMeasured m2 against the model's variance: diagonal model (3.5) with Vo = " << num(c.Vo)
+    << ", and the correlated model fitted to all axes (Vo = " << num(c.Vo_correlated)
     << ", wheel correlation rho = " << num(c.wheel_correlation) << ").\n\n"
     << "| series | axis | measured m2 | diagonal model | ratio | correlated model | ratio |\n"
        "|---|---|---|---|---|---|---|\n";
@@ -84,9 +86,8 @@ Output calibrateOdometryRuns(const CalibrateOptions& o) {
     const char* axis[] = {"long", "lat", "psi"};
     for (int a = 0; a < 3; ++a) {
       r << line("| %s | %s | %.4g | %.4g | %.3g | %.4g | %.3g |\n", s.series.c_str(), axis[a],
-                s.measured_m2(a), s.model_independent(a),
-                s.model_independent(a) / s.measured_m2(a), s.model_correlated(a),
-                s.model_correlated(a) / s.measured_m2(a));
+                s.measured_m2(a), s.model_independent(a), s.model_independent(a) / s.measured_m2(a),
+                s.model_correlated(a), s.model_correlated(a) / s.measured_m2(a));
     }
   }
   r << "\nVo pooled over all runs: from e_long " << num(c.Vo_long) << ", from e_lat "
@@ -99,9 +100,10 @@ Output calibrateOdometryRuns(const CalibrateOptions& o) {
   }
   out.yaml["odometry"]["variance_basis"] = correlated ? c.Vo_correlated : c.Vo;
   out.yaml["odometry"]["wheel_correlation"] = correlated ? c.wheel_correlation : 0.0;
-  out.json = "{\"Vo\": " + num(c.Vo) + ", \"Vo_long\": " + num(c.Vo_long) + ", \"Vo_lat\": " +
-             num(c.Vo_lat) + ", \"Vo_psi\": " + num(c.Vo_psi) + ", \"Vo_correlated\": " +
-             num(c.Vo_correlated) + ", \"wheel_correlation\": " + num(c.wheel_correlation) +
+  out.json = "{\"Vo\": " + num(c.Vo) + ", \"Vo_long\": " + num(c.Vo_long) +
+             ", \"Vo_lat\": " + num(c.Vo_lat) + ", \"Vo_psi\": " + num(c.Vo_psi) +
+             ", \"Vo_correlated\": " + num(c.Vo_correlated) +
+             ", \"wheel_correlation\": " + num(c.wheel_correlation) +
              ", \"runs\": " + std::to_string(runs.size()) + "}";
   return out;
 }
@@ -113,8 +115,9 @@ Output calibrateGyroStaticLog(const CalibrateOptions& o) {
   Output out;
   std::ostringstream r;
   r << "# Gyro standstill (thesis eq. 3.17)\n\nOmega = alpha + beta t + eps per segment of "
-    << num(o.segment_s) << " s after a warm-up of " << num(o.warmup_s) << " s; dt_g = "
-    << num(c.sample_interval_s) << " s.\n\n| segment | start [s] | samples | alpha [deg/h] | "
+    << num(o.segment_s) << " s after a warm-up of " << num(o.warmup_s)
+    << " s; dt_g = " << num(c.sample_interval_s)
+    << " s.\n\n| segment | start [s] | samples | alpha [deg/h] | "
        "beta [deg/h^2] | sigma^2 [(rad/s)^2] |\n|---|---|---|---|---|---|\n";
   for (std::size_t k = 0; k < c.segments.size(); ++k) {
     const GyroSegment& s = c.segments[k];
@@ -127,9 +130,9 @@ Output calibrateGyroStaticLog(const CalibrateOptions& o) {
   out.report = r.str();
   out.yaml["gyro"]["drift"] = c.drift_radps;
   out.yaml["gyro"]["time_variance"] = c.time_variance_rad2_per_s;
-  out.json = "{\"drift\": " + num(c.drift_radps) + ", \"time_variance\": " +
-             num(c.time_variance_rad2_per_s) + ", \"segments\": " +
-             std::to_string(c.segments.size()) + "}";
+  out.json = "{\"drift\": " + num(c.drift_radps) +
+             ", \"time_variance\": " + num(c.time_variance_rad2_per_s) +
+             ", \"segments\": " + std::to_string(c.segments.size()) + "}";
   return out;
 }
 
@@ -156,8 +159,8 @@ Output calibrateGyroScaleRuns(const CalibrateOptions& o) {
     << ".\n";
   out.report = r.str();
   out.yaml["gyro"]["scale"] = c.scale;
-  out.json = "{\"scale\": " + num(c.scale) + ", \"correction_factor\": " +
-             num(c.correction_factor) + "}";
+  out.json =
+      "{\"scale\": " + num(c.scale) + ", \"correction_factor\": " + num(c.correction_factor) + "}";
   return out;
 }
 
@@ -170,16 +173,18 @@ Output calibrateGyroNoiseRuns(const CalibrateOptions& o, const io::EstimatorConf
     any = any || s.runs >= 2;
   }
   if (!any) {
-    throw std::invalid_argument("calibrate gyro-noise: every series has a single run; a variance "
-                                "needs at least 2 runs of one direction and yaw rate");
+    throw std::invalid_argument(
+        "calibrate gyro-noise: every series has a single run; a variance "
+        "needs at least 2 runs of one direction and yaw rate");
   }
   Output out;
   std::ostringstream r;
   r << "# Gyro rate noise (thesis eqs. 3.19-3.20, Table 3.4)\n\nEnd-heading error of the gyro "
        "alone, scale corrected by each series' mean Kg; Vbar_g = (V_g - Vdot_g (T + T^2 / "
        "T_standstill)) / |dpsi| with Vdot_g = "
-    << num(vdot) << " rad^2/s.\n\n| series | runs | mean [rad] | variance | std [rad] | Vbar_g |\n"
-                    "|---|---|---|---|---|---|\n";
+    << num(vdot)
+    << " rad^2/s.\n\n| series | runs | mean [rad] | variance | std [rad] | Vbar_g |\n"
+       "|---|---|---|---|---|---|\n";
   for (const GyroScaleSeries& s : c.series) {
     r << line("| %s | %d | %.4g | %.4g | %.4g | %.4g |\n", s.label.c_str(), s.runs,
               s.mean_heading_error_rad, s.heading_error_variance, s.heading_error_std,
@@ -199,8 +204,8 @@ Output calibrateTrackerSurvey(const CalibrateOptions& o) {
       calibrateTrackerSurvey(survey.xs, survey.ys, survey.grid_points, survey.check_points);
   Output out;
   std::ostringstream r;
-  r << "# Tracker calibration table (thesis 3.3)\n\n" << survey.xs.size() << " x "
-    << survey.ys.size() << " grid, " << survey.check_points.size()
+  r << "# Tracker calibration table (thesis 3.3)\n\n"
+    << survey.xs.size() << " x " << survey.ys.size() << " grid, " << survey.check_points.size()
     << " check points. RMS error of the readings: raw " << num(c.rms_raw_m) << " m, corrected "
     << num(c.rms_corrected_m) << " m; residual systematic error per axis " << num(c.residual_std_m)
     << " m.\n\nResidual error map (mean corrected reading minus true position at each check "
@@ -212,8 +217,9 @@ Output calibrateTrackerSurvey(const CalibrateOptions& o) {
   }
   out.report = r.str();
   out.yaml["tracker"]["calibration"] = io::trackerCalibrationToYaml(c);
-  out.json = "{\"rms_raw\": " + num(c.rms_raw_m) + ", \"rms_corrected\": " +
-             num(c.rms_corrected_m) + ", \"residual_std\": " + num(c.residual_std_m) + "}";
+  out.json = "{\"rms_raw\": " + num(c.rms_raw_m) +
+             ", \"rms_corrected\": " + num(c.rms_corrected_m) +
+             ", \"residual_std\": " + num(c.residual_std_m) + "}";
   return out;
 }
 
@@ -222,8 +228,7 @@ Output calibrateTrackerDelayRun(const CalibrateOptions& o, const io::EstimatorCo
   const fs::path dir(o.inputs[0]);
   const io::RunInfo info = io::readRunInfo(dir.string());
   RunSamples samples;
-  samples.odometry =
-      io::readOdometry((dir / "odometry.csv").string(), info.platform.moduleCount());
+  samples.odometry = io::readOdometry((dir / "odometry.csv").string(), info.platform.moduleCount());
   samples.gyro = io::readGyro((dir / "gyro.csv").string());
   samples.tracker = io::readTracker((dir / "tracker.csv").string());
   const std::optional<TrackerCalibration> table = loadTrackerCalibration(dir.string(), config);
@@ -234,8 +239,8 @@ Output calibrateTrackerDelayRun(const CalibrateOptions& o, const io::EstimatorCo
   r << "# Tracker delay\n\nThe calibrated tracker track aligned with the odometry + gyro dead "
        "reckoning around each start and stop of the platform, under the best similarity "
        "transform per window (which absorbs drift, heading and scale errors); tau scanned over ["
-    << num(o.delay_min_s) << ", " << num(o.delay_max_s) << "] s: tau = " << num(d.delay_s)
-    << " s (" << d.windows_used << " windows, " << d.fixes_used << " fixes, RMS residual "
+    << num(o.delay_min_s) << ", " << num(o.delay_max_s) << "] s: tau = " << num(d.delay_s) << " s ("
+    << d.windows_used << " windows, " << d.fixes_used << " fixes, RMS residual "
     << num(d.rms_residual_m) << " m).\n";
   out.report = r.str();
   out.yaml["tracker"]["delay"] = d.delay_s;

@@ -226,11 +226,11 @@ void printCounters(const EstimateResult& result, const std::string& out) {
   if (c.gyro.accepted + c.gyro.rejected_non_finite + c.gyro.rejected_time > 0) {
     std::cerr << "; gyro " << c.gyro.accepted << " used, " << c.gyro.rejected_non_finite
               << " rejected (non-finite), " << c.gyro.rejected_time << " rejected (time), drift "
-              << io::formatNumber(radToDeg(c.drift_radps) * 3600.0) << " deg/h "
-              << (c.drift_measured
-                      ? "(measured over " + io::formatNumber(c.standstill_s) + " s of standstill"
-                      : std::string("(configured"))
-              << ", std " << io::formatNumber(radToDeg(c.drift_std_radps) * 3600.0) << " deg/h)"
+              << io::formatForReading(radToDeg(c.drift_radps) * 3600.0) << " deg/h "
+              << (c.drift_measured ? "(measured over " + io::formatForReading(c.standstill_s) +
+                                         " s of standstill"
+                                   : std::string("(configured"))
+              << ", std " << io::formatForReading(radToDeg(c.drift_std_radps) * 3600.0) << " deg/h)"
               << ", " << c.odometry_heading_from_gyro
               << " intervals with the heading from the gyro alone"
               << " (wheels fighting)";

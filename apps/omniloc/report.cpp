@@ -176,9 +176,9 @@ void printChapter3(const Chapter3Results& c, std::ostream& out) {
                   s.Vo_axis(0), s.Vo_axis(1), s.Vo_axis(2));
     out << line;
   }
-  out << "  model / measured m2 (diagonal model, Vo = " << io::formatNumber(c.odometry.Vo)
-      << "; correlated fit, Vo = " << io::formatNumber(c.odometry.Vo_correlated)
-      << ", rho = " << io::formatNumber(c.odometry.wheel_correlation) << "):\n";
+  out << "  model / measured m2 (diagonal model, Vo = " << io::formatForReading(c.odometry.Vo)
+      << "; correlated fit, Vo = " << io::formatForReading(c.odometry.Vo_correlated)
+      << ", rho = " << io::formatForReading(c.odometry.wheel_correlation) << "):\n";
   for (const OdometrySeriesResult& s : c.odometry.series) {
     std::snprintf(
         line, sizeof line, "  %-34s diagonal %6.2f %6.2f %6.2f   correlated %6.2f %6.2f %6.2f\n",
@@ -199,9 +199,10 @@ void printChapter3(const Chapter3Results& c, std::ostream& out) {
                   s.heading_error_std, s.rate_variance_rad2_per_rad);
     out << line;
   }
-  out << "  Kg = " << io::formatNumber(c.gyro.scale) << " (CF "
-      << io::formatNumber(c.gyro.correction_factor)
-      << "), Vbar_g = " << io::formatNumber(c.gyro.rate_variance_rad2_per_rad) << " rad^2/rad\n";
+  out << "  Kg = " << io::formatForReading(c.gyro.scale) << " (CF "
+      << io::formatForReading(c.gyro.correction_factor)
+      << "), Vbar_g = " << io::formatForReading(c.gyro.rate_variance_rad2_per_rad)
+      << " rad^2/rad\n";
 }
 
 std::string chapter3Json(const Chapter3Results& c) {

@@ -152,6 +152,12 @@ std::string formatNumber(double value) {
   return ec == std::errc() ? std::string(buffer, ptr) : std::string("nan");
 }
 
+std::string formatForReading(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.4g", value);
+  return buffer;
+}
+
 void writeFileAtomically(const std::string& path, const std::string& contents) {
   const std::string temporary = path + ".tmp";
   {

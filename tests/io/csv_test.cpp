@@ -82,4 +82,11 @@ TEST(Csv, AtomicWriteLeavesNoTemporary) {
   EXPECT_THROW(writeFileAtomically("/nonexistent/dir/x.csv", "x"), std::runtime_error);
 }
 
+TEST(Csv, NumbersForReadingHaveFourSignificantDigits) {
+  EXPECT_EQ(formatForReading(-152.36009846646942), "-152.4");
+  EXPECT_EQ(formatForReading(0.00013470096580377866), "0.0001347");
+  EXPECT_EQ(formatForReading(20.0), "20");
+  EXPECT_EQ(formatNumber(0.1), "0.1");  // files keep every digit: the shortest round trip
+}
+
 }  // namespace omniloc::io

@@ -30,6 +30,9 @@ void requireIncreasingTime(const CsvTable& table, int time_column = 0);
 
 /// Shortest text that reads back as the same double.
 std::string formatNumber(double value);
+/// Text for people to read, in messages and reports: four significant digits (%.4g). Files
+/// keep formatNumber's every digit.
+std::string formatForReading(double value);
 
 /// Writes text to a file atomically: into FILE.tmp, then renamed over FILE, so a failure never
 /// leaves a half-written file. Throws std::runtime_error naming the file on failure.
