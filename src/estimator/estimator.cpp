@@ -1,9 +1,11 @@
 #include "omniloc/estimator/estimator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include "omniloc/filters/dead_reckoning_filter.hpp"
+#include "omniloc/filters/small_ldlt.hpp"
 
 namespace omniloc {
 
@@ -223,6 +225,10 @@ TrackerOutcome Estimator::addTracker(const TrackerSample& sample) {
   if (calibration_) {
     const std::optional<CorrectedFix> corrected = calibration_->correct(sample.p_raw);
     if (!corrected) {
+      if (failsGateOffMesh(sample.p_raw, t_measured)) {
+        ++c.gated;
+        return TrackerOutcome::kGated;
+      }
       ++c.outside_calibration;
       return TrackerOutcome::kOutsideCalibration;
     }
@@ -246,6 +252,21 @@ TrackerOutcome Estimator::addTracker(const TrackerSample& sample) {
     return TrackerOutcome::kPending;
   }
   return applyFix(fix);
+}
+
+bool Estimator::failsGateOffMesh(const Eigen::Vector2d& p_raw, double t_measured) const {
+  const std::optional<PoseEstimate> at = filter_.estimateAt(std::min(t_measured, time()));
+  if (!at) {
+    return false;
+  }
+  Eigen::Matrix<double, 2, 3> H;
+  const Eigen::Vector2d nu =
+      p_raw - predictFix(at->T_world_platform, settings_.tracker_lever_arm, &H);
+  const double bound = calibration_->rawErrorBound();
+  const Eigen::Matrix2d S =
+      H * at->covariance * H.transpose() + Eigen::Matrix2d::Identity() * bound * bound;
+  const SmallLdlt<2> ldlt(S);
+  return ldlt.positive() && nu.dot(ldlt.solve(Eigen::Matrix<double, 2, 1>(nu))) > filter_.gateNis();
 }
 
 TrackerOutcome Estimator::applyFix(const AbsoluteFix& fix) {

@@ -130,6 +130,18 @@ TrackerCalibration::TrackerCalibration(TrackerGrid grid, double systematic_std_m
     }
   }
   const int nx = grid_.nx();
+  double largest_correction_m = 0.0;
+  double largest_noise_variance = 0.0;
+  for (int j = 0; j < grid_.ny(); ++j) {
+    for (int i = 0; i < nx; ++i) {
+      const Eigen::Vector2d truth(grid_.xs[i], grid_.ys[j]);
+      largest_correction_m = std::max(largest_correction_m, (m(i, j) - truth).norm());
+      const Eigen::Matrix2d& C = grid_.covariance[j * nx + i];
+      largest_noise_variance = std::max({largest_noise_variance, C(0, 0), C(1, 1)});
+    }
+  }
+  raw_error_bound_m_ =
+      std::sqrt(largest_correction_m * largest_correction_m + largest_noise_variance);
   curvature_xx_.resize(grid_.measured.size());
   curvature_yy_.resize(grid_.measured.size());
   for (int j = 0; j < grid_.ny(); ++j) {

@@ -113,26 +113,32 @@ TEST(Estimator, DelayCompensationAtLeastHalvesThePositionRmse) {
 }
 
 TEST(Estimator, OutlierFixesAreGatedAndMoveNothing) {
-  FusedRun clean = simulateCircle(13, NoiseLevel::kRandom);
+  FusedRun clean = simulateCircle(13, NoiseLevel::kDefault);
   FusedRun dirty = clean;
+  const TrackerCalibration lab = table(clean);
   std::vector<TrackerSample> kept;
   int outliers = 0;
+  int off_mesh = 0;
   for (std::size_t k = 0; k < clean.samples.tracker.size(); ++k) {
     if (k % 50 == 25) {
       const double direction = 0.7 * static_cast<double>(k);
       dirty.samples.tracker[k].p_raw += Eigen::Vector2d(std::cos(direction), std::sin(direction));
       ++outliers;
+      off_mesh += lab.correct(dirty.samples.tracker[k].p_raw) ? 0 : 1;
     } else {
       kept.push_back(clean.samples.tracker[k]);
     }
   }
+  // Some land beyond the surveyed area, where the table cannot correct them.
+  ASSERT_GT(off_mesh, 0);
   clean.samples.tracker = kept;  // the same run with the outliers never received
   const EstimateResult with = estimate(dirty, true, true);
   const EstimateResult without = estimate(clean, true, true);
-  // Displaced out of the surveyed area, an outlier is refused by the table before the gate.
-  EXPECT_EQ(with.counters.tracker.gated + with.counters.tracker.outside_calibration -
-                without.counters.tracker.gated - without.counters.tracker.outside_calibration,
+  // All are gated, those off the mesh too: a metre is more than any distortion explains.
+  EXPECT_EQ(with.counters.tracker.gated - without.counters.tracker.gated,
             static_cast<std::uint64_t>(outliers));
+  EXPECT_EQ(with.counters.tracker.outside_calibration,
+            without.counters.tracker.outside_calibration);
   ASSERT_EQ(with.rows.size(), without.rows.size());
   double worst = 0.0;
   for (std::size_t k = 0; k < with.rows.size(); ++k) {
@@ -141,6 +147,38 @@ TEST(Estimator, OutlierFixesAreGatedAndMoveNothing) {
                                 .norm());
   }
   EXPECT_LT(worst, 0.01);
+}
+
+TEST(Estimator, AGenuineFixJustOffTheMeshIsOutsideCalibrationNotGated) {
+  // An undistorted 7 x 7 grid; the platform stands 2 cm inside its x = 0 edge.
+  TrackerGrid grid;
+  grid.xs = thesisGridAxis();
+  grid.ys = thesisGridAxis();
+  for (double y : grid.ys) {
+    for (double x : grid.xs) {
+      grid.measured.emplace_back(x, y);
+      grid.covariance.push_back(Eigen::Matrix2d::Identity() * 1e-5);
+    }
+  }
+  FusionSettings settings;
+  settings.delay_compensation = false;
+  Estimator estimator(OdometryModel(thesisPlatform(), KinematicsMethod::kLeastSquares, {}),
+                      settings, TrackerCalibration(grid, 0.0), Pose2(0.02, 2.5, 0.0),
+                      Eigen::Vector3d(1e-4, 1e-4, 1e-4).asDiagonal());
+  OdometrySample s;
+  s.module_count = 4;
+  for (int k = 0; k <= 10; ++k) {
+    s.t_s = k * 0.008;
+    estimator.addGyro({s.t_s, 0.0});
+    estimator.addOdometry(s);
+  }
+  // 1 cm off the mesh and 3 cm from the estimate (std 1 cm): a fix that may well be real.
+  EXPECT_EQ(estimator.addTracker({s.t_s, Eigen::Vector2d(-0.01, 2.5)}),
+            TrackerOutcome::kOutsideCalibration);
+  // A metre off: an outlier.
+  EXPECT_EQ(estimator.addTracker({s.t_s, Eigen::Vector2d(-0.98, 2.5)}), TrackerOutcome::kGated);
+  EXPECT_EQ(estimator.counters().tracker.outside_calibration, 1u);
+  EXPECT_EQ(estimator.counters().tracker.gated, 1u);
 }
 
 TEST(Estimator, BadSamplesAreRejectedCountedAndNeverPropagated) {

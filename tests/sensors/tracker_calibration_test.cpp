@@ -296,6 +296,21 @@ TEST(TrackerCalibration, ReadingsOutsideTheSurveyedMeshAreRejected) {
   EXPECT_FALSE(table.correct({std::nan(""), 1.0}).has_value());
 }
 
+TEST(TrackerCalibration, RawErrorBoundIsTheLargestCorrectionWithTheNoise) {
+  const TrackerDistortion field;
+  const TrackerGrid grid = gridThrough(field, 0.003);
+  double largest = 0.0;
+  for (int j = 0; j < grid.ny(); ++j) {
+    for (int i = 0; i < grid.nx(); ++i) {
+      const Eigen::Vector2d truth(grid.xs[i], grid.ys[j]);
+      largest = std::max(largest, (field.apply(truth) - truth).norm());
+    }
+  }
+  ASSERT_GT(largest, 0.01);  // the default field moves the mesh by centimetres
+  const TrackerCalibration table(grid, 0.0);
+  EXPECT_NEAR(table.rawErrorBound(), std::sqrt(largest * largest + 0.003 * 0.003), 1e-12);
+}
+
 TEST(TrackerCalibration, RejectsUnusableGrids) {
   TrackerGrid grid = gridThrough(TrackerDistortion{}, 0.003);
   TrackerGrid folded = grid;

@@ -137,6 +137,10 @@ class Estimator {
   bool wheelsFighting(const OdometryIncrement& step) const;
   void applyPendingFixes();
   TrackerOutcome applyFix(const AbsoluteFix& fix);
+  /// Whether a reading off the table's mesh fails the chi-square gate against the estimate at
+  /// t_measured even when its error is taken as large as the table's rawErrorBound(): then it
+  /// is an outlier, not a genuine fix beyond the survey.
+  bool failsGateOffMesh(const Eigen::Vector2d& p_raw, double t_measured) const;
   void noteTime(double t_s);
 
   OdometryModel model_;

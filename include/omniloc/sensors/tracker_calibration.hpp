@@ -90,6 +90,11 @@ class TrackerCalibration {
   const TrackerTableOptions& options() const { return options_; }
   /// The residual's std at cell coordinates (s, t) of any cell [m] (see ResidualShape).
   double systematicStdAt(double s, double t) const;
+  /// Per axis, how far a raw reading may lie from the true point near the mesh [m]: the largest
+  /// correction the table makes on its grid (|mean reading - survey point|) combined with the
+  /// largest noise std of the grid. A reading off the mesh cannot be corrected, but one farther
+  /// from a prediction than this explains is an outlier (Estimator counts it as gated).
+  double rawErrorBound() const { return raw_error_bound_m_; }
 
  private:
   struct CellSolution {
@@ -125,6 +130,7 @@ class TrackerCalibration {
   TrackerGrid grid_;
   double systematic_std_m_;
   TrackerTableOptions options_;
+  double raw_error_bound_m_ = 0.0;
   /// Second derivatives of the measured mesh along x and along y at every grid point
   /// (measurement space per true m^2), for kCurvatureCorrected.
   std::vector<Eigen::Vector2d> curvature_xx_;
