@@ -218,34 +218,33 @@ void rejectNonFiniteRows(const std::string& path, const std::vector<Sample>& sam
   }
 }
 
+/// The counts of every sample kind, a line per sensor, on stderr.
 void printCounters(const EstimateResult& result, const std::string& out) {
   const EstimatorCounters& c = result.counters;
-  std::cerr << "omniloc estimate: kinematics " << toString(result.kinematics) << "; odometry "
-            << c.odometry.accepted << " used, " << c.odometry.rejected_non_finite
-            << " rejected (non-finite), " << c.odometry.rejected_time << " rejected (time)";
+  std::cerr << "omniloc estimate -> " << out << "\n  kinematics " << toString(result.kinematics)
+            << "\n  odometry " << c.odometry.accepted << " used, " << c.odometry.rejected_non_finite
+            << " rejected (non-finite), " << c.odometry.rejected_time << " rejected (time)\n";
   if (c.gyro.accepted + c.gyro.rejected_non_finite + c.gyro.rejected_time > 0) {
-    std::cerr << "; gyro " << c.gyro.accepted << " used, " << c.gyro.rejected_non_finite
-              << " rejected (non-finite), " << c.gyro.rejected_time << " rejected (time), drift "
+    std::cerr << "  gyro " << c.gyro.accepted << " used, " << c.gyro.rejected_non_finite
+              << " rejected (non-finite), " << c.gyro.rejected_time << " rejected (time); drift "
               << io::formatForReading(radToDeg(c.drift_radps) * 3600.0) << " deg/h "
               << (c.drift_measured ? "(measured over " + io::formatForReading(c.standstill_s) +
                                          " s of standstill"
                                    : std::string("(configured"))
-              << ", std " << io::formatForReading(radToDeg(c.drift_std_radps) * 3600.0) << " deg/h)"
-              << ", " << c.odometry_heading_from_gyro
-              << " intervals with the heading from the gyro alone"
-              << " (wheels fighting)";
+              << ", std " << io::formatForReading(radToDeg(c.drift_std_radps) * 3600.0)
+              << " deg/h); " << c.odometry_heading_from_gyro
+              << " intervals with the heading from the gyro alone (wheels fighting)\n";
   }
   const TrackerCounters& t = c.tracker;
   if (t.applied + t.gated + t.outside_calibration + t.too_old + t.future + t.skipped_rate +
           t.rejected_non_finite + t.degenerate + t.pending >
       0) {
-    std::cerr << "; tracker " << t.applied << " used, " << t.gated << " gated, "
+    std::cerr << "  tracker " << t.applied << " used, " << t.gated << " gated, "
               << t.outside_calibration << " outside calibration, " << t.too_old << " too old, "
               << t.future << " future, " << t.skipped_rate << " skipped (rate), "
-              << t.rejected_non_finite << " rejected (non-finite), " << t.pending
-              << " pending at end";
+              << t.rejected_non_finite << " rejected (non-finite), " << t.degenerate
+              << " degenerate, " << t.pending << " pending at end\n";
   }
-  std::cerr << " -> " << out << "\n";
 }
 
 }  // namespace
