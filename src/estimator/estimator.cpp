@@ -225,12 +225,11 @@ TrackerOutcome Estimator::addTracker(const TrackerSample& sample) {
   if (calibration_) {
     const std::optional<CorrectedFix> corrected = calibration_->correct(sample.p_raw);
     if (!corrected) {
-      if (failsGateOffMesh(sample.p_raw, t_measured)) {
-        ++c.gated;
-        return TrackerOutcome::kGated;
-      }
-      ++c.outside_calibration;
-      return TrackerOutcome::kOutsideCalibration;
+      const TrackerOutcome outcome = offMeshOutcome(sample.p_raw, t_measured);
+      ++(outcome == TrackerOutcome::kGated    ? c.gated
+         : outcome == TrackerOutcome::kTooOld ? c.too_old
+                                              : c.outside_calibration);
+      return outcome;
     }
     fix.z_world = corrected->p_world;
     fix.covariance = corrected->covariance;
@@ -254,10 +253,16 @@ TrackerOutcome Estimator::addTracker(const TrackerSample& sample) {
   return applyFix(fix);
 }
 
-bool Estimator::failsGateOffMesh(const Eigen::Vector2d& p_raw, double t_measured) const {
-  const std::optional<PoseEstimate> at = filter_.estimateAt(std::min(t_measured, time()));
+TrackerOutcome Estimator::offMeshOutcome(const Eigen::Vector2d& p_raw, double t_measured) const {
+  // Without compensation a fix is taken at the newest state, as applyFix would take it.
+  const double t = settings_.delay_compensation ? t_measured : time();
+  if (t > time() + filter_.halfStep()) {
+    // Measured after the newest state: nothing to test it against. It cannot be corrected.
+    return TrackerOutcome::kOutsideCalibration;
+  }
+  const std::optional<PoseEstimate> at = filter_.estimateAt(t);
   if (!at) {
-    return false;
+    return TrackerOutcome::kTooOld;  // before the history, as a fix on the mesh is counted
   }
   Eigen::Matrix<double, 2, 3> H;
   const Eigen::Vector2d nu =
@@ -266,7 +271,9 @@ bool Estimator::failsGateOffMesh(const Eigen::Vector2d& p_raw, double t_measured
   const Eigen::Matrix2d S =
       H * at->covariance * H.transpose() + Eigen::Matrix2d::Identity() * bound * bound;
   const SmallLdlt<2> ldlt(S);
-  return ldlt.positive() && nu.dot(ldlt.solve(Eigen::Matrix<double, 2, 1>(nu))) > filter_.gateNis();
+  const bool outlier =
+      ldlt.positive() && nu.dot(ldlt.solve(Eigen::Matrix<double, 2, 1>(nu))) > filter_.gateNis();
+  return outlier ? TrackerOutcome::kGated : TrackerOutcome::kOutsideCalibration;
 }
 
 TrackerOutcome Estimator::applyFix(const AbsoluteFix& fix) {

@@ -116,14 +116,29 @@ std::string damagedCopy(const fs::path& base, const fs::path& trial,
   return file;
 }
 
-/// Exit 0, or exit 1 with a message naming the damaged file.
-void expectCleanOutcome(const CliResult& r, const std::string& file, const std::string& what) {
-  ASSERT_TRUE(r.status == 0 || r.status == 1) << what << ": exit " << r.status << "\n" << r.output;
+/// Exit 0, or exit 1 with a message naming the damaged file. False (and a failure) otherwise.
+bool cleanOutcome(const CliResult& r, const std::string& file, const std::string& what) {
+  if (r.status != 0 && r.status != 1) {
+    ADD_FAILURE() << what << ": exit " << r.status << "\n" << r.output;
+    return false;
+  }
   if (r.status == 1) {
     EXPECT_NE(r.output.find(file), std::string::npos)
         << what << ": the error does not name " << file << "\n"
         << r.output;
   }
+  return true;
+}
+
+/// The line of the output that holds the JSON object.
+std::string jsonLine(const std::string& output) {
+  std::istringstream lines(output);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.empty() && line.front() == '{') {
+      return line;
+    }
+  }
+  return {};
 }
 
 TEST(CliDamagedInput, RunFilesGiveAnErrorNamingTheFileOrAFiniteEstimate) {
@@ -135,6 +150,7 @@ TEST(CliDamagedInput, RunFilesGiveAnErrorNamingTheFileOrAFiniteEstimate) {
                    base.string())
                 .status,
             0);
+  // Every file estimate reads (groundtruth.csv is evaluate's).
   const std::vector<std::string> files = {"run.yaml", "odometry.csv", "gyro.csv", "tracker.csv",
                                           "tracker_calibration.yaml"};
   std::mt19937 rng(20261213);
@@ -149,11 +165,14 @@ TEST(CliDamagedInput, RunFilesGiveAnErrorNamingTheFileOrAFiniteEstimate) {
       const std::string what = "trial " + std::to_string(trial) + ", " + file + strict;
       const CliResult r =
           runCli("estimate " + run.string() + strict + " --out " + estimate.string());
-      expectCleanOutcome(r, file, what);
-      errors += r.status;
+      if (!cleanOutcome(r, file, what)) {
+        continue;
+      }
       if (r.status == 0) {
+        ASSERT_TRUE(fs::exists(estimate)) << what << ": success without an estimate";
         EXPECT_FALSE(hasNonFinite(readText(estimate))) << what;
       } else {
+        ++errors;
         EXPECT_FALSE(fs::exists(estimate)) << what << ": an error still wrote the estimate";
       }
     }
@@ -172,20 +191,34 @@ TEST(CliDamagedInput, SurveyFilesGiveAnErrorNamingTheFileOrAFiniteTable) {
                 .status,
             0);
   std::mt19937 rng(1213);
-  for (int trial = 0; trial < 30; ++trial) {
+  int errors = 0;
+  constexpr int kTrials = 30;
+  for (int trial = 0; trial < kTrials; ++trial) {
     const fs::path survey = dir / "trial";
-    const std::string file = damagedCopy(base, survey, {"run.yaml", "survey.csv"}, rng);
+    // survey.csv is all that calibrate tracker reads.
+    const std::string file = damagedCopy(base, survey, {"survey.csv"}, rng);
     const fs::path table = dir / "table.yaml";
     fs::remove(table);
-    const std::string what = "trial " + std::to_string(trial) + ", " + file;
+    const std::string what = "trial " + std::to_string(trial);
     const CliResult r =
         runCli("calibrate tracker " + survey.string() + " --json --out " + table.string());
-    expectCleanOutcome(r, file, what);
+    if (!cleanOutcome(r, file, what)) {
+      continue;
+    }
     if (r.status == 0) {
-      EXPECT_FALSE(hasNonFinite(r.output)) << what << "\n" << r.output;
+      ASSERT_TRUE(fs::exists(table)) << what << ": success without a table";
+      const std::string json = jsonLine(r.output);
+      EXPECT_FALSE(json.empty()) << what << "\n" << r.output;
+      // The JSON writes a non-finite number as null.
+      EXPECT_EQ(json.find("null"), std::string::npos) << what << "\n" << json;
+      EXPECT_FALSE(hasNonFinite(json)) << what << "\n" << json;
       EXPECT_FALSE(hasNonFinite(readText(table))) << what;
+    } else {
+      ++errors;
     }
   }
+  EXPECT_GT(errors, 0);
+  EXPECT_LT(errors, kTrials);
 }
 
 }  // namespace

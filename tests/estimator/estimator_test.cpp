@@ -150,7 +150,7 @@ TEST(Estimator, OutlierFixesAreGatedAndMoveNothing) {
 }
 
 TEST(Estimator, AGenuineFixJustOffTheMeshIsOutsideCalibrationNotGated) {
-  // An undistorted 7 x 7 grid; the platform stands 2 cm inside its x = 0 edge.
+  // An undistorted 7 x 7 grid; the platform stands 1 cm inside its x = 0 edge.
   TrackerGrid grid;
   grid.xs = thesisGridAxis();
   grid.ys = thesisGridAxis();
@@ -160,10 +160,9 @@ TEST(Estimator, AGenuineFixJustOffTheMeshIsOutsideCalibrationNotGated) {
       grid.covariance.push_back(Eigen::Matrix2d::Identity() * 1e-5);
     }
   }
-  FusionSettings settings;
-  settings.delay_compensation = false;
+  const FusionSettings settings;
   Estimator estimator(OdometryModel(thesisPlatform(), KinematicsMethod::kLeastSquares, {}),
-                      settings, TrackerCalibration(grid, 0.0), Pose2(0.02, 2.5, 0.0),
+                      settings, TrackerCalibration(grid, 0.0), Pose2(0.01, 2.5, 0.0),
                       Eigen::Vector3d(1e-4, 1e-4, 1e-4).asDiagonal());
   OdometrySample s;
   s.module_count = 4;
@@ -172,13 +171,23 @@ TEST(Estimator, AGenuineFixJustOffTheMeshIsOutsideCalibrationNotGated) {
     estimator.addGyro({s.t_s, 0.0});
     estimator.addOdometry(s);
   }
-  // 1 cm off the mesh and 3 cm from the estimate (std 1 cm): a fix that may well be real.
-  EXPECT_EQ(estimator.addTracker({s.t_s, Eigen::Vector2d(-0.01, 2.5)}),
+  // Fixes measured at the newest step, arriving the tracker's delay later.
+  const double arrival = s.t_s + settings.tracker_delay_s;
+  // 5 mm off the mesh and 1.5 cm from the estimate (std 1 cm, NIS about 2): may well be real.
+  EXPECT_EQ(estimator.addTracker({arrival, Eigen::Vector2d(-0.005, 2.5)}),
             TrackerOutcome::kOutsideCalibration);
   // A metre off: an outlier.
-  EXPECT_EQ(estimator.addTracker({s.t_s, Eigen::Vector2d(-0.98, 2.5)}), TrackerOutcome::kGated);
-  EXPECT_EQ(estimator.counters().tracker.outside_calibration, 1u);
-  EXPECT_EQ(estimator.counters().tracker.gated, 1u);
+  EXPECT_EQ(estimator.addTracker({arrival, Eigen::Vector2d(-0.98, 2.5)}), TrackerOutcome::kGated);
+  // Measured before the history, off the mesh or on it: too old.
+  EXPECT_EQ(estimator.addTracker({arrival - 100.0, Eigen::Vector2d(-0.98, 2.5)}),
+            TrackerOutcome::kTooOld);
+  // Measured after the newest state: nothing to test it against yet.
+  EXPECT_EQ(estimator.addTracker({arrival + 0.1, Eigen::Vector2d(-0.98, 2.5)}),
+            TrackerOutcome::kOutsideCalibration);
+  const TrackerCounters c = estimator.counters().tracker;
+  EXPECT_EQ(c.outside_calibration, 2u);
+  EXPECT_EQ(c.gated, 1u);
+  EXPECT_EQ(c.too_old, 1u);
 }
 
 TEST(Estimator, BadSamplesAreRejectedCountedAndNeverPropagated) {

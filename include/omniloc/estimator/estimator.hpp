@@ -137,10 +137,12 @@ class Estimator {
   bool wheelsFighting(const OdometryIncrement& step) const;
   void applyPendingFixes();
   TrackerOutcome applyFix(const AbsoluteFix& fix);
-  /// Whether a reading off the table's mesh fails the chi-square gate against the estimate at
-  /// t_measured even when its error is taken as large as the table's rawErrorBound(): then it
-  /// is an outlier, not a genuine fix beyond the survey.
-  bool failsGateOffMesh(const Eigen::Vector2d& p_raw, double t_measured) const;
+  /// What becomes of a reading off the table's mesh: kGated when it fails the chi-square gate
+  /// against the estimate at t_measured even with its error taken as the table's
+  /// rawErrorBound() (an outlier, not a genuine fix beyond the survey); kTooOld when measured
+  /// before the history; else kOutsideCalibration (also when measured after the newest state,
+  /// with nothing yet to test it against).
+  TrackerOutcome offMeshOutcome(const Eigen::Vector2d& p_raw, double t_measured) const;
   void noteTime(double t_s);
 
   OdometryModel model_;

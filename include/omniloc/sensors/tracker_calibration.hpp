@@ -90,10 +90,11 @@ class TrackerCalibration {
   const TrackerTableOptions& options() const { return options_; }
   /// The residual's std at cell coordinates (s, t) of any cell [m] (see ResidualShape).
   double systematicStdAt(double s, double t) const;
-  /// Per axis, how far a raw reading may lie from the true point near the mesh [m]: the largest
-  /// correction the table makes on its grid (|mean reading - survey point|) combined with the
-  /// largest noise std of the grid. A reading off the mesh cannot be corrected, but one farther
-  /// from a prediction than this explains is an outlier (Estimator counts it as gated).
+  /// A std per axis for how far a raw reading may lie from the true point near the mesh [m]:
+  /// the length of the largest correction the table makes on its grid (|mean reading - survey
+  /// point|) combined with the grid's largest noise std. Measured on the grid, so beyond the
+  /// mesh it is a yardstick, not a bound. A reading off the mesh cannot be corrected, but one
+  /// farther from a prediction than this explains is an outlier (Estimator counts it gated).
   double rawErrorBound() const { return raw_error_bound_m_; }
 
  private:
