@@ -22,8 +22,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// For the JSON: every digit, and null for a value the data could not give.
 std::string num(double v) {
   return std::isfinite(v) ? io::formatNumber(v) : "null";
+}
+/// For the report people read: four significant digits.
+std::string readable(double v) {
+  return std::isfinite(v) ? io::formatForReading(v) : "n/a";
 }
 
 std::string line(const char* format, ...) __attribute__((format(printf, 1, 2)));
@@ -77,9 +82,10 @@ Output calibrateOdometryRuns(const CalibrateOptions& o) {
                 axis[a], m[a]->mean, m[a]->variance, m[a]->std, m[a]->m2, s.Vo_axis(a));
     }
   }
-  r << "\nMeasured m2 against the model's variance: diagonal model (3.5) with Vo = " << num(c.Vo)
-    << ", and the correlated model fitted to all axes (Vo = " << num(c.Vo_correlated)
-    << ", wheel correlation rho = " << num(c.wheel_correlation) << ").\n\n"
+  r << "\nMeasured m2 against the model's variance: diagonal model (3.5) with Vo = "
+    << readable(c.Vo)
+    << ", and the correlated model fitted to all axes (Vo = " << readable(c.Vo_correlated)
+    << ", wheel correlation rho = " << readable(c.wheel_correlation) << ").\n\n"
     << "| series | axis | measured m2 | diagonal model | ratio | correlated model | ratio |\n"
        "|---|---|---|---|---|---|---|\n";
   for (const OdometrySeriesResult& s : c.series) {
@@ -90,8 +96,8 @@ Output calibrateOdometryRuns(const CalibrateOptions& o) {
                 s.model_correlated(a), s.model_correlated(a) / s.measured_m2(a));
     }
   }
-  r << "\nVo pooled over all runs: from e_long " << num(c.Vo_long) << ", from e_lat "
-    << num(c.Vo_lat) << ", from e_psi " << num(c.Vo_psi)
+  r << "\nVo pooled over all runs: from e_long " << readable(c.Vo_long) << ", from e_lat "
+    << readable(c.Vo_lat) << ", from e_psi " << readable(c.Vo_psi)
     << " m^2/m. The thesis chose the lateral value; so does this tool.\n";
   out.report = r.str();
   const bool correlated = o.model == "correlated";
@@ -115,8 +121,8 @@ Output calibrateGyroStaticLog(const CalibrateOptions& o) {
   Output out;
   std::ostringstream r;
   r << "# Gyro standstill (thesis eq. 3.17)\n\nOmega = alpha + beta t + eps per segment of "
-    << num(o.segment_s) << " s after a warm-up of " << num(o.warmup_s)
-    << " s; dt_g = " << num(c.sample_interval_s)
+    << readable(o.segment_s) << " s after a warm-up of " << readable(o.warmup_s)
+    << " s; dt_g = " << readable(c.sample_interval_s)
     << " s.\n\n| segment | start [s] | samples | alpha [deg/h] | "
        "beta [deg/h^2] | sigma^2 [(rad/s)^2] |\n|---|---|---|---|---|---|\n";
   for (std::size_t k = 0; k < c.segments.size(); ++k) {
@@ -125,8 +131,9 @@ Output calibrateGyroStaticLog(const CalibrateOptions& o) {
               radToDeg(s.alpha_radps) * 3600.0, radToDeg(s.beta_radps2) * 3600.0 * 3600.0,
               s.sigma2);
   }
-  r << "\nDrift " << num(radToDeg(c.drift_radps) * 3600.0) << " deg/h (" << num(c.drift_radps)
-    << " rad/s); Vdot_g = sigma^2 dt_g = " << num(c.time_variance_rad2_per_s) << " rad^2/s.\n";
+  r << "\nDrift " << readable(radToDeg(c.drift_radps) * 3600.0) << " deg/h ("
+    << readable(c.drift_radps)
+    << " rad/s); Vdot_g = sigma^2 dt_g = " << readable(c.time_variance_rad2_per_s) << " rad^2/s.\n";
   out.report = r.str();
   out.yaml["gyro"]["drift"] = c.drift_radps;
   out.yaml["gyro"]["time_variance"] = c.time_variance_rad2_per_s;
@@ -155,8 +162,8 @@ Output calibrateGyroScaleRuns(const CalibrateOptions& o) {
   for (const GyroScaleSeries& s : c.series) {
     r << line("| %s | %d | %.5f | %.2g |\n", s.label.c_str(), s.runs, s.mean_scale, s.std_scale);
   }
-  r << "\nKg = " << num(c.scale) << ", correction factor CF = 1/Kg = " << num(c.correction_factor)
-    << ".\n";
+  r << "\nKg = " << readable(c.scale)
+    << ", correction factor CF = 1/Kg = " << readable(c.correction_factor) << ".\n";
   out.report = r.str();
   out.yaml["gyro"]["scale"] = c.scale;
   out.json =
@@ -182,7 +189,7 @@ Output calibrateGyroNoiseRuns(const CalibrateOptions& o, const io::EstimatorConf
   r << "# Gyro rate noise (thesis eqs. 3.19-3.20, Table 3.4)\n\nEnd-heading error of the gyro "
        "alone, scale corrected by each series' mean Kg; Vbar_g = (V_g - Vdot_g (T + T^2 / "
        "T_standstill)) / |dpsi| with Vdot_g = "
-    << num(vdot)
+    << readable(vdot)
     << " rad^2/s.\n\n| series | runs | mean [rad] | variance | std [rad] | Vbar_g |\n"
        "|---|---|---|---|---|---|\n";
   for (const GyroScaleSeries& s : c.series) {
@@ -190,7 +197,7 @@ Output calibrateGyroNoiseRuns(const CalibrateOptions& o, const io::EstimatorConf
               s.mean_heading_error_rad, s.heading_error_variance, s.heading_error_std,
               s.rate_variance_rad2_per_rad);
   }
-  r << "\nVbar_g = " << num(c.rate_variance_rad2_per_rad) << " rad^2/rad.\n";
+  r << "\nVbar_g = " << readable(c.rate_variance_rad2_per_rad) << " rad^2/rad.\n";
   out.report = r.str();
   out.yaml["gyro"]["rate_variance"] = c.rate_variance_rad2_per_rad;
   out.json = "{\"rate_variance\": " + num(c.rate_variance_rad2_per_rad) + "}";
@@ -206,8 +213,9 @@ Output calibrateTrackerSurvey(const CalibrateOptions& o) {
   std::ostringstream r;
   r << "# Tracker calibration table (thesis 3.3)\n\n"
     << survey.xs.size() << " x " << survey.ys.size() << " grid, " << survey.check_points.size()
-    << " check points. RMS error of the readings: raw " << num(c.rms_raw_m) << " m, corrected "
-    << num(c.rms_corrected_m) << " m; residual systematic error per axis " << num(c.residual_std_m)
+    << " check points. RMS error of the readings: raw " << readable(c.rms_raw_m) << " m, corrected "
+    << readable(c.rms_corrected_m) << " m; residual systematic error per axis "
+    << readable(c.residual_std_m)
     << " m.\n\nResidual error map (mean corrected reading minus true position at each check "
        "point, mm):\n\n| x [m] | y [m] | dx [mm] | dy [mm] |\n|---|---|---|---|\n";
   for (std::size_t k = 0; k < c.check_residuals.size(); ++k) {
@@ -239,9 +247,9 @@ Output calibrateTrackerDelayRun(const CalibrateOptions& o, const io::EstimatorCo
   r << "# Tracker delay\n\nThe calibrated tracker track aligned with the odometry + gyro dead "
        "reckoning around each start and stop of the platform, under the best similarity "
        "transform per window (which absorbs drift, heading and scale errors); tau scanned over ["
-    << num(o.delay_min_s) << ", " << num(o.delay_max_s) << "] s: tau = " << num(d.delay_s) << " s ("
-    << d.windows_used << " windows, " << d.fixes_used << " fixes, RMS residual "
-    << num(d.rms_residual_m) << " m).\n";
+    << readable(o.delay_min_s) << ", " << readable(o.delay_max_s)
+    << "] s: tau = " << readable(d.delay_s) << " s (" << d.windows_used << " windows, "
+    << d.fixes_used << " fixes, RMS residual " << readable(d.rms_residual_m) << " m).\n";
   out.report = r.str();
   out.yaml["tracker"]["delay"] = d.delay_s;
   out.json = "{\"delay\": " + num(d.delay_s) + "}";
