@@ -34,6 +34,7 @@ gtest_discover_tests(omniloc_tests DISCOVERY_TIMEOUT 60)
 
 # Replaces global operator new to count allocations, so it lives in a binary of its own.
 add_executable(omniloc_allocation_tests odometry/no_allocation_test.cpp)
+target_include_directories(omniloc_allocation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(omniloc_allocation_tests PRIVATE omniloc_core omniloc_warnings GTest::gtest_main)
 gtest_discover_tests(omniloc_allocation_tests)
 

@@ -11,6 +11,7 @@
 #include "omniloc/experiments/run_pipeline.hpp"
 #include "omniloc/geometry/angle.hpp"
 #include "support/statistics.hpp"
+#include "support/tracker_fixtures.hpp"
 
 namespace omniloc {
 
@@ -151,15 +152,7 @@ TEST(Estimator, OutlierFixesAreGatedAndMoveNothing) {
 
 TEST(Estimator, AGenuineFixJustOffTheMeshIsOutsideCalibrationNotGated) {
   // An undistorted 7 x 7 grid; the platform stands 1 cm inside its x = 0 edge.
-  TrackerGrid grid;
-  grid.xs = thesisGridAxis();
-  grid.ys = thesisGridAxis();
-  for (double y : grid.ys) {
-    for (double x : grid.xs) {
-      grid.measured.emplace_back(x, y);
-      grid.covariance.push_back(Eigen::Matrix2d::Identity() * 1e-5);
-    }
-  }
+  const TrackerGrid grid = testing::undistortedThesisGrid(1e-5);
   const FusionSettings settings;
   Estimator estimator(OdometryModel(thesisPlatform(), KinematicsMethod::kLeastSquares, {}),
                       settings, TrackerCalibration(grid, 0.0), Pose2(0.01, 2.5, 0.0),

@@ -8,6 +8,7 @@
 
 #include "omniloc/estimator/estimator.hpp"
 #include "omniloc/odometry/dead_reckoning.hpp"
+#include "support/tracker_fixtures.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -20,8 +21,12 @@ void* operator new(std::size_t size) {
   }
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace omniloc {
 
@@ -46,15 +51,7 @@ TEST(NoAllocation, DeadReckoningPerSample) {
 
 TEST(NoAllocation, FusedEstimatorPerSampleIncludingLateFixes) {
   // A 7 x 7 grid with no distortion, so fixes are calibrated (and the table is used).
-  TrackerGrid grid;
-  grid.xs = thesisGridAxis();
-  grid.ys = thesisGridAxis();
-  for (double y : grid.ys) {
-    for (double x : grid.xs) {
-      grid.measured.emplace_back(x, y);
-      grid.covariance.push_back(Eigen::Matrix2d::Identity() * 1e-5);
-    }
-  }
+  const TrackerGrid grid = testing::undistortedThesisGrid(1e-5);
   Estimator estimator(OdometryModel(thesisPlatform(), KinematicsMethod::kLeastSquares, {}),
                       FusionSettings{}, TrackerCalibration(grid, 0.01), Pose2(2.0, 2.0, 0.0));
   OdometrySample s;
