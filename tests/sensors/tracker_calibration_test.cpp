@@ -9,6 +9,7 @@
 #include "omniloc/sim/sensor_simulation.hpp"
 #include "support/numerical_jacobian.hpp"
 #include "support/statistics.hpp"
+#include "support/tracker_fixtures.hpp"
 
 namespace omniloc {
 
@@ -16,16 +17,8 @@ namespace {
 
 /// A table measured without noise through `field`.
 TrackerGrid gridThrough(const TrackerDistortion& field, double std_m) {
-  TrackerGrid grid;
-  grid.xs = thesisGridAxis();
-  grid.ys = thesisGridAxis();
-  for (double y : grid.ys) {
-    for (double x : grid.xs) {
-      grid.measured.push_back(field.apply({x, y}));
-      grid.covariance.push_back(Eigen::Matrix2d::Identity() * std_m * std_m);
-    }
-  }
-  return grid;
+  return testing::thesisGridThrough([&field](const Eigen::Vector2d& p) { return field.apply(p); },
+                                    std_m * std_m);
 }
 
 /// The lab's survey of `config`'s field, split into grid and check points and calibrated
