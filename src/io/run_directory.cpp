@@ -104,7 +104,7 @@ std::vector<OdometrySample> readOdometry(const std::string& path, int module_cou
   // A well-formed header for another number of modules means the file and the platform disagree
   // (often a damaged run.yaml): say so, rather than point at the first column that differs.
   const int file_modules = static_cast<int>(table.header.size() - 1) / 2;
-  if (file_modules >= 1 && file_modules != module_count && table.header.size() % 2 == 1 &&
+  if (file_modules >= 1 && file_modules != module_count &&
       table.header == odometryColumns(file_modules)) {
     throw InputError(path, table.header_line, 0, "",
                      "the header has the columns of " + std::to_string(file_modules) +

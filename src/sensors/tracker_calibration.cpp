@@ -167,13 +167,6 @@ Eigen::Vector2d TrackerCalibration::interpolationError(int i, int j, double s, d
   const Corners q = corners(i, j, s, t);
   const auto [k00, k10, k01, k11] = q.k;
   // The curvatures blended over the cell, and their slopes in s and t.
-  const auto blend = [&](const std::vector<Eigen::Vector2d>& v) {
-    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-    for (int c = 0; c < 4; ++c) {
-      sum += q.w[c] * v[q.k[c]];
-    }
-    return sum;
-  };
   const auto slopeS = [&](const std::vector<Eigen::Vector2d>& v) {
     return ((1 - t) * (v[k10] - v[k00]) + t * (v[k11] - v[k01])).eval();
   };
@@ -184,8 +177,8 @@ Eigen::Vector2d TrackerCalibration::interpolationError(int i, int j, double s, d
   const double ay = grid_.ys[j + 1] - grid_.ys[j];
   const double wx = 0.5 * ax * ax;  // E = -(wx s (1 - s) Cxx + wy t (1 - t) Cyy)
   const double wy = 0.5 * ay * ay;
-  const Eigen::Vector2d Cxx = blend(curvature_xx_);
-  const Eigen::Vector2d Cyy = blend(curvature_yy_);
+  const Eigen::Vector2d Cxx = q.blend(curvature_xx_);
+  const Eigen::Vector2d Cyy = q.blend(curvature_yy_);
   if (dE_dst != nullptr) {
     dE_dst->col(0) = -(wx * (1 - 2 * s) * Cxx + wx * s * (1 - s) * slopeS(curvature_xx_) +
                        wy * t * (1 - t) * slopeS(curvature_yy_));
@@ -316,10 +309,7 @@ std::optional<CorrectedFix> TrackerCalibration::correct(const Eigen::Vector2d& r
     const double s = cell.s;
     const double t = cell.t;
     const Corners q = corners(i, j, s, t);
-    Eigen::Matrix2d C_measured = Eigen::Matrix2d::Zero();
-    for (int corner = 0; corner < 4; ++corner) {
-      C_measured += q.w[corner] * grid_.covariance[q.k[corner]];
-    }
+    const Eigen::Matrix2d C_measured = q.blend(grid_.covariance);
     fix.covariance = J_inverse * C_measured * J_inverse.transpose();
     fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose());
     const double shape_std = systematicStdAt(s, t);

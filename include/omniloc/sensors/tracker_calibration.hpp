@@ -125,6 +125,15 @@ class TrackerCalibration {
   struct Corners {
     std::array<std::size_t, 4> k;
     std::array<double, 4> w;
+    /// The corners' entries of a per-grid-point vector, bilinearly blended.
+    template <typename T>
+    T blend(const std::vector<T>& values) const {
+      T sum = w[0] * values[k[0]];
+      for (int c = 1; c < 4; ++c) {
+        sum += w[c] * values[k[c]];
+      }
+      return sum;
+    }
   };
   Corners corners(int i, int j, double s, double t) const;
 
