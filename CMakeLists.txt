@@ -36,6 +36,11 @@ add_library(omniloc_core
   src/filters/absolute_filter.cpp
   src/sensors/gyro_integrator.cpp
   src/sensors/tracker_calibration.cpp
+  src/sensors/landmark_map.cpp
+  src/sensors/range_bearing_model.cpp
+  src/odometry/twist_odometry_model.cpp
+  src/filters/measurement_model.cpp
+  src/estimator/landmark_initialisation.cpp
   src/estimator/estimator.cpp
   src/calibration/tracker_survey_calibration.cpp
   src/calibration/error_moments.cpp
@@ -66,6 +71,8 @@ add_library(omniloc_io
   src/io/run_directory.cpp
   src/io/sensor_files.cpp
   src/io/tracker_calibration_file.cpp
+  src/io/landmark_files.cpp
+  src/io/dataset_import.cpp
 )
 add_library(omniloc::io ALIAS omniloc_io)
 target_link_libraries(omniloc_io PUBLIC omniloc_core yaml-cpp PRIVATE omniloc_warnings)
@@ -92,6 +99,7 @@ add_executable(omniloc
   apps/omniloc/commands.cpp
   apps/omniloc/report.cpp
   apps/omniloc/calibrate.cpp
+  apps/omniloc/import.cpp
 )
 target_include_directories(omniloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
 target_link_libraries(omniloc PRIVATE omniloc_experiments omniloc_warnings)

@@ -13,13 +13,17 @@ add_executable(omniloc_tests
   odometry/pose_propagation_test.cpp
   odometry/odometry_model_test.cpp
   odometry/dead_reckoning_test.cpp
+  odometry/twist_odometry_model_test.cpp
   filters/ekf_update_test.cpp
   filters/small_ldlt_test.cpp
   filters/absolute_filter_test.cpp
   sensors/gyro_test.cpp
   sensors/tracker_calibration_test.cpp
   sensors/yaw_rate_magnitude_test.cpp
+  sensors/range_bearing_model_test.cpp
   estimator/estimator_test.cpp
+  estimator/landmark_initialisation_test.cpp
+  estimator/twist_landmark_estimator_test.cpp
   calibration/calibration_test.cpp
   sim/simulator_test.cpp
   sim/odometry_statistics_test.cpp
@@ -27,7 +31,12 @@ add_executable(omniloc_tests
   io/csv_test.cpp
   io/yaml_config_test.cpp
   io/run_directory_test.cpp
+  io/landmark_files_test.cpp
+  io/dataset_import_test.cpp
 )
+# The public data sets beside the repository (../shared/data); the import tests skip without them.
+set_source_files_properties(io/dataset_import_test.cpp PROPERTIES COMPILE_DEFINITIONS
+  OMNILOC_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
 target_include_directories(omniloc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(omniloc_tests PRIVATE omniloc_experiments omniloc_warnings GTest::gtest_main)
 gtest_discover_tests(omniloc_tests DISCOVERY_TIMEOUT 60)
@@ -39,9 +48,11 @@ target_link_libraries(omniloc_allocation_tests PRIVATE omniloc_core omniloc_warn
 gtest_discover_tests(omniloc_allocation_tests)
 
 # Drives the built CLI as a user would.
-add_executable(omniloc_cli_tests apps/cli_test.cpp apps/cli_damaged_input_test.cpp)
+add_executable(omniloc_cli_tests apps/cli_test.cpp apps/cli_damaged_input_test.cpp
+                                 apps/recorded_data_test.cpp)
 target_include_directories(omniloc_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(omniloc_cli_tests PRIVATE omniloc_io omniloc_warnings GTest::gtest_main)
-target_compile_definitions(omniloc_cli_tests PRIVATE OMNILOC_CLI="$<TARGET_FILE:omniloc>")
+target_compile_definitions(omniloc_cli_tests PRIVATE OMNILOC_CLI="$<TARGET_FILE:omniloc>"
+                           OMNILOC_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
 add_dependencies(omniloc_cli_tests omniloc)
 gtest_discover_tests(omniloc_cli_tests DISCOVERY_TIMEOUT 60)

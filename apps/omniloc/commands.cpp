@@ -12,6 +12,7 @@
 #include "omniloc/geometry/angle.hpp"
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
+#include "omniloc/io/landmark_files.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
 
 namespace omniloc::cli {
@@ -64,6 +65,10 @@ SimulatorConfig simulatorConfig(const SimulateOptions& o) {
   const auto has = [&](const char* s) {
     return std::find(sensors.begin(), sensors.end(), s) != sensors.end();
   };
+  if (has("twist") || has("landmarks")) {
+    throw std::invalid_argument(
+        "--sensors: the simulator has the thesis's sensors only (odometry, gyro, tracker)");
+  }
   config.simulate_odometry = has("odometry");
   config.simulate_gyro = has("gyro");
   config.simulate_tracker = has("tracker");
@@ -221,9 +226,12 @@ void rejectNonFiniteRows(const std::string& path, const std::vector<Sample>& sam
 /// The counts of every sample kind, a line per sensor, on stderr.
 void printCounters(const EstimateResult& result, const std::string& out) {
   const EstimatorCounters& c = result.counters;
-  std::cerr << "omniloc estimate -> " << out << "\n  kinematics " << toString(result.kinematics)
-            << "\n  odometry " << c.odometry.accepted << " used, " << c.odometry.rejected_non_finite
-            << " rejected (non-finite), " << c.odometry.rejected_time << " rejected (time)\n";
+  std::cerr << "omniloc estimate -> " << out << "\n";
+  if (c.odometry.accepted + c.odometry.rejected_non_finite + c.odometry.rejected_time > 0) {
+    std::cerr << "  kinematics " << toString(result.kinematics) << "\n  odometry "
+              << c.odometry.accepted << " used, " << c.odometry.rejected_non_finite
+              << " rejected (non-finite), " << c.odometry.rejected_time << " rejected (time)\n";
+  }
   if (c.gyro.accepted + c.gyro.rejected_non_finite + c.gyro.rejected_time > 0) {
     std::cerr << "  gyro " << c.gyro.accepted << " used, " << c.gyro.rejected_non_finite
               << " rejected (non-finite), " << c.gyro.rejected_time << " rejected (time); drift "
@@ -235,15 +243,30 @@ void printCounters(const EstimateResult& result, const std::string& out) {
               << " deg/h); " << c.odometry_heading_from_gyro
               << " intervals with the heading from the gyro alone (wheels fighting)\n";
   }
-  const TrackerCounters& t = c.tracker;
-  if (t.applied + t.gated + t.outside_calibration + t.too_old + t.future + t.skipped_rate +
-          t.rejected_non_finite + t.degenerate + t.pending >
-      0) {
-    std::cerr << "  tracker " << t.applied << " used, " << t.gated << " gated, "
-              << t.outside_calibration << " outside calibration, " << t.too_old << " too old, "
-              << t.future << " future, " << t.skipped_rate << " skipped (rate), "
-              << t.rejected_non_finite << " rejected (non-finite), " << t.degenerate
-              << " degenerate, " << t.pending << " pending at end\n";
+  if (c.twist.accepted + c.twist.rejected_non_finite + c.twist.rejected_time > 0) {
+    std::cerr << "  twist " << c.twist.accepted << " used, " << c.twist.rejected_non_finite
+              << " rejected (non-finite), " << c.twist.rejected_time << " rejected (time)\n";
+  }
+  for (std::size_t k = 0; k < kAbsoluteSensorCount; ++k) {
+    const auto sensor = static_cast<AbsoluteSensor>(k);
+    const MeasurementCounters& t = c.of(sensor);
+    if (t.applied + t.gated + t.outside_calibration + t.unknown_landmark + t.initialisation +
+            t.too_old + t.future + t.skipped_rate + t.rejected_non_finite + t.degenerate +
+            t.pending ==
+        0) {
+      continue;
+    }
+    std::cerr << "  " << toString(sensor) << " " << t.applied << " used, ";
+    if (sensor == AbsoluteSensor::kTracker) {
+      std::cerr << t.gated << " gated, " << t.outside_calibration << " outside calibration, ";
+    } else {
+      std::cerr << t.downweighted << " of them downweighted, " << t.gated << " gated, "
+                << t.unknown_landmark << " not on the map, " << t.initialisation
+                << " for the initial pose, ";
+    }
+    std::cerr << t.too_old << " too old, " << t.future << " future, " << t.skipped_rate
+              << " skipped (rate), " << t.rejected_non_finite << " rejected (non-finite), "
+              << t.degenerate << " degenerate, " << t.pending << " pending at end\n";
   }
 }
 
@@ -265,14 +288,17 @@ int runEstimate(const EstimateCliOptions& o) {
         }() + ")");
       }
     }
-    if (!contains(sensors, "odometry")) {
-      throw std::invalid_argument("--sensors: odometry is required (it drives the filter)");
+    const bool twist_run = run.odometry == "twist";
+    const char* increments = twist_run ? "twist" : "odometry";
+    if (!contains(sensors, increments)) {
+      throw std::invalid_argument(std::string("--sensors: ") + increments +
+                                  " is required (it drives the filter)");
     }
     io::EstimatorConfig config;
+    YAML::Node merged(YAML::NodeType::Map);
+    std::string source;
     if (!o.config.empty()) {
       // Several files merge in order (later keys win): e.g. one per calibration.
-      YAML::Node merged(YAML::NodeType::Map);
-      std::string source;
       for (const std::string& file : o.config) {
         const YAML::Node tree = io::loadYamlFile(file);
         if (!tree.IsNull()) {
@@ -290,6 +316,9 @@ int runEstimate(const EstimateCliOptions& o) {
     }
     options.odometry = config.odometry;
     options.initial_pose = config.initial_pose.value_or(run.initial_pose);
+    // Without a pose from the command line, the config or run.yaml, landmarks give it.
+    const bool pose_given =
+        !o.initial_pose.empty() || config.initial_pose || run.initial_pose_known;
     if (!o.initial_pose.empty()) {
       options.initial_pose = parsePose(o.initial_pose);
     }
@@ -297,6 +326,23 @@ int runEstimate(const EstimateCliOptions& o) {
     options.fusion = config.fusion;
     options.fusion.use_gyro = contains(sensors, "gyro");
     options.fusion.use_tracker = contains(sensors, "tracker");
+    options.fusion.landmarks.use = contains(sensors, "landmarks");
+    options.initial_pose_from_landmarks = options.fusion.landmarks.use && !pose_given;
+    if (twist_run) {
+      // run.yaml's figures (the recording's), then the config's keys over them.
+      TwistParameters twist = run.twist.value_or(TwistParameters{});
+      if (merged["twist"]) {
+        io::twistParametersFromYaml(merged["twist"], source, twist);
+      }
+      options.twist = twist;
+    }
+    if (options.fusion.landmarks.use) {
+      RangeBearingSensor& sensor = options.fusion.landmarks.sensor;
+      sensor = run.landmark_sensor.value_or(RangeBearingSensor{});
+      if (merged["landmark_sensor"]) {
+        io::rangeBearingSensorFromYaml(merged["landmark_sensor"], source, sensor);
+      }
+    }
     if (o.tracker_rate) {
       if (!(*o.tracker_rate > 0.0)) {
         throw std::invalid_argument("--tracker-rate must be > 0 [Hz]");
@@ -309,12 +355,34 @@ int runEstimate(const EstimateCliOptions& o) {
     const io::EstimateFormat format = io::parseEstimateFormat(o.format);
 
     const fs::path dir(o.run_dir);
-    const std::string odometry_path = (dir / "odometry.csv").string();
+    const std::string odometry_path = (dir / (twist_run ? "twist.csv" : "odometry.csv")).string();
     std::vector<int> lines;
     RunSamples samples;
-    samples.odometry = io::readOdometry(odometry_path, platform.moduleCount(), lines);
-    if (o.strict) {
-      rejectNonFinite(odometry_path, samples.odometry, lines);
+    if (twist_run) {
+      samples.twist = io::readTwist(odometry_path, &lines);
+      if (o.strict) {
+        rejectNonFiniteRows(odometry_path, samples.twist, lines, {"t", "vx", "vy", "omega"},
+                            [](const TwistSample& v) {
+                              return std::vector{v.t_s, v.vx_mps, v.vy_mps, v.omega_radps};
+                            });
+      }
+    } else {
+      samples.odometry = io::readOdometry(odometry_path, platform.moduleCount(), lines);
+      if (o.strict) {
+        rejectNonFinite(odometry_path, samples.odometry, lines);
+      }
+    }
+    if (options.fusion.landmarks.use) {
+      options.fusion.landmarks.map =
+          LandmarkMap(io::readLandmarkMap((dir / "landmarks.csv").string()));
+      const std::string path = (dir / "landmark_obs.csv").string();
+      samples.landmarks = io::readLandmarkObservations(path, &lines);
+      if (o.strict) {
+        rejectNonFiniteRows(path, samples.landmarks, lines, {"t", "id", "range", "bearing"},
+                            [](const LandmarkObservation& l) {
+                              return std::vector{l.t_s, 0.0, l.range_m, l.bearing_rad};
+                            });
+      }
     }
     if (options.fusion.use_gyro) {
       const std::string path = (dir / "gyro.csv").string();
@@ -339,6 +407,13 @@ int runEstimate(const EstimateCliOptions& o) {
     }
     const EstimateResult result = estimateRun(platform, samples, std::move(calibration), options);
     if (result.rows.empty()) {
+      if (options.initial_pose_from_landmarks) {
+        return fail(o.run_dir + ": the initial pose was never found: no " +
+                    std::to_string(options.fusion.landmarks.init_min_landmarks) +
+                    " landmarks on the map seen within " +
+                    io::formatForReading(options.fusion.landmarks.init_window_s) +
+                    " s that agree (give --initial-pose X,Y,PSI)");
+      }
       return fail(odometry_path + ": no usable odometry sample");
     }
     io::writeEstimate(o.out, result.rows, format);

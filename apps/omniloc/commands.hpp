@@ -84,6 +84,16 @@ struct CalibrateOptions {
 
 int runCalibrate(const CalibrateOptions& options);
 
+/// `omniloc import DATASET INPUT --out RUN_DIR` (apps/omniloc/import.cpp).
+struct ImportOptions {
+  std::string dataset;       ///< mrclam | litw
+  std::string input;         ///< the data set's directory
+  std::optional<int> robot;  ///< mrclam: 1..5
+  std::string out;           ///< run directory to write
+};
+
+int runImport(const ImportOptions& options);
+
 /// The tracker table an estimate of `run_dir` uses: the config's tracker.calibration, else the
 /// run's tracker_calibration.yaml (none: nullopt). Its residual systematic std: the config's
 /// tracker.systematic_std, else the table's residual_std, else the thesis's 3 cm.

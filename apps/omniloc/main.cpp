@@ -117,6 +117,26 @@ void addExport(CLI::App& app, ExportOptions& o) {
   cmd->callback([&o] { g_status = runExportTum(o); });
 }
 
+void addImport(CLI::App& app, ImportOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "import", "Convert a public data set of a robot that logs v and omega to a run directory");
+  cmd->add_option("dataset", o.dataset,
+                  "mrclam: UTIAS MRCLAM (a MRCLAM_DatasetK directory of .dat files); litw: UTIAS "
+                  "Lost in the Woods (the directory of its litw_*.csv files)")
+      ->required()
+      ->check(CLI::IsMember({"mrclam", "litw"}));
+  cmd->add_option("input", o.input, "the data set's directory")->required();
+  cmd->add_option("--robot", o.robot, "mrclam: the robot to import, 1 to 5");
+  cmd->add_option("--out", o.out, "run directory to write")->required();
+  cmd->footer(
+      "Writes run.yaml, twist.csv, landmarks.csv, landmark_obs.csv and groundtruth.csv, and prints "
+      "what was dropped (sightings of robots, unknown barcodes, landmarks not in the map, invalid "
+      "truth). Times start at the data set's time origin, recorded as import.time_origin_s in "
+      "run.yaml. Examples:\n  omniloc import mrclam MRCLAM_Dataset6 --robot 3 --out run3/\n"
+      "  omniloc import litw utias-lost-in-the-woods --out litw/");
+  cmd->callback([&o] { g_status = runImport(o); });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -128,12 +148,14 @@ int main(int argc, char** argv) {
   ReportOptions report;
   ExportOptions export_tum;
   CalibrateOptions calibrate;
+  ImportOptions import_options;
   addSimulate(app, simulate);
   addEstimate(app, estimate);
   addEvaluate(app, evaluate);
   addReport(app, report);
   addExport(app, export_tum);
   addCalibrate(app, calibrate);
+  addImport(app, import_options);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

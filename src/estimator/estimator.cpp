@@ -4,8 +4,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "omniloc/filters/chi_square.hpp"
 #include "omniloc/filters/dead_reckoning_filter.hpp"
 #include "omniloc/filters/small_ldlt.hpp"
+#include "omniloc/geometry/angle.hpp"
 
 namespace omniloc {
 
@@ -22,6 +24,10 @@ AbsoluteFilterConfig absoluteConfig(const FusionSettings& settings,
   return config;
 }
 
+PoseEstimate initialState(const std::optional<PoseEstimate>& initial) {
+  return initial.value_or(PoseEstimate{});  // a provisional frame until landmarks fix the pose
+}
+
 /// Below this every wheel rolled less than a micrometre: the platform is standing.
 constexpr double kStandstillDistance = 1e-6;
 
@@ -31,21 +37,53 @@ bool standing(const OdometryIncrement& step) {
 
 }  // namespace
 
+const char* toString(AbsoluteSensor sensor) {
+  switch (sensor) {
+    case AbsoluteSensor::kTracker:
+      return "tracker";
+    case AbsoluteSensor::kLandmarks:
+      return "landmarks";
+  }
+  return "?";
+}
+
 Estimator::Estimator(const OdometryModel& model, const FusionSettings& settings,
                      std::optional<TrackerCalibration> calibration,
                      const Pose2& T_world_platform_initial,
                      const Eigen::Matrix3d& initial_covariance)
-    : model_(model),
+    : Estimator(IncrementSource(model), settings, std::move(calibration),
+                PoseEstimate{0.0, T_world_platform_initial, initial_covariance}) {}
+
+Estimator::Estimator(const IncrementSource& source, const FusionSettings& settings,
+                     std::optional<TrackerCalibration> calibration,
+                     std::optional<PoseEstimate> initial)
+    : source_(std::holds_alternative<OdometryModel>(source)
+                  ? std::variant<WheelSource, TwistSource>(std::in_place_type<WheelSource>,
+                                                           std::get<OdometryModel>(source))
+                  : std::variant<WheelSource, TwistSource>(
+                        std::in_place_type<TwistSource>,
+                        TwistSource{std::get<TwistParameters>(source), {}})),
       settings_(settings),
       calibration_(std::move(calibration)),
-      admissibility_(model.platform()),
-      filter_(absoluteConfig(settings, calibration_), 0.0, T_world_platform_initial,
-              initial_covariance),
+      filter_(absoluteConfig(settings, calibration_), 0.0, initialState(initial).T_world_platform,
+              initialState(initial).covariance),
+      landmark_gate_nis_(chiSquareQuantile(2, settings.landmarks.sensor.gate_probability)),
+      initialised_(initial.has_value()),
       drift_radps_(settings.gyro.drift_radps),
       yaw_rate_(settings.gyro) {
   const double drift_std = settings.gyro.drift_std_radps;
   if (!(std::isfinite(drift_std) && drift_std >= 0.0)) {
     throw std::invalid_argument("estimator: gyro drift std must be finite and >= 0");
+  }
+  if (const auto* twist = std::get_if<TwistSource>(&source_)) {
+    validate(twist->parameters);
+  }
+  if (settings.landmarks.use) {
+    validate(settings.landmarks.sensor);
+  }
+  if (!initial && !settings.landmarks.use) {
+    throw std::invalid_argument(
+        "estimator: without an initial pose, landmarks must be in use to find it");
   }
   // The configured drift's error, until (and unless) a standstill measures the drift.
   filter_.setDriftErrorVariance(drift_std * drift_std);
@@ -57,30 +95,88 @@ void Estimator::noteTime(double t_s) {
   newest_t_ = std::max(newest_t_, t_s);
 }
 
+void Estimator::start(double t_s) {
+  has_reference_ = true;
+  filter_.setInitialTime(t_s);
+  standstill_end_t_ = t_s;
+}
+
 SampleOutcome Estimator::addOdometry(const OdometrySample& sample) {
   SampleCounters& c = counters_.odometry;
+  auto* wheels = std::get_if<WheelSource>(&source_);
+  if (wheels == nullptr) {
+    ++c.rejected_module_count;  // a twist estimator has no wheel modules
+    return SampleOutcome::kRejectedModuleCount;
+  }
   if (const auto rejected =
-          screenOdometrySample(sample, model_.platform().moduleCount(), last_queued_t_, c)) {
+          screenOdometrySample(sample, wheels->model.platform().moduleCount(), last_queued_t_, c)) {
     return *rejected;
   }
   ++c.accepted;
   last_queued_t_ = sample.t_s;
   noteTime(sample.t_s);
-  if (!reference_) {
-    reference_ = sample;
-    filter_.setInitialTime(sample.t_s);
-    standstill_end_t_ = sample.t_s;
+  if (!has_reference_) {
+    wheels->reference = sample;
+    start(sample.t_s);
     return SampleOutcome::kInitialised;
   }
-  if (odometry_count_ == kOdometryQueue) {
-    processInterval(odometry_queue_[odometry_head_]);  // full: the oldest cannot wait longer
-    odometry_head_ = (odometry_head_ + 1) % kOdometryQueue;
-    --odometry_count_;
-  }
-  odometry_queue_[(odometry_head_ + odometry_count_) % kOdometryQueue] = sample;
-  ++odometry_count_;
-  processPending();
+  PendingInterval interval;
+  interval.t0_s = wheels->reference.t_s;
+  interval.t1_s = sample.t_s;
+  interval.step =
+      wheels->model.increment(wheels->reference, sample, wheels->directions, wheels->distances);
+  interval.wheels_fighting = wheelsFighting(*wheels, interval.step);
+  wheels->reference = sample;
+  enqueue(interval);
   return SampleOutcome::kPropagated;
+}
+
+SampleOutcome Estimator::addTwist(const TwistSample& sample) {
+  SampleCounters& c = counters_.twist;
+  auto* twist = std::get_if<TwistSource>(&source_);
+  if (twist == nullptr) {
+    ++c.rejected_module_count;  // a wheel estimator takes encoders, not a twist
+    return SampleOutcome::kRejectedModuleCount;
+  }
+  if (!std::isfinite(sample.t_s) || !std::isfinite(sample.vx_mps) ||
+      !std::isfinite(sample.vy_mps) || !std::isfinite(sample.omega_radps)) {
+    ++c.rejected_non_finite;
+    return SampleOutcome::kRejectedNonFinite;
+  }
+  // The log's stamp, moved to the motion it describes.
+  const double t_motion = sample.t_s + twist->parameters.latency_s;
+  if (last_queued_t_ && !(t_motion > *last_queued_t_)) {
+    ++c.rejected_time;
+    return SampleOutcome::kRejectedTime;
+  }
+  ++c.accepted;
+  last_queued_t_ = t_motion;
+  noteTime(sample.t_s);
+  TwistSample held = sample;
+  held.t_s = t_motion;
+  if (!has_reference_) {
+    twist->reference = held;
+    start(t_motion);
+    return SampleOutcome::kInitialised;
+  }
+  PendingInterval interval;
+  interval.t0_s = twist->reference.t_s;
+  interval.t1_s = t_motion;
+  interval.step = twistIncrement(twist->parameters, twist->reference, t_motion - interval.t0_s);
+  twist->reference = held;
+  enqueue(interval);
+  return SampleOutcome::kPropagated;
+}
+
+void Estimator::enqueue(const PendingInterval& interval) {
+  if (interval_count_ == kIntervalQueue) {
+    processInterval(interval_queue_[interval_head_]);  // full: the oldest cannot wait longer
+    interval_head_ = (interval_head_ + 1) % kIntervalQueue;
+    --interval_count_;
+  }
+  interval_queue_[(interval_head_ + interval_count_) % kIntervalQueue] = interval;
+  ++interval_count_;
+  processPending();
 }
 
 SampleOutcome Estimator::addGyro(const GyroSample& sample) {
@@ -107,16 +203,16 @@ SampleOutcome Estimator::addGyro(const GyroSample& sample) {
 }
 
 void Estimator::processPending() {
-  while (odometry_count_ > 0) {
-    const OdometrySample& next = odometry_queue_[odometry_head_];
-    const bool gyro_covers = !gyro_.empty() && gyro_.latestTime() >= next.t_s;
-    const bool waited_enough = *last_queued_t_ - next.t_s > settings_.gyro_max_wait_s;
+  while (interval_count_ > 0) {
+    const PendingInterval& next = interval_queue_[interval_head_];
+    const bool gyro_covers = !gyro_.empty() && gyro_.latestTime() >= next.t1_s;
+    const bool waited_enough = *last_queued_t_ - next.t1_s > settings_.gyro_max_wait_s;
     if (settings_.use_gyro && !gyro_covers && !waited_enough) {
       return;  // the gyro is expected shortly
     }
     processInterval(next);
-    odometry_head_ = (odometry_head_ + 1) % kOdometryQueue;
-    --odometry_count_;
+    interval_head_ = (interval_head_ + 1) % kIntervalQueue;
+    --interval_count_;
   }
 }
 
@@ -146,32 +242,31 @@ void Estimator::updateStandstill(const OdometryIncrement& step, double t_s) {
   }
 }
 
-bool Estimator::wheelsFighting(const OdometryIncrement& step) const {
+bool Estimator::wheelsFighting(const WheelSource& wheels, const OdometryIncrement& step) const {
   // Standing wheels cannot slip, however they are turned: the zero increment is exact.
-  return !standing(step) && admissibility_.misalignmentRad(directions_.latest()) >
+  return !standing(step) && wheels.admissibility.misalignmentRad(wheels.directions.latest()) >
                                 settings_.max_wheel_misalignment_rad;
 }
 
-void Estimator::processInterval(const OdometrySample& current) {
-  const OdometrySample& previous = *reference_;
-  OdometryIncrement step = model_.increment(previous, current, directions_, distances_);
-  updateStandstill(step, current.t_s);
+void Estimator::processInterval(const PendingInterval& interval) {
+  OdometryIncrement step = interval.step;
+  updateStandstill(step, interval.t1_s);
   if (settings_.use_gyro) {
     // The angle at the interval's start is the last one's end, unless that went without gyro.
-    const std::optional<double> theta0 = last_gyro_angle_ && last_gyro_angle_->t_s == previous.t_s
+    const std::optional<double> theta0 = last_gyro_angle_ && last_gyro_angle_->t_s == interval.t0_s
                                              ? std::optional<double>(last_gyro_angle_->theta_rad)
-                                             : gyro_.angleAt(previous.t_s);
-    const std::optional<double> theta1 = gyro_.angleAt(current.t_s);
+                                             : gyro_.angleAt(interval.t0_s);
+    const std::optional<double> theta1 = gyro_.angleAt(interval.t1_s);
     last_gyro_angle_.reset();
     if (theta1) {
-      last_gyro_angle_ = GyroAngle{current.t_s, *theta1};
+      last_gyro_angle_ = GyroAngle{interval.t1_s, *theta1};
     }
     if (theta0 && theta1) {
-      const double dt = current.t_s - previous.t_s;
+      const double dt = interval.t1_s - interval.t0_s;
       const double z = correctedGyroIncrement(settings_.gyro, *theta1 - *theta0, drift_radps_, dt);
       // (3.16) sized by |rate| from earlier readings only: independent of this one's noise.
       const double R = gyroIncrementVariance(settings_.gyro, dt, yaw_rate_.value() * dt);
-      if (wheelsFighting(step)) {
+      if (interval.wheels_fighting) {
         step = replaceHeadingWithGyro(step, z, R, dt / settings_.gyro.scale);
         ++counters_.odometry_heading_from_gyro;
       } else {
@@ -183,28 +278,69 @@ void Estimator::processInterval(const OdometrySample& current) {
       ++counters_.odometry_without_gyro;
     }
   }
-  filter_.predict(current.t_s, step);
-  reference_ = current;
-  applyPendingFixes();
+  filter_.predict(interval.t1_s, step);
+  applyPendingMeasurements();
 }
 
-TrackerOutcome Estimator::addTracker(const TrackerSample& sample) {
-  TrackerCounters& c = counters_.tracker;
+AbsoluteOutcome Estimator::count(AbsoluteSensor sensor, AbsoluteOutcome outcome) {
+  MeasurementCounters& c = counters_.of(sensor);
+  switch (outcome) {
+    case AbsoluteOutcome::kApplied:
+      ++c.applied;
+      break;
+    case AbsoluteOutcome::kDownweighted:
+      ++c.applied;
+      ++c.downweighted;
+      break;
+    case AbsoluteOutcome::kPending:
+      break;  // counted when it is applied, or as pending at the end
+    case AbsoluteOutcome::kGated:
+      ++c.gated;
+      break;
+    case AbsoluteOutcome::kOutsideCalibration:
+      ++c.outside_calibration;
+      break;
+    case AbsoluteOutcome::kUnknownLandmark:
+      ++c.unknown_landmark;
+      break;
+    case AbsoluteOutcome::kInitialisation:
+      ++c.initialisation;
+      break;
+    case AbsoluteOutcome::kTooOld:
+      ++c.too_old;
+      break;
+    case AbsoluteOutcome::kFuture:
+      ++c.future;
+      break;
+    case AbsoluteOutcome::kSkippedRate:
+      ++c.skipped_rate;
+      break;
+    case AbsoluteOutcome::kRejectedNonFinite:
+      ++c.rejected_non_finite;
+      break;
+    case AbsoluteOutcome::kDegenerate:
+      ++c.degenerate;
+      break;
+    case AbsoluteOutcome::kIgnored:
+      ++c.ignored;
+      break;
+  }
+  return outcome;
+}
+
+AbsoluteOutcome Estimator::addTracker(const TrackerSample& sample) {
+  constexpr AbsoluteSensor kSensor = AbsoluteSensor::kTracker;
   if (!settings_.use_tracker) {
-    ++c.ignored;
-    return TrackerOutcome::kIgnored;
+    return count(kSensor, AbsoluteOutcome::kIgnored);
   }
   if (!std::isfinite(sample.t_s) || !sample.p_raw.allFinite()) {
-    ++c.rejected_non_finite;
-    return TrackerOutcome::kRejectedNonFinite;
+    return count(kSensor, AbsoluteOutcome::kRejectedNonFinite);
   }
   if (sample.t_s > newest_t_ + settings_.max_lead_s) {
-    ++c.future;
-    return TrackerOutcome::kFuture;
+    return count(kSensor, AbsoluteOutcome::kFuture);
   }
   if (!started()) {
-    ++c.too_old;  // nothing to update yet
-    return TrackerOutcome::kTooOld;
+    return count(kSensor, AbsoluteOutcome::kTooOld);  // nothing to update yet
   }
   const double t_measured = settings_.delay_compensation ? sample.t_s - settings_.tracker_delay_s
                                                          : std::max(sample.t_s, time());
@@ -213,56 +349,151 @@ TrackerOutcome Estimator::addTracker(const TrackerSample& sample) {
   const double interval = settings_.tracker_min_interval_s;
   if (interval > 0.0) {
     if (next_fix_due_t_ && t_measured < *next_fix_due_t_ - 1e-9) {
-      ++c.skipped_rate;
-      return TrackerOutcome::kSkippedRate;
+      return count(kSensor, AbsoluteOutcome::kSkippedRate);
     }
     const bool behind = !next_fix_due_t_ || t_measured - *next_fix_due_t_ > interval;
     next_fix_due_t_ = behind ? t_measured + interval : *next_fix_due_t_ + interval;
   }
-  AbsoluteFix fix;
+  Measurement fix;
   fix.t_s = t_measured;
-  fix.lever_arm = settings_.tracker_lever_arm;
+  fix.kind = MeasurementKind::kPositionFix;
+  fix.sensor = static_cast<std::uint8_t>(kSensor);
+  fix.T_platform_sensor = Pose2(settings_.tracker_lever_arm, Rotation2());
+  fix.gate_nis = filter_.gateNis();
   if (calibration_) {
     const std::optional<CorrectedFix> corrected = calibration_->correct(sample.p_raw);
     if (!corrected) {
-      const TrackerOutcome outcome = offMeshOutcome(sample.p_raw, t_measured);
-      ++(outcome == TrackerOutcome::kGated    ? c.gated
-         : outcome == TrackerOutcome::kTooOld ? c.too_old
-                                              : c.outside_calibration);
-      return outcome;
+      return count(kSensor, offMeshOutcome(sample.p_raw, t_measured));
     }
-    fix.z_world = corrected->p_world;
-    fix.covariance = corrected->covariance;
+    fix.z = corrected->p_world;
+    fix.R = corrected->covariance;
     fix.systematic_std_m = corrected->systematic_std_m;
   } else {
-    fix.z_world = sample.p_raw;
-    fix.covariance =
+    fix.z = sample.p_raw;
+    fix.R =
         Eigen::Matrix2d::Identity() * settings_.uncalibrated_std_m * settings_.uncalibrated_std_m;
   }
   if (!settings_.delay_compensation) {
     fix.t_s = time();  // applied to the newest state, as the thesis did
   }
-  if (fix.t_s > time()) {
-    if (fix_count_ == kFixQueue) {
-      ++c.future;
-      return TrackerOutcome::kFuture;
-    }
-    fix_queue_[fix_count_++] = fix;
-    return TrackerOutcome::kPending;
-  }
-  return applyFix(fix);
+  return submit(fix);
 }
 
-TrackerOutcome Estimator::offMeshOutcome(const Eigen::Vector2d& p_raw, double t_measured) const {
+AbsoluteOutcome Estimator::addLandmark(const LandmarkObservation& sighting) {
+  constexpr AbsoluteSensor kSensor = AbsoluteSensor::kLandmarks;
+  const LandmarkSettings& landmarks = settings_.landmarks;
+  if (!landmarks.use) {
+    return count(kSensor, AbsoluteOutcome::kIgnored);
+  }
+  if (!std::isfinite(sighting.t_s) || !std::isfinite(sighting.range_m) ||
+      !std::isfinite(sighting.bearing_rad) || !(sighting.range_m > 0.0)) {
+    return count(kSensor, AbsoluteOutcome::kRejectedNonFinite);
+  }
+  if (sighting.t_s > newest_t_ + settings_.max_lead_s) {
+    return count(kSensor, AbsoluteOutcome::kFuture);
+  }
+  const std::optional<Eigen::Vector2d> p_landmark = landmarks.map.find(sighting.id);
+  if (!p_landmark) {
+    return count(kSensor, AbsoluteOutcome::kUnknownLandmark);
+  }
+  if (!has_reference_) {
+    return count(kSensor, AbsoluteOutcome::kTooOld);  // nothing to update yet
+  }
+  const RangeBearingSensor& sensor = landmarks.sensor;
+  Measurement m;
+  m.t_s = sighting.t_s - sensor.delay_s;
+  m.kind = MeasurementKind::kRangeBearing;
+  m.sensor = static_cast<std::uint8_t>(kSensor);
+  m.z = Eigen::Vector2d(sighting.range_m, wrapAngle(sighting.bearing_rad));
+  m.R = Eigen::Vector2d(sensor.range_std_m * sensor.range_std_m,
+                        sensor.bearing_std_rad * sensor.bearing_std_rad)
+            .asDiagonal();
+  m.T_platform_sensor = sensor.T_platform_sensor;
+  m.p_target_world = *p_landmark;
+  m.gate_nis = landmark_gate_nis_;
+  m.huber_nis = 2.0 * sensor.huber_k * sensor.huber_k;
+  if (!initialised_) {
+    return count(kSensor, holdForInitialisation(m));
+  }
+  return submit(m);
+}
+
+AbsoluteOutcome Estimator::submit(const Measurement& m) {
+  const auto sensor = static_cast<AbsoluteSensor>(m.sensor);
+  if (m.t_s > time()) {
+    if (measurement_count_ == kMeasurementQueue) {
+      return count(sensor, AbsoluteOutcome::kFuture);
+    }
+    measurement_queue_[measurement_count_++] = m;
+    return AbsoluteOutcome::kPending;
+  }
+  return count(sensor, apply(m));
+}
+
+AbsoluteOutcome Estimator::holdForInitialisation(const Measurement& m) {
+  // The provisional frame's pose at the sighting: the filter dead-reckons from wherever it
+  // started until the pose is known.
+  const std::optional<PoseEstimate> then = filter_.estimateAt(m.t_s);
+  if (!then) {
+    return m.t_s > time() ? AbsoluteOutcome::kFuture : AbsoluteOutcome::kTooOld;
+  }
+  // Keep only the sightings within the window before this one (the oldest drop out first).
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < initial_count_; ++i) {
+    if (m.t_s - initial_sightings_[i].measurement.t_s <= settings_.landmarks.init_window_s) {
+      initial_sightings_[kept++] = initial_sightings_[i];
+    }
+  }
+  initial_count_ = kept;
+  if (initial_count_ == kInitialSightings) {
+    std::copy(initial_sightings_.begin() + 1, initial_sightings_.end(), initial_sightings_.begin());
+    --initial_count_;
+  }
+  // Stored with T_now_then relative to the provisional frame's origin; re-based below.
+  initial_sightings_[initial_count_++] = InitialSighting{m, then->T_world_platform};
+  int distinct = 0;
+  for (std::size_t i = 0; i < initial_count_; ++i) {
+    bool seen_before = false;
+    for (std::size_t j = 0; j < i; ++j) {
+      seen_before = seen_before || initial_sightings_[j].measurement.p_target_world ==
+                                       initial_sightings_[i].measurement.p_target_world;
+    }
+    distinct += seen_before ? 0 : 1;
+  }
+  if (distinct < settings_.landmarks.init_min_landmarks) {
+    return AbsoluteOutcome::kInitialisation;
+  }
+  const PoseEstimate now = filter_.recent(0);
+  std::array<InitialSighting, kInitialSightings> relative{};
+  for (std::size_t i = 0; i < initial_count_; ++i) {
+    relative[i] = initial_sightings_[i];
+    relative[i].T_now_then = now.T_world_platform.between(initial_sightings_[i].T_now_then);
+  }
+  const std::optional<InitialPose> pose = poseFromSightings(relative.data(), initial_count_);
+  const LandmarkSettings& settings = settings_.landmarks;
+  const auto square = [](double v) { return v * v; };
+  if (!pose || pose->covariance(0, 0) > square(settings.init_max_position_std_m) ||
+      pose->covariance(1, 1) > square(settings.init_max_position_std_m) ||
+      pose->covariance(2, 2) > square(settings.init_max_heading_std_rad)) {
+    return AbsoluteOutcome::kInitialisation;  // inconsistent or too uncertain: wait for more
+  }
+  filter_.reset(now.t_s, pose->T_world_platform, pose->covariance);
+  initialised_ = true;
+  initial_count_ = 0;
+  measurement_count_ = 0;  // none queued before the pose was known applies to this frame
+  return AbsoluteOutcome::kInitialisation;
+}
+
+AbsoluteOutcome Estimator::offMeshOutcome(const Eigen::Vector2d& p_raw, double t_measured) const {
   // Without compensation a fix is taken at the newest state, as applyFix would take it.
   const double t = settings_.delay_compensation ? t_measured : time();
   if (t > time() + filter_.halfStep()) {
     // Measured after the newest state: nothing to test it against. It cannot be corrected.
-    return TrackerOutcome::kOutsideCalibration;
+    return AbsoluteOutcome::kOutsideCalibration;
   }
   const std::optional<PoseEstimate> at = filter_.estimateAt(t);
   if (!at) {
-    return TrackerOutcome::kTooOld;  // before the history, as a fix on the mesh is counted
+    return AbsoluteOutcome::kTooOld;  // before the history, as a fix on the mesh is counted
   }
   Eigen::Matrix<double, 2, 3> H;
   const Eigen::Vector2d nu =
@@ -273,47 +504,49 @@ TrackerOutcome Estimator::offMeshOutcome(const Eigen::Vector2d& p_raw, double t_
   const SmallLdlt<2> ldlt(S);
   const bool outlier =
       ldlt.positive() && nu.dot(ldlt.solve(Eigen::Matrix<double, 2, 1>(nu))) > filter_.gateNis();
-  return outlier ? TrackerOutcome::kGated : TrackerOutcome::kOutsideCalibration;
+  return outlier ? AbsoluteOutcome::kGated : AbsoluteOutcome::kOutsideCalibration;
 }
 
-TrackerOutcome Estimator::applyFix(const AbsoluteFix& fix) {
-  TrackerCounters& c = counters_.tracker;
-  switch (filter_.applyFix(fix).outcome) {
-    case FixOutcome::kApplied:
-      ++c.applied;
-      return TrackerOutcome::kApplied;
-    case FixOutcome::kGated:
-      ++c.gated;
-      return TrackerOutcome::kGated;
-    case FixOutcome::kTooOld:
-    case FixOutcome::kStepFull:
-      ++c.too_old;
-      return TrackerOutcome::kTooOld;
-    case FixOutcome::kFuture:
-      ++c.future;
-      return TrackerOutcome::kFuture;
-    case FixOutcome::kDegenerate:
-      ++c.degenerate;
-      return TrackerOutcome::kDegenerate;
+AbsoluteOutcome Estimator::apply(const Measurement& m) {
+  switch (filter_.applyMeasurement(m).outcome) {
+    case MeasurementOutcome::kApplied:
+      return AbsoluteOutcome::kApplied;
+    case MeasurementOutcome::kDownweighted:
+      return AbsoluteOutcome::kDownweighted;
+    case MeasurementOutcome::kGated:
+      return AbsoluteOutcome::kGated;
+    case MeasurementOutcome::kTooOld:
+    case MeasurementOutcome::kStepFull:
+      return AbsoluteOutcome::kTooOld;
+    case MeasurementOutcome::kFuture:
+      return AbsoluteOutcome::kFuture;
+    case MeasurementOutcome::kDegenerate:
+      return AbsoluteOutcome::kDegenerate;
   }
-  return TrackerOutcome::kDegenerate;
+  return AbsoluteOutcome::kDegenerate;
 }
 
-void Estimator::applyPendingFixes() {
+void Estimator::applyPendingMeasurements() {
   std::size_t kept = 0;
-  for (std::size_t i = 0; i < fix_count_; ++i) {
-    if (fix_queue_[i].t_s <= filter_.time() + filter_.halfStep()) {
-      applyFix(fix_queue_[i]);
+  for (std::size_t i = 0; i < measurement_count_; ++i) {
+    const Measurement& m = measurement_queue_[i];
+    if (m.t_s <= filter_.time() + filter_.halfStep()) {
+      count(static_cast<AbsoluteSensor>(m.sensor), apply(m));
     } else {
-      fix_queue_[kept++] = fix_queue_[i];
+      measurement_queue_[kept++] = m;
     }
   }
-  fix_count_ = kept;
+  measurement_count_ = kept;
 }
 
 EstimatorCounters Estimator::counters() const {
   EstimatorCounters out = counters_;
-  out.tracker.pending = fix_count_;
+  for (MeasurementCounters& c : out.absolute) {
+    c.pending = 0;
+  }
+  for (std::size_t i = 0; i < measurement_count_; ++i) {
+    ++out.absolute[measurement_queue_[i].sensor].pending;
+  }
   return out;
 }
 

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace omniloc {
@@ -40,7 +41,8 @@ double nees(const Pose2& T_world_true, const EstimateRow& estimate) {
   return e.dot(llt.solve(e));
 }
 
-bool interpolatePose(const std::vector<TimedPose>& truth, double t_s, Pose2& out) {
+bool interpolatePose(const std::vector<TimedPose>& truth, double t_s, Pose2& out,
+                     double max_gap_s) {
   if (truth.empty() || t_s < truth.front().t_s - 1e-9 || t_s > truth.back().t_s + 1e-9) {
     return false;
   }
@@ -56,6 +58,9 @@ bool interpolatePose(const std::vector<TimedPose>& truth, double t_s, Pose2& out
   }
   const TimedPose& a = *(it - 1);
   const TimedPose& b = *it;
+  if (b.t_s - a.t_s > max_gap_s) {
+    return false;  // across a gap in the truth: nothing to compare with
+  }
   const double f = (t_s - a.t_s) / (b.t_s - a.t_s);
   const Pose2& pa = a.T_world_platform;
   const Pose2& pb = b.T_world_platform;
@@ -64,8 +69,24 @@ bool interpolatePose(const std::vector<TimedPose>& truth, double t_s, Pose2& out
   return true;
 }
 
+double typicalTruthGap(const std::vector<TimedPose>& truth) {
+  if (truth.size() < 2) {
+    return std::numeric_limits<double>::infinity();
+  }
+  std::vector<double> intervals;
+  intervals.reserve(truth.size() - 1);
+  for (std::size_t k = 1; k < truth.size(); ++k) {
+    intervals.push_back(truth[k].t_s - truth[k - 1].t_s);
+  }
+  const auto middle = intervals.begin() + static_cast<std::ptrdiff_t>(intervals.size() / 2);
+  std::nth_element(intervals.begin(), middle, intervals.end());
+  return 10.0 * *middle;
+}
+
 TrajectoryEvaluation evaluateTrajectory(const std::vector<TimedPose>& truth,
-                                        const std::vector<EstimateRow>& estimate) {
+                                        const std::vector<EstimateRow>& estimate,
+                                        std::optional<double> max_truth_gap_s_option) {
+  const double max_truth_gap_s = max_truth_gap_s_option.value_or(typicalTruthGap(truth));
   TrajectoryEvaluation result;
   double sum_position = 0.0;
   double sum_heading = 0.0;
@@ -74,7 +95,7 @@ TrajectoryEvaluation evaluateTrajectory(const std::vector<TimedPose>& truth,
   Pose2 last_truth;
   for (const EstimateRow& row : estimate) {
     Pose2 true_pose;
-    if (!interpolatePose(truth, row.t_s, true_pose)) {
+    if (!interpolatePose(truth, row.t_s, true_pose, max_truth_gap_s)) {
       ++result.rows_unmatched;
       continue;
     }

@@ -1,6 +1,7 @@
 #include "omniloc/experiments/run_pipeline.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -16,9 +17,11 @@ std::vector<std::string> parseSensorList(const std::string& text, const char* op
     if (item.empty()) {
       continue;
     }
-    if (item != "odometry" && item != "gyro" && item != "tracker") {
-      throw std::invalid_argument(std::string(option) + ": sensor '" + item +
-                                  "' is not supported (supported: odometry, gyro, tracker)");
+    if (item != "odometry" && item != "gyro" && item != "tracker" && item != "twist" &&
+        item != "landmarks") {
+      throw std::invalid_argument(
+          std::string(option) + ": sensor '" + item +
+          "' is not supported (supported: odometry, gyro, tracker, twist, landmarks)");
     }
     if (std::find(sensors.begin(), sensors.end(), item) == sensors.end()) {
       sensors.push_back(item);
@@ -170,12 +173,16 @@ struct Stream {
   double last_key = -std::numeric_limits<double>::infinity();
 
   bool done() const { return next >= samples->size(); }
-  /// The sample's time, unless it is not finite, goes back, or jumps more than a second
-  /// ahead: then the sample is due now (at the stream's last key), so the estimator gets it in
-  /// file order and rejects it, instead of it holding up or skipping the stream.
+  /// The sample's time, unless it is not finite, goes back, or is a glitch (more than a
+  /// second ahead of the stream, and the next sample back before it): then the sample is due
+  /// now (at the stream's last key), so the estimator gets it in file order and rejects it,
+  /// instead of it holding up or skipping the stream. A jump ahead that the stream keeps is a
+  /// gap (a sensor that saw nothing for a while), and is fed at its time.
   double key() const {
     const double t = (*samples)[next].t_s;
-    if (!std::isfinite(t) || t < last_key || (std::isfinite(last_key) && t > last_key + 1.0)) {
+    const bool glitch = std::isfinite(last_key) && t > last_key + 1.0 &&
+                        next + 1 < samples->size() && !((*samples)[next + 1].t_s >= t);
+    if (!std::isfinite(t) || t < last_key || glitch) {
       return std::isfinite(last_key) ? last_key : -std::numeric_limits<double>::infinity();
     }
     return t;
@@ -209,26 +216,51 @@ EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
                            const EstimateOptions& options) {
   EstimateResult result;
   result.kinematics = options.kinematics.value_or(defaultKinematics(platform));
-  const OdometryModel model(platform, result.kinematics, options.odometry);
-  Estimator estimator(model, options.fusion, std::move(calibration), options.initial_pose,
-                      options.initial_covariance);
-  Stream<OdometrySample> odometry{&samples.odometry};
+  const IncrementSource source =
+      options.twist ? IncrementSource(*options.twist)
+                    : IncrementSource(OdometryModel(platform, result.kinematics, options.odometry));
+  std::optional<PoseEstimate> initial;
+  if (!options.initial_pose_from_landmarks) {
+    initial = PoseEstimate{0.0, options.initial_pose, options.initial_covariance};
+  }
+  Estimator estimator(source, options.fusion, std::move(calibration), initial);
   Stream<GyroSample> gyro{&samples.gyro};
+  Stream<OdometrySample> odometry{&samples.odometry};
+  Stream<TwistSample> twist{&samples.twist};
   Stream<TrackerSample> tracker{&samples.tracker};
-  result.rows.reserve(samples.odometry.size() + 1);
+  Stream<LandmarkObservation> landmarks{&samples.landmarks};
+  result.rows.reserve(samples.odometry.size() + samples.twist.size() + 1);
   std::uint64_t emitted = 0;
   const double never = std::numeric_limits<double>::infinity();
-  while (!odometry.done() || !gyro.done() || !tracker.done()) {
-    // At equal times: gyro, then odometry (so the interval is covered), then tracker.
-    const double tg = gyro.done() ? never : gyro.key();
-    const double to = odometry.done() ? never : odometry.key();
-    const double tt = tracker.done() ? never : tracker.key();
-    if (!gyro.done() && tg <= to && tg <= tt) {
-      estimator.addGyro(gyro.take());
-    } else if (!odometry.done() && to <= tt) {
-      estimator.addOdometry(odometry.take());
-    } else {
-      estimator.addTracker(tracker.take());
+  const auto keyOf = [never](const auto& stream) { return stream.done() ? never : stream.key(); };
+  while (!gyro.done() || !odometry.done() || !twist.done() || !tracker.done() ||
+         !landmarks.done()) {
+    // At equal times: gyro, then odometry (so the interval is covered), then the absolute
+    // sensors. The first stream with the smallest key goes.
+    const std::array<double, 5> keys{keyOf(gyro), keyOf(odometry), keyOf(twist), keyOf(tracker),
+                                     keyOf(landmarks)};
+    std::size_t next = 0;
+    for (std::size_t i = 1; i < keys.size(); ++i) {
+      if (keys[i] < keys[next]) {
+        next = i;
+      }
+    }
+    switch (next) {
+      case 0:
+        estimator.addGyro(gyro.take());
+        break;
+      case 1:
+        estimator.addOdometry(odometry.take());
+        break;
+      case 2:
+        estimator.addTwist(twist.take());
+        break;
+      case 3:
+        estimator.addTracker(tracker.take());
+        break;
+      default:
+        estimator.addLandmark(landmarks.take());
+        break;
     }
     emitRows(estimator, emitted, result.rows);
   }

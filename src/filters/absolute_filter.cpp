@@ -1,6 +1,8 @@
 #include "omniloc/filters/absolute_filter.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "omniloc/filters/chi_square.hpp"
@@ -36,14 +38,24 @@ AbsoluteFilter::AbsoluteFilter(const AbsoluteFilterConfig& config, double t0_s,
     throw std::invalid_argument("absolute filter: bias length must be > 0");
   }
   history_.resize(config.history_steps);
+  reset(t0_s, T_world_platform, covariance);
+}
+
+void AbsoluteFilter::reset(double t0_s, const Pose2& T_world_platform,
+                           const Eigen::Matrix3d& covariance) {
+  const double drift_error_variance = count_ > 0 ? newest().P(5, 5) : 0.0;
+  head_ = 0;
+  count_ = 1;
+  step_count_ = 0;
   Step& first = history_[0];
+  first = Step{};
   first.t_s = t0_s;
   first.pose = T_world_platform;
   first.P.topLeftCorner<3, 3>() = covariance;
-  if (config.bias_state) {
+  first.P(5, 5) = drift_error_variance;
+  if (config_.bias_state) {
     first.P.block<2, 2>(3, 3) = Eigen::Matrix2d::Identity();  // stationary
   }
-  count_ = 1;
 }
 
 void AbsoluteFilter::setDriftErrorVariance(double variance) {
@@ -114,7 +126,7 @@ void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
   Step& next = entry(count_ - 1);
   const double dt = t_s - last.t_s;
   next.t_s = t_s;
-  next.fix_count = 0;  // propagate() writes every other field
+  next.measurement_count = 0;  // propagate() writes every other field
   next.increment = increment.increment;
   next.drift_jacobian = increment.drift_jacobian_s;
   next.Q = increment.covariance;
@@ -148,27 +160,32 @@ std::size_t AbsoluteFilter::nearestIndex(double t_s) const {
   return lo;
 }
 
-Eigen::Vector2d predictFix(const Pose2& T_world_platform, const Eigen::Vector2d& lever_arm,
-                           Eigen::Matrix<double, 2, 3>* H) {
-  const Eigen::Vector2d lever_world = T_world_platform.rotation() * lever_arm;
-  if (H != nullptr) {
-    // dh/dpsi = dR/dpsi l = (-(R l)_y, (R l)_x).
-    *H << 1.0, 0.0, -lever_world.y(), 0.0, 1.0, lever_world.x();
-  }
-  return T_world_platform.translation() + lever_world;
-}
-
-EkfUpdate<6, 2> AbsoluteFilter::update(Step& step, const StoredFix& fix, double gate_nis) const {
+EkfUpdate<6, 2> AbsoluteFilter::update(Step& step, Measurement& m, bool robust) const {
   Eigen::Matrix<double, 2, 3> H_pose;
-  const double sigma = fix.systematic_std;
-  const Eigen::Vector2d nu = fix.z - predictFix(step.pose, fix.lever, &H_pose) - sigma * step.bias;
+  const double sigma = m.systematic_std_m;
+  const Pose2 at_measurement = m.step_offset.isZero()
+                                   ? step.pose
+                                   : Pose2(step.pose.translation() + m.step_offset.head<2>(),
+                                           step.pose.rotation().turnedBy(m.step_offset(2)));
+  const Eigen::Vector2d nu =
+      measurementResidual(m, predictMeasurement(m, at_measurement, &H_pose)) - sigma * step.bias;
   Eigen::Matrix<double, 2, 6> H;
   H << H_pose, sigma * Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero();
-  Eigen::Matrix2d R = fix.R;
+  Eigen::Matrix2d R = m.R;
   if (!config_.bias_state) {
     R.diagonal().array() += sigma * sigma;  // white, as the thesis treated it
   }
-  const EkfUpdate<6, 2> result = ekfUpdate<6, 2>(step.P, nu, H, R, gate_nis);
+  const double no_gate = std::numeric_limits<double>::infinity();
+  EkfUpdate<6, 2> result =
+      ekfUpdate<6, 2>(step.P, nu, H, R, robust ? std::min(m.gate_nis, m.huber_nis) : no_gate);
+  if (robust && !result.accepted && !result.degenerate && result.nis <= m.gate_nis) {
+    // Huber: beyond the threshold the measurement counts as if its noise were larger, in
+    // proportion, so its pull on the state stays bounded.
+    const double inflation = result.nis / m.huber_nis;
+    m.R *= inflation;
+    R *= inflation;
+    result = ekfUpdate<6, 2>(step.P, nu, H, R, no_gate);
+  }
   if (result.accepted) {
     step.pose = Pose2(step.pose.translation() + result.correction.head<2>(),
                       step.pose.rotation().turnedBy(result.correction(2)));
@@ -178,52 +195,76 @@ EkfUpdate<6, 2> AbsoluteFilter::update(Step& step, const StoredFix& fix, double 
   return result;
 }
 
-FixResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
-  FixResult result;
+MeasurementResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
+  Measurement m;
+  m.t_s = fix.t_s;
+  m.kind = MeasurementKind::kPositionFix;
+  m.z = fix.z_world;
+  m.R = fix.covariance;
+  m.T_platform_sensor = Pose2(fix.lever_arm, Rotation2());
+  m.systematic_std_m = fix.systematic_std_m;
+  m.gate_nis = gate_nis_;
+  return applyMeasurement(m);
+}
+
+MeasurementResult AbsoluteFilter::applyMeasurement(const Measurement& measurement) {
+  MeasurementResult result;
   const double half_step = halfStep();
-  if (fix.t_s < oldestTime() - half_step) {
-    result.outcome = FixOutcome::kTooOld;
+  if (measurement.t_s < oldestTime() - half_step) {
+    result.outcome = MeasurementOutcome::kTooOld;
     return result;
   }
-  if (fix.t_s > time() + half_step) {
-    result.outcome = FixOutcome::kFuture;
+  if (measurement.t_s > time() + half_step) {
+    result.outcome = MeasurementOutcome::kFuture;
     return result;
   }
-  const std::size_t index = nearestIndex(fix.t_s);
+  const std::size_t index = nearestIndex(measurement.t_s);
   Step& step = entry(index);
-  if (step.fix_count == kMaxFixesPerStep) {
-    result.outcome = FixOutcome::kStepFull;
+  if (step.measurement_count == kMaxMeasurementsPerStep) {
+    result.outcome = MeasurementOutcome::kStepFull;
     return result;
   }
-  // The velocity over the interval holding the fix's time, to carry the fix from its time to
-  // the step's (at most half an interval): without it the rounding to a step is a position
-  // error of up to v dt / 2 along the track.
-  const std::size_t interval_end =
-      fix.t_s > step.t_s && index + 1 < count_ ? index + 1 : std::max<std::size_t>(index, 1);
+  // The motion over the interval holding the measurement's time carries it from its time to the
+  // step's (at most half an interval): without it the rounding to a step is a position error of
+  // up to v dt / 2 along the track.
+  const std::size_t interval_end = measurement.t_s > step.t_s && index + 1 < count_
+                                       ? index + 1
+                                       : std::max<std::size_t>(index, 1);
+  double yaw_rate = 0.0;
   if (count_ > 1) {
     const Step& from = entry(interval_end - 1);
     const Step& to = entry(interval_end);
-    result.velocity_world = from.pose.rotation() *
-                            Eigen::Vector2d(to.increment.dx_m, to.increment.dy_m) /
-                            (to.t_s - from.t_s);
+    const double dt = to.t_s - from.t_s;
+    result.velocity_world =
+        from.pose.rotation() * Eigen::Vector2d(to.increment.dx_m, to.increment.dy_m) / dt;
+    yaw_rate = to.increment.dpsi_rad / dt;
   }
-  const Eigen::Vector2d z_at_step = fix.z_world + result.velocity_world * (step.t_s - fix.t_s);
-  const StoredFix stored{z_at_step, fix.covariance, fix.lever_arm, fix.systematic_std_m};
-  const EkfUpdate<6, 2> applied = update(step, stored, gate_nis_);
+  Measurement stored = measurement;
+  const double lead = measurement.t_s - step.t_s;
+  if (stored.kind == MeasurementKind::kPositionFix) {
+    // A fix moves with the platform's position: carry z back to the step (the thesis's path).
+    stored.z = measurement.z + result.velocity_world * (step.t_s - measurement.t_s);
+  } else if (lead != 0.0) {
+    stored.step_offset << result.velocity_world * lead, yaw_rate * lead;
+  }
+  const EkfUpdate<6, 2> applied = update(step, stored, /*robust=*/true);
   result.nis = applied.nis;
   result.innovation = applied.innovation;
   if (!applied.accepted) {
-    result.outcome = applied.degenerate ? FixOutcome::kDegenerate : FixOutcome::kGated;
+    result.outcome =
+        applied.degenerate ? MeasurementOutcome::kDegenerate : MeasurementOutcome::kGated;
     return result;
   }
-  step.fixes[step.fix_count++] = stored;
+  if (!(stored.R == measurement.R)) {
+    result.outcome = MeasurementOutcome::kDownweighted;
+  }
+  step.measurements[step.measurement_count++] = stored;
   // Bring the later steps forward again from their recorded inputs.
-  const double no_gate = std::numeric_limits<double>::infinity();
   for (std::size_t k = index + 1; k < count_; ++k) {
     Step& later = entry(k);
     propagate(entry(k - 1), later);
-    for (int f = 0; f < later.fix_count; ++f) {
-      update(later, later.fixes[f], no_gate);
+    for (int i = 0; i < later.measurement_count; ++i) {
+      update(later, later.measurements[i], /*robust=*/false);
     }
     ++result.steps_repropagated;
   }

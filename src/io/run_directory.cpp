@@ -1,5 +1,6 @@
 #include "omniloc/io/run_directory.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -46,16 +47,58 @@ void requireFiniteRow(const CsvTable& table, std::size_t r) {
   }
 }
 
+std::string readOdometryKind(const YAML::Node& root, const std::string& path) {
+  if (!root["odometry"]) {
+    return "wheels";
+  }
+  const YAML::Node node = root["odometry"];
+  const std::string kind = node.IsScalar() ? node.Scalar() : std::string();
+  if (kind != "wheels" && kind != "twist") {
+    throw ConfigError(path, "odometry",
+                      "expected wheels (odometry.csv) or twist (twist.csv), got '" +
+                          (node.IsScalar() ? kind
+                           : node.IsNull() ? std::string("nothing")
+                                           : std::string("a list or mapping")) +
+                          "'");
+  }
+  return kind;
+}
+
+/// A twist run has no wheel modules, so `odometry` (odometry.csv) cannot be one of its sensors.
+void requireTwistRunSensors(const std::vector<std::string>& sensors, const std::string& path) {
+  static const std::vector<std::string> kKnown{"twist", "landmarks", "gyro", "tracker"};
+  for (const std::string& s : sensors) {
+    if (std::find(kKnown.begin(), kKnown.end(), s) == kKnown.end()) {
+      throw ConfigError(
+          path, "sensors",
+          "unknown sensor '" + s + "' for a twist run (known: twist, landmarks, gyro, tracker)");
+    }
+  }
+}
+
+template <typename T, typename ToYaml>
+void setOrRemove(YAML::Node& root, const char* key, const std::optional<T>& value, ToYaml to_yaml) {
+  if (value) {
+    root[key] = to_yaml(*value);
+  } else {
+    root.remove(key);
+  }
+}
+
 }  // namespace
 
 RunInfo readRunInfo(const std::string& run_dir) {
   const std::string path = runYamlPath(run_dir);
   const YAML::Node root = loadYamlFile(path);
   RunInfo info;
-  if (!root["platform"]) {
+  info.odometry = readOdometryKind(root, path);
+  const bool twist_run = info.odometry == "twist";
+  if (root["platform"]) {
+    info.platform = platformFromYaml(root["platform"], path);
+  } else if (!twist_run) {
     throw ConfigError(path, "platform", "required: the platform that recorded the run");
   }
-  info.platform = platformFromYaml(root["platform"], path);
+  info.initial_pose_known = static_cast<bool>(root["initial_pose"]);
   if (root["initial_pose"]) {
     const YAML::Node p = root["initial_pose"];
     if (!p.IsSequence() || p.size() != 3) {
@@ -67,12 +110,28 @@ RunInfo readRunInfo(const std::string& run_dir) {
       throw ConfigError(path, "initial_pose", "expected three numbers [x, y, psi]");
     }
   }
+  if (root["twist"]) {
+    info.twist.emplace();
+    twistParametersFromYaml(root["twist"], path, *info.twist);
+  }
+  if (root["landmark_sensor"]) {
+    info.landmark_sensor.emplace();
+    rangeBearingSensorFromYaml(root["landmark_sensor"], path, *info.landmark_sensor);
+  }
   if (root["sensors"]) {
     try {
       info.sensors = root["sensors"].as<std::vector<std::string>>();
     } catch (const YAML::Exception&) {
       throw ConfigError(path, "sensors", "expected a list of sensor names");
     }
+  } else if (twist_run) {
+    info.sensors = {"twist"};
+    if (info.landmark_sensor) {
+      info.sensors.push_back("landmarks");
+    }
+  }
+  if (twist_run) {
+    requireTwistRunSensors(info.sensors, path);
   }
   info.extra = root;
   return info;
@@ -81,13 +140,25 @@ RunInfo readRunInfo(const std::string& run_dir) {
 void writeRunInfo(const std::string& run_dir, const RunInfo& info) {
   YAML::Node root = info.extra ? YAML::Clone(info.extra) : YAML::Node(YAML::NodeType::Map);
   root["format_version"] = 1;
-  root["platform"] = platformToYaml(info.platform);
-  root["initial_pose"].push_back(info.initial_pose.x());
-  root["initial_pose"].push_back(info.initial_pose.y());
-  root["initial_pose"].push_back(info.initial_pose.heading());
-  root["initial_pose"].SetStyle(YAML::EmitterStyle::Flow);
+  root["odometry"] = info.odometry;
+  if (info.odometry != "twist" || (info.extra && info.extra["platform"])) {
+    root["platform"] = platformToYaml(info.platform);
+  }
+  if (info.initial_pose_known) {
+    // A fresh list: the clone of a run read from file already holds one.
+    YAML::Node initial_pose(YAML::NodeType::Sequence);
+    initial_pose.push_back(yamlNumber(info.initial_pose.x()));
+    initial_pose.push_back(yamlNumber(info.initial_pose.y()));
+    initial_pose.push_back(yamlNumber(info.initial_pose.heading()));
+    initial_pose.SetStyle(YAML::EmitterStyle::Flow);
+    root["initial_pose"] = initial_pose;
+  } else {
+    root.remove("initial_pose");
+  }
   root["sensors"] = info.sensors;
   root["sensors"].SetStyle(YAML::EmitterStyle::Flow);
+  setOrRemove(root, "twist", info.twist, twistParametersToYaml);
+  setOrRemove(root, "landmark_sensor", info.landmark_sensor, rangeBearingSensorToYaml);
   YAML::Emitter out;
   out.SetDoublePrecision(15);
   out << root;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <set>
 
+#include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
 
 namespace omniloc::io {
@@ -198,7 +199,116 @@ Platform presetPlatform(const MapReader& r) {
   return platform;
 }
 
+/// huber_k's .inf means "no robust weighting", so unlike every other number in the config it
+/// may be infinite (never NaN).
+void readNumberOrInfinity(const MapReader& r, const char* key, double& value) {
+  if (!r.has(key)) {
+    return;
+  }
+  const YAML::Node node = r.child(key);
+  try {
+    const double read = node.as<double>();
+    if (std::isnan(read)) {
+      throw ConfigError(r.source(), r.keyPath(key), "must be a number or .inf");
+    }
+    value = read;
+  } catch (const YAML::Exception&) {
+    throw ConfigError(r.source(), r.keyPath(key),
+                      "expected a number or .inf, got '" +
+                          (node.IsScalar() ? node.Scalar() : std::string("a list or mapping")) +
+                          "'");
+  }
+}
+
+YAML::Node flowNumbers(std::initializer_list<double> values) {
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (double v : values) {
+    list.push_back(yamlNumber(v));
+  }
+  list.SetStyle(YAML::EmitterStyle::Flow);
+  return list;
+}
+
 }  // namespace
+
+YAML::Node yamlNumber(double value) {
+  if (std::isinf(value)) {
+    return YAML::Node(value > 0.0 ? ".inf" : "-.inf");
+  }
+  if (std::isnan(value)) {
+    return YAML::Node(".nan");
+  }
+  return YAML::Node(formatNumber(value));
+}
+
+void twistParametersFromYaml(const YAML::Node& node, const std::string& source,
+                             TwistParameters& into, const std::string& key) {
+  const MapReader r(node, source, key);
+  r.requireOnly({"scale", "latency", "variance_long", "variance_lat", "variance_heading_per_rad",
+                 "variance_heading_per_m"});
+  TwistParameters p = into;
+  if (r.has("scale")) {
+    const std::vector<double> scale = r.numbers("scale", 2);  // [linear, angular]
+    p.scale_linear = scale[0];
+    p.scale_angular = scale[1];
+  }
+  r.read("latency", p.latency_s);
+  r.read("variance_long", p.noise.variance_long_m2_per_m);
+  r.read("variance_lat", p.noise.variance_lat_m2_per_m);
+  r.read("variance_heading_per_rad", p.noise.variance_heading_per_rad);
+  r.read("variance_heading_per_m", p.noise.variance_heading_per_m);
+  try {
+    validate(p);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, key, e.what());
+  }
+  into = p;
+}
+
+YAML::Node twistParametersToYaml(const TwistParameters& p) {
+  YAML::Node node;
+  node["scale"] = flowNumbers({p.scale_linear, p.scale_angular});
+  node["latency"] = yamlNumber(p.latency_s);
+  node["variance_long"] = yamlNumber(p.noise.variance_long_m2_per_m);
+  node["variance_lat"] = yamlNumber(p.noise.variance_lat_m2_per_m);
+  node["variance_heading_per_rad"] = yamlNumber(p.noise.variance_heading_per_rad);
+  node["variance_heading_per_m"] = yamlNumber(p.noise.variance_heading_per_m);
+  return node;
+}
+
+void rangeBearingSensorFromYaml(const YAML::Node& node, const std::string& source,
+                                RangeBearingSensor& into, const std::string& key) {
+  const MapReader r(node, source, key);
+  r.requireOnly({"mount", "range_std", "bearing_std", "delay", "huber_k", "gate_probability"});
+  RangeBearingSensor s = into;
+  if (r.has("mount")) {
+    const std::vector<double> mount = r.numbers("mount", 3);  // x, y [m], psi [rad]
+    s.T_platform_sensor = Pose2(mount[0], mount[1], mount[2]);
+  }
+  r.read("range_std", s.range_std_m);
+  r.read("bearing_std", s.bearing_std_rad);
+  r.read("delay", s.delay_s);
+  readNumberOrInfinity(r, "huber_k", s.huber_k);
+  r.read("gate_probability", s.gate_probability);
+  try {
+    validate(s);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, key, e.what());
+  }
+  into = s;
+}
+
+YAML::Node rangeBearingSensorToYaml(const RangeBearingSensor& s) {
+  YAML::Node node;
+  const Pose2& T = s.T_platform_sensor;
+  node["mount"] = flowNumbers({T.x(), T.y(), T.heading()});
+  node["range_std"] = yamlNumber(s.range_std_m);
+  node["bearing_std"] = yamlNumber(s.bearing_std_rad);
+  node["delay"] = yamlNumber(s.delay_s);
+  node["huber_k"] = yamlNumber(s.huber_k);
+  node["gate_probability"] = yamlNumber(s.gate_probability);
+  return node;
+}
 
 YAML::Node loadYamlFile(const std::string& path) {
   if (!std::filesystem::exists(path)) {
@@ -396,8 +506,18 @@ YAML::Node simulatorConfigToYaml(const SimulatorConfig& config) {
 EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::string& source) {
   const MapReader r(root, source, "");
   r.requireOnly({"platform", "kinematics", "odometry", "initial_pose", "initial_covariance", "gyro",
-                 "tracker", "absolute"});
+                 "tracker", "absolute", "twist", "landmark_sensor"});
   EstimatorConfig config;
+  if (r.has("twist")) {
+    TwistParameters twist;
+    twistParametersFromYaml(r.child("twist"), source, twist);
+    config.twist = twist;
+  }
+  if (r.has("landmark_sensor")) {
+    RangeBearingSensor sensor;
+    rangeBearingSensorFromYaml(r.child("landmark_sensor"), source, sensor);
+    config.landmark_sensor = sensor;
+  }
   FusionSettings& f = config.fusion;
   const MapReader gyro = r.map("gyro");
   gyro.requireOnly({"scale", "drift", "drift_std", "time_variance", "rate_variance",

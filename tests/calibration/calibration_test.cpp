@@ -16,7 +16,8 @@ namespace omniloc {
 
 namespace {
 
-SimulatedRunFiles simulateRun(const ScenarioSpec& spec, SimulatorConfig config, std::uint64_t seed) {
+SimulatedRunFiles simulateRun(const ScenarioSpec& spec, SimulatorConfig config,
+                              std::uint64_t seed) {
   config.seed = seed;
   return simulateScenario(spec, config);
 }
@@ -76,7 +77,8 @@ TEST(OdometryCalibration, FindsCorrelatedWheelErrorsAndTheirModelFitsTheCircle) 
   const double bound = testing::kZ999 * std::sqrt(2.0 / kRuns);
   for (const OdometrySeriesResult& s : c.series) {
     for (int a = 0; a < 3; ++a) {
-      EXPECT_NEAR(s.model_correlated(a) / s.measured_m2(a), 1.0, 1.5 * bound) << s.series << " " << a;
+      EXPECT_NEAR(s.model_correlated(a) / s.measured_m2(a), 1.0, 1.5 * bound)
+          << s.series << " " << a;
     }
   }
   // On the straight, the diagonal model (Vo from the lateral moment) under-predicts the
@@ -147,7 +149,8 @@ TEST(GyroCalibration, EndHeadingErrorsRecoverTheRateVariance) {
   const GyroScaleCalibration c = calibrateGyroScale(circles(kRuns, 0.9835, 400), 9.475e-7);
   ASSERT_EQ(c.series.size(), 2u);
   // Two variances of 30 runs each, pooled: relative std sqrt(2 / (kRuns - 2)).
-  EXPECT_NEAR(c.rate_variance_rad2_per_rad / 5e-4, 1.0, testing::kZ999 * std::sqrt(2.0 / (kRuns - 2)));
+  EXPECT_NEAR(c.rate_variance_rad2_per_rad / 5e-4, 1.0,
+              testing::kZ999 * std::sqrt(2.0 / (kRuns - 2)));
 }
 
 TEST(TrackerDelay, RecoveredFromOneCircleWithinTenMilliseconds) {
@@ -159,8 +162,9 @@ TEST(TrackerDelay, RecoveredFromOneCircleWithinTenMilliseconds) {
   circle.kind = "circle";
   circle.radius_m = 1.75;
   const SimulatedRunFiles f = simulateRun(circle, config, 31);
-  const RunSamples samples{f.run.odometry, f.gyro, f.tracker};
-  const TrackerCalibration table(f.tracker_calibration->grid, f.tracker_calibration->residual_std_m);
+  const RunSamples samples{f.run.odometry, f.gyro, f.tracker, {}, {}};
+  const TrackerCalibration table(f.tracker_calibration->grid,
+                                 f.tracker_calibration->residual_std_m);
   const TrackerDelayEstimate d = trackerDelayFromRun(f.info, samples, table, 0.0, 0.5);
   EXPECT_NEAR(d.delay_s, 0.18, 0.01);
   EXPECT_EQ(d.windows_used, 2);

@@ -34,7 +34,7 @@ FusedRun simulateCircle(std::uint64_t seed, NoiseLevel noise,
   config.simulate_gyro = true;
   config.simulate_tracker = true;
   FusedRun run{simulateScenario(spec, config), {}};
-  run.samples = {run.files.run.odometry, run.files.gyro, run.files.tracker};
+  run.samples = {run.files.run.odometry, run.files.gyro, run.files.tracker, {}, {}};
   return run;
 }
 
@@ -73,7 +73,7 @@ FusedRun simulateGyroStraight(std::uint64_t seed, double standstill_s) {
   config.noise = NoiseLevel::kRandom;
   config.simulate_gyro = true;
   FusedRun run{simulateScenario(spec, config), {}};
-  run.samples = {run.files.run.odometry, run.files.gyro, {}};
+  run.samples = {run.files.run.odometry, run.files.gyro, {}, {}, {}};
   return run;
 }
 
@@ -136,10 +136,11 @@ TEST(Estimator, OutlierFixesAreGatedAndMoveNothing) {
   const EstimateResult with = estimate(dirty, true, true);
   const EstimateResult without = estimate(clean, true, true);
   // All are gated, those off the mesh too: a metre is more than any distortion explains.
-  EXPECT_EQ(with.counters.tracker.gated - without.counters.tracker.gated,
+  EXPECT_EQ(with.counters.of(AbsoluteSensor::kTracker).gated -
+                without.counters.of(AbsoluteSensor::kTracker).gated,
             static_cast<std::uint64_t>(outliers));
-  EXPECT_EQ(with.counters.tracker.outside_calibration,
-            without.counters.tracker.outside_calibration);
+  EXPECT_EQ(with.counters.of(AbsoluteSensor::kTracker).outside_calibration,
+            without.counters.of(AbsoluteSensor::kTracker).outside_calibration);
   ASSERT_EQ(with.rows.size(), without.rows.size());
   double worst = 0.0;
   for (std::size_t k = 0; k < with.rows.size(); ++k) {
@@ -177,7 +178,7 @@ TEST(Estimator, AGenuineFixJustOffTheMeshIsOutsideCalibrationNotGated) {
   // Measured after the newest state: nothing to test it against yet.
   EXPECT_EQ(estimator.addTracker({arrival + 0.1, Eigen::Vector2d(-0.98, 2.5)}),
             TrackerOutcome::kOutsideCalibration);
-  const TrackerCounters c = estimator.counters().tracker;
+  const TrackerCounters c = estimator.counters().of(AbsoluteSensor::kTracker);
   EXPECT_EQ(c.outside_calibration, 2u);
   EXPECT_EQ(c.gated, 1u);
   EXPECT_EQ(c.too_old, 1u);
@@ -194,9 +195,9 @@ TEST(Estimator, BadSamplesAreRejectedCountedAndNeverPropagated) {
   const EstimateResult result = estimate(run, true, true);
   EXPECT_EQ(result.counters.gyro.rejected_non_finite, 1u);
   EXPECT_EQ(result.counters.gyro.rejected_time, 1u);
-  EXPECT_EQ(result.counters.tracker.future, 1u);
-  EXPECT_EQ(result.counters.tracker.too_old, 1u);
-  EXPECT_EQ(result.counters.tracker.rejected_non_finite, 1u);
+  EXPECT_EQ(result.counters.of(AbsoluteSensor::kTracker).future, 1u);
+  EXPECT_EQ(result.counters.of(AbsoluteSensor::kTracker).too_old, 1u);
+  EXPECT_EQ(result.counters.of(AbsoluteSensor::kTracker).rejected_non_finite, 1u);
   for (const EstimateRow& row : result.rows) {
     ASSERT_TRUE(row.T_world_platform.vector().allFinite() && row.covariance.allFinite());
   }

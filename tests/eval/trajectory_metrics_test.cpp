@@ -53,4 +53,30 @@ TEST(InterpolatePose, TakesHeadingTheShortWayThroughPi) {
   EXPECT_NEAR(std::abs(mid.heading()), kPi, 1e-12);
 }
 
+TEST(EvaluateTrajectory, RowsAcrossAGapInTheTruthAreCountedNotScored) {
+  // Truth at 10 Hz with a 2 s hole: a row inside the hole is not compared with a straight line
+  // drawn across it.
+  std::vector<TimedPose> truth;
+  for (int k = 0; k <= 10; ++k) {
+    truth.push_back({0.1 * k, Pose2(0.1 * k, 0, 0)});
+  }
+  for (int k = 30; k <= 40; ++k) {
+    truth.push_back({0.1 * k, Pose2(0.1 * k, 0, 0)});
+  }
+  std::vector<EstimateRow> est(3);
+  est[0].t_s = 0.5;
+  est[0].T_world_platform = Pose2(0.5, 0, 0);
+  est[1].t_s = 2.0;  // in the hole
+  est[1].T_world_platform = Pose2(9.0, 0, 0);
+  est[2].t_s = 3.5;
+  est[2].T_world_platform = Pose2(3.5, 0, 0);
+  EXPECT_NEAR(typicalTruthGap(truth), 1.0, 1e-9);
+  const TrajectoryEvaluation e = evaluateTrajectory(truth, est);
+  EXPECT_EQ(e.rows_matched, 2);
+  EXPECT_EQ(e.rows_unmatched, 1);
+  EXPECT_NEAR(e.rmse_position_m, 0.0, 1e-12);
+  // Told that any interval is fine, it scores the row against the straight line.
+  EXPECT_EQ(evaluateTrajectory(truth, est, 10.0).rows_matched, 3);
+}
+
 }  // namespace omniloc

@@ -43,10 +43,10 @@ TEST(AbsoluteFilter, LateFixGivesExactlyTheOnTimeResult) {
     }
   }
   // b arrives first, then a: out of order, both late.
-  const FixResult rb = late.applyFix(b);
-  const FixResult ra = late.applyFix(a);
-  EXPECT_EQ(rb.outcome, FixOutcome::kApplied);
-  EXPECT_EQ(ra.outcome, FixOutcome::kApplied);
+  const MeasurementResult rb = late.applyFix(b);
+  const MeasurementResult ra = late.applyFix(a);
+  EXPECT_EQ(rb.outcome, MeasurementOutcome::kApplied);
+  EXPECT_EQ(ra.outcome, MeasurementOutcome::kApplied);
   EXPECT_EQ(ra.steps_repropagated, 30u);
   EXPECT_NEAR((late.pose().vector() - on_time.pose().vector()).norm(), 0.0, 1e-12);
   EXPECT_TRUE(testing::matricesNear(late.covariance(), on_time.covariance(), 1e-15));
@@ -63,8 +63,8 @@ TEST(AbsoluteFilter, FixesOutsideTheHistoryAreRefused) {
   for (int k = 1; k <= 40; ++k) {
     filter.predict(0.008 * k, turnStep(k));
   }
-  EXPECT_EQ(filter.applyFix(fixAt(0.1, {0.0, 0.0})).outcome, FixOutcome::kTooOld);
-  EXPECT_EQ(filter.applyFix(fixAt(0.5, {0.0, 0.0})).outcome, FixOutcome::kFuture);
+  EXPECT_EQ(filter.applyFix(fixAt(0.1, {0.0, 0.0})).outcome, MeasurementOutcome::kTooOld);
+  EXPECT_EQ(filter.applyFix(fixAt(0.5, {0.0, 0.0})).outcome, MeasurementOutcome::kFuture);
   EXPECT_FALSE(filter.estimateAt(0.05).has_value());
 }
 
@@ -72,8 +72,8 @@ TEST(AbsoluteFilter, OutlierIsGatedAndChangesNothing) {
   AbsoluteFilter filter({}, 0.0, Pose2(), Eigen::Matrix3d::Identity() * 1e-4);
   filter.predict(0.008, turnStep(1));
   const Pose2 before = filter.pose();
-  const FixResult r = filter.applyFix(fixAt(0.008, {1.0, 0.0}));
-  EXPECT_EQ(r.outcome, FixOutcome::kGated);
+  const MeasurementResult r = filter.applyFix(fixAt(0.008, {1.0, 0.0}));
+  EXPECT_EQ(r.outcome, MeasurementOutcome::kGated);
   EXPECT_GT(r.nis, filter.gateNis());
   EXPECT_EQ(filter.pose().vector(), before.vector());
 }
@@ -122,7 +122,7 @@ TEST(AbsoluteFilter, WhiteResidualIsAddedToEachFix) {
   fix.covariance = Eigen::Matrix2d::Identity() * r;
   fix.lever_arm.setZero();
   fix.systematic_std_m = s;
-  ASSERT_EQ(filter.applyFix(fix).outcome, FixOutcome::kApplied);
+  ASSERT_EQ(filter.applyFix(fix).outcome, MeasurementOutcome::kApplied);
   EXPECT_NEAR(filter.covariance()(0, 0), p * (r + s * s) / (p + r + s * s), 1e-15);
   EXPECT_DOUBLE_EQ(filter.normalisedBias().norm(), 0.0);
 }
@@ -154,7 +154,7 @@ TEST(AbsoluteFilter, LateFixEquivalenceHoldsWithTheBiasAndDriftStates) {
       late.applyFix(b);
     }
   }
-  ASSERT_EQ(late.applyFix(a).outcome, FixOutcome::kApplied);
+  ASSERT_EQ(late.applyFix(a).outcome, MeasurementOutcome::kApplied);
   EXPECT_NE(on_time.driftError(), 0.0);  // the fixes informed it
   EXPECT_NEAR((late.pose().vector() - on_time.pose().vector()).norm(), 0.0, 1e-12);
   EXPECT_NEAR((late.normalisedBias() - on_time.normalisedBias()).norm(), 0.0, 1e-12);
@@ -204,7 +204,7 @@ TEST(AbsoluteFilter, FixesEstimateTheDriftErrorAndCorrectTheIncrements) {
       AbsoluteFix fix = fixAt(kDt * k, {0.5 + 0.008 * k, 2.5});
       fix.covariance = Eigen::Matrix2d::Identity() * 1e-6;
       fix.lever_arm.setZero();
-      ASSERT_EQ(filter.applyFix(fix).outcome, FixOutcome::kApplied);
+      ASSERT_EQ(filter.applyFix(fix).outcome, MeasurementOutcome::kApplied);
     }
   }
   EXPECT_NEAR(filter.driftError(), eps, 0.1 * eps);

@@ -71,7 +71,7 @@ TEST(NoAllocation, FusedEstimatorPerSampleIncludingLateFixes) {
       estimator.addTracker({s.t_s, Eigen::Vector2d(x, 2.0)});
     }
   }
-  EXPECT_GT(estimator.counters().tracker.applied, 500u);
+  EXPECT_GT(estimator.counters().of(AbsoluteSensor::kTracker).applied, 500u);
   EXPECT_EQ(g_allocations.load() - before, 0);
 }
 

@@ -1,20 +1,44 @@
 #pragma once
-// The embeddable estimator: odometry, gyro and tracker samples in, pose and covariance out.
+// The embeddable estimator: odometry (wheels or twist), gyro and absolute measurements (tracker,
+// landmarks) in, pose and covariance out.
 
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <variant>
 
+#include "omniloc/estimator/landmark_initialisation.hpp"
 #include "omniloc/filters/absolute_filter.hpp"
 #include "omniloc/kinematics/wheel_admissibility.hpp"
 #include "omniloc/odometry/dead_reckoning.hpp"
+#include "omniloc/odometry/twist_odometry_model.hpp"
 #include "omniloc/sensors/gyro_integrator.hpp"
+#include "omniloc/sensors/landmark_observation.hpp"
+#include "omniloc/sensors/range_bearing_model.hpp"
 #include "omniloc/sensors/tracker_calibration.hpp"
 #include "omniloc/sensors/tracker_sample.hpp"
+#include "omniloc/sensors/twist_sample.hpp"
 #include "omniloc/sensors/yaw_rate_magnitude.hpp"
 
 namespace omniloc {
+
+/// Range-bearing sightings of a known map (see RangeBearingSensor).
+struct LandmarkSettings {
+  bool use = false;
+  RangeBearingSensor sensor;
+  LandmarkMap map;
+  /// Without an initial pose, the first sightings of at least init_min_landmarks distinct
+  /// landmarks within init_window_s (dead reckoned to one time) give it (poseFromSightings),
+  /// with its covariance as P0, once that covariance is small enough to linearise around:
+  /// position std at most init_max_position_std_m per axis, heading std at most
+  /// init_max_heading_std_rad. (Two landmarks a hand apart fix the heading poorly: such a pose
+  /// waits for better geometry instead of starting the filter far off.)
+  double init_window_s = 5.0;
+  int init_min_landmarks = 2;
+  double init_max_position_std_m = 0.25;
+  double init_max_heading_std_rad = 0.05;
+};
 
 struct FusionSettings {
   bool use_gyro = true;
@@ -47,6 +71,8 @@ struct FusionSettings {
   double max_lead_s = 0.5;
 
   AbsoluteFilterConfig absolute;  ///< a_max applies only when the tracker is used
+
+  LandmarkSettings landmarks;
 };
 
 struct GyroCounters {
@@ -56,18 +82,29 @@ struct GyroCounters {
   std::uint64_t ignored = 0;  ///< gyro disabled
 };
 
-struct TrackerCounters {
-  std::uint64_t applied = 0;
+/// The sensors that measure the pose (each a MeasurementKind with its settings); they index
+/// EstimatorCounters::absolute.
+enum class AbsoluteSensor : std::uint8_t { kTracker, kLandmarks };
+inline constexpr std::size_t kAbsoluteSensorCount = 2;
+const char* toString(AbsoluteSensor sensor);
+
+/// What became of each absolute measurement of one sensor (docs/run-format.md).
+struct MeasurementCounters {
+  std::uint64_t applied = 0;       ///< used (including downweighted)
+  std::uint64_t downweighted = 0;  ///< of applied: R inflated by the robust weight
   std::uint64_t gated = 0;
-  std::uint64_t outside_calibration = 0;
+  std::uint64_t outside_calibration = 0;  ///< tracker: off the calibration table's mesh
+  std::uint64_t unknown_landmark = 0;     ///< landmarks: id not on the map, dropped
+  std::uint64_t initialisation = 0;       ///< used to find the initial pose
   std::uint64_t too_old = 0;
   std::uint64_t future = 0;
   std::uint64_t skipped_rate = 0;
-  std::uint64_t rejected_non_finite = 0;
+  std::uint64_t rejected_non_finite = 0;  ///< non-finite, or a range <= 0
   std::uint64_t degenerate = 0;
-  std::uint64_t ignored = 0;  ///< tracker disabled
+  std::uint64_t ignored = 0;  ///< sensor disabled
   std::uint64_t pending = 0;  ///< waiting for odometry to reach their time (end of a replay)
 };
+using TrackerCounters = MeasurementCounters;
 
 struct EstimatorCounters {
   SampleCounters odometry;
@@ -75,8 +112,13 @@ struct EstimatorCounters {
   std::uint64_t odometry_without_gyro = 0;  ///< gyro enabled but not covering the interval
   /// Of odometry_with_gyro: intervals whose heading came from the gyro alone (wheels fighting).
   std::uint64_t odometry_heading_from_gyro = 0;
+  SampleCounters twist;  ///< twist samples (rejected_module_count unused)
   GyroCounters gyro;
-  TrackerCounters tracker;
+  std::array<MeasurementCounters, kAbsoluteSensorCount> absolute{};
+  MeasurementCounters& of(AbsoluteSensor s) { return absolute[static_cast<std::size_t>(s)]; }
+  const MeasurementCounters& of(AbsoluteSensor s) const {
+    return absolute[static_cast<std::size_t>(s)];
+  }
   bool drift_measured = false;
   double drift_radps = 0.0;   ///< in use
   double standstill_s = 0.0;  ///< standstill the drift was measured over
@@ -84,11 +126,14 @@ struct EstimatorCounters {
   double drift_std_radps = 0.0;
 };
 
-enum class TrackerOutcome : std::uint8_t {
+enum class AbsoluteOutcome : std::uint8_t {
   kApplied,
-  kPending,  ///< measured after the filter's time; applied when odometry gets there
+  kDownweighted,  ///< applied with R inflated by the robust weight
+  kPending,       ///< measured after the filter's time; applied when odometry gets there
   kGated,
   kOutsideCalibration,
+  kUnknownLandmark,
+  kInitialisation,  ///< held for (or used by) the initial pose from landmarks
   kTooOld,
   kFuture,
   kSkippedRate,
@@ -96,21 +141,36 @@ enum class TrackerOutcome : std::uint8_t {
   kDegenerate,
   kIgnored,
 };
+using TrackerOutcome = AbsoluteOutcome;
 
-/// The two-stage filter of thesis Chapter 4 (Fig. 4.1): per odometry interval, EKF1 fuses the
-/// wheels' increment with the gyro's (fuseGyroIncrement), and EKF2 (AbsoluteFilter) integrates
-/// it and fuses calibrated tracker fixes at the time they were measured. Feed samples of any
-/// sensor in arrival order; each call does a bounded amount of work and allocates nothing
-/// (all buffers are sized at construction). Replay and online use are the same calls.
+/// Where the increments come from: the wheel modules (with their error model) or a logged twist.
+using IncrementSource = std::variant<OdometryModel, TwistParameters>;
+
+/// The two-stage filter of thesis Chapter 4 (Fig. 4.1), for any increment source: per odometry
+/// interval (wheel modules, or a held twist), EKF1 fuses the increment with the gyro's
+/// (fuseGyroIncrement), and EKF2 (AbsoluteFilter) integrates it and fuses every absolute
+/// measurement (tracker fixes, landmark sightings) at the time it was measured, through one
+/// path: one history with late-arrival replay, one gate, one set of counters per sensor.
+/// Feed samples of any sensor in arrival order; each call does a bounded amount of work and
+/// allocates nothing (all buffers are sized at construction). Replay and online use are the
+/// same calls.
 class Estimator {
  public:
   Estimator(const OdometryModel& model, const FusionSettings& settings,
             std::optional<TrackerCalibration> calibration, const Pose2& T_world_platform_initial,
             const Eigen::Matrix3d& initial_covariance = Eigen::Matrix3d::Zero());
+  /// Any increment source. Without an initial pose (nullopt) the pose comes from the first
+  /// landmark sightings (settings.landmarks must be in use); until then initialised() is false.
+  Estimator(const IncrementSource& source, const FusionSettings& settings,
+            std::optional<TrackerCalibration> calibration, std::optional<PoseEstimate> initial);
 
+  /// Wheel encoders (a wheel-source estimator; a twist one counts them rejected).
   SampleOutcome addOdometry(const OdometrySample& sample);
+  /// A logged twist, held until the next (a twist-source estimator).
+  SampleOutcome addTwist(const TwistSample& sample);
   SampleOutcome addGyro(const GyroSample& sample);
-  TrackerOutcome addTracker(const TrackerSample& sample);
+  AbsoluteOutcome addTracker(const TrackerSample& sample);
+  AbsoluteOutcome addLandmark(const LandmarkObservation& sighting);
 
   /// Current estimate (at the newest processed odometry time).
   const Pose2& pose() const { return filter_.pose(); }
@@ -121,46 +181,76 @@ class Estimator {
   /// Odometry intervals processed so far; recentStep(0) is the newest one's estimate.
   std::uint64_t stepCount() const { return filter_.stepCount(); }
   PoseEstimate recentStep(std::size_t age) const { return filter_.recent(age); }
-  bool started() const { return reference_.has_value(); }
+  /// The increment source has had its first sample and the pose is known.
+  bool started() const { return has_reference_ && initialised_; }
+  bool initialised() const { return initialised_; }
 
   /// Counters, with pending fixes counted as pending.
   EstimatorCounters counters() const;
   const FusionSettings& settings() const { return settings_; }
 
  private:
-  static constexpr std::size_t kOdometryQueue = 64;
-  static constexpr std::size_t kFixQueue = 16;
+  static constexpr std::size_t kIntervalQueue = 64;
+  static constexpr std::size_t kMeasurementQueue = 32;
+  static constexpr std::size_t kInitialSightings = 32;
 
+  /// The wheel modules' increment model and the state it keeps between samples.
+  struct WheelSource {
+    explicit WheelSource(const OdometryModel& m) : model(m), admissibility(m.platform()) {}
+    OdometryModel model;
+    SteeringDirectionCache directions;
+    WheelAdmissibility admissibility;
+    RolledDistanceSmoother distances;
+    OdometrySample reference{};
+  };
+  struct TwistSource {
+    TwistParameters parameters;
+    TwistSample reference{};  ///< held; its t_s is the motion's time (stamp + latency)
+  };
+  /// One odometry interval, its increment computed on arrival, waiting for the gyro to cover it.
+  struct PendingInterval {
+    double t0_s = 0.0;
+    double t1_s = 0.0;
+    OdometryIncrement step;
+    bool wheels_fighting = false;
+  };
+
+  void enqueue(const PendingInterval& interval);
   void processPending();
-  void processInterval(const OdometrySample& current);
+  void processInterval(const PendingInterval& interval);
   void updateStandstill(const OdometryIncrement& step, double t_s);
-  bool wheelsFighting(const OdometryIncrement& step) const;
-  void applyPendingFixes();
-  TrackerOutcome applyFix(const AbsoluteFix& fix);
+  bool wheelsFighting(const WheelSource& wheels, const OdometryIncrement& step) const;
+  void start(double t_s);
+  void applyPendingMeasurements();
+  AbsoluteOutcome apply(const Measurement& m);
+  AbsoluteOutcome submit(const Measurement& m);
+  AbsoluteOutcome holdForInitialisation(const Measurement& m);
   /// What becomes of a reading off the table's mesh: kGated when it fails the chi-square gate
   /// against the estimate at t_measured even with its error taken as the table's
   /// rawErrorBound() (an outlier, not a genuine fix beyond the survey); kTooOld when measured
   /// before the history; else kOutsideCalibration (also when measured after the newest state,
   /// with nothing yet to test it against).
-  TrackerOutcome offMeshOutcome(const Eigen::Vector2d& p_raw, double t_measured) const;
+  AbsoluteOutcome offMeshOutcome(const Eigen::Vector2d& p_raw, double t_measured) const;
   void noteTime(double t_s);
+  AbsoluteOutcome count(AbsoluteSensor sensor, AbsoluteOutcome outcome);
 
-  OdometryModel model_;
+  std::variant<WheelSource, TwistSource> source_;
   FusionSettings settings_;
   std::optional<TrackerCalibration> calibration_;
-  SteeringDirectionCache directions_;
-  WheelAdmissibility admissibility_;
-  RolledDistanceSmoother distances_;
   GyroIntegrator gyro_;
   AbsoluteFilter filter_;
+  double landmark_gate_nis_;
 
-  std::optional<OdometrySample> reference_;  ///< last sample processed into the filter
+  bool has_reference_ = false;  ///< the source has had its first sample
+  bool initialised_ = true;     ///< the pose is known (false: waiting for landmarks)
   std::optional<double> last_queued_t_;
-  std::array<OdometrySample, kOdometryQueue> odometry_queue_{};
-  std::size_t odometry_head_ = 0;
-  std::size_t odometry_count_ = 0;
-  std::array<AbsoluteFix, kFixQueue> fix_queue_{};
-  std::size_t fix_count_ = 0;
+  std::array<PendingInterval, kIntervalQueue> interval_queue_{};
+  std::size_t interval_head_ = 0;
+  std::size_t interval_count_ = 0;
+  std::array<Measurement, kMeasurementQueue> measurement_queue_{};
+  std::size_t measurement_count_ = 0;
+  std::array<InitialSighting, kInitialSightings> initial_sightings_{};
+  std::size_t initial_count_ = 0;
 
   bool motion_started_ = false;
   double standstill_end_t_ = 0.0;

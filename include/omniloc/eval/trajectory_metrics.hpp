@@ -2,6 +2,8 @@
 // Accuracy and consistency of an estimated trajectory against ground truth.
 
 #include <Eigen/Core>
+#include <limits>
+#include <optional>
 #include <vector>
 
 #include "omniloc/sim/simulator.hpp"
@@ -36,18 +38,27 @@ struct TrajectoryEvaluation {
   PlatformFrameError end_error;  ///< at the last estimate row
   double rmse_position_m = 0.0;
   double rmse_heading_rad = 0.0;
-  double nees_mean = 0.0;     ///< over rows with a positive definite covariance
-  int rows_matched = 0;       ///< estimate rows within the ground-truth time span
-  int rows_unmatched = 0;     ///< estimate rows outside it (not scored)
+  double nees_mean = 0.0;  ///< over rows with a positive definite covariance
+  int rows_matched = 0;    ///< estimate rows within the ground-truth time span
+  int rows_unmatched = 0;  ///< estimate rows outside it or across its gaps (not scored)
   int nees_rows = 0;
 };
 
 /// Ground truth at time t, interpolated linearly (heading on the circle). The truth must be
-/// sorted by time; t outside its span returns false.
-bool interpolatePose(const std::vector<TimedPose>& truth, double t_s, Pose2& out);
+/// sorted by time; t outside its span, or between two truth samples more than max_gap_s apart
+/// (a gap in the motion capture), returns false.
+bool interpolatePose(const std::vector<TimedPose>& truth, double t_s, Pose2& out,
+                     double max_gap_s = std::numeric_limits<double>::infinity());
 
+/// Ten times the truth's median sampling interval: a longer interval is a gap in the motion
+/// capture (infinity with fewer than two samples).
+double typicalTruthGap(const std::vector<TimedPose>& truth);
+
+/// Rows outside the truth's span or across a gap in it (an interval longer than
+/// max_truth_gap_s, by default typicalTruthGap) are counted (rows_unmatched), not scored.
 /// Throws std::invalid_argument when no estimate row falls within the ground truth's span.
 TrajectoryEvaluation evaluateTrajectory(const std::vector<TimedPose>& truth,
-                                        const std::vector<EstimateRow>& estimate);
+                                        const std::vector<EstimateRow>& estimate,
+                                        std::optional<double> max_truth_gap_s = std::nullopt);
 
 }  // namespace omniloc

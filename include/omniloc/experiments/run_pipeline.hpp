@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "omniloc/experiments/scenario.hpp"
 #include "omniloc/estimator/estimator.hpp"
+#include "omniloc/experiments/scenario.hpp"
 #include "omniloc/io/run_directory.hpp"
 #include "omniloc/io/sensor_files.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
@@ -46,6 +46,10 @@ struct EstimateOptions {
   Pose2 initial_pose;
   Eigen::Matrix3d initial_covariance = Eigen::Matrix3d::Zero();
   FusionSettings fusion = odometryOnly();
+  /// Set: the run logs a twist (twist.csv) with this model, instead of wheel encoders.
+  std::optional<TwistParameters> twist;
+  /// The initial pose comes from the first landmark sightings (initial_pose is ignored).
+  bool initial_pose_from_landmarks = false;
 
   static FusionSettings odometryOnly() {
     FusionSettings f;
@@ -66,13 +70,16 @@ struct RunSamples {
   std::vector<OdometrySample> odometry;
   std::vector<GyroSample> gyro;
   std::vector<TrackerSample> tracker;
+  std::vector<TwistSample> twist;  ///< instead of odometry, for a robot that logs its twist
+  std::vector<LandmarkObservation> landmarks;
 };
 
 /// Replays a run through the Estimator in arrival order (streams merged by time; a sample
 /// whose time is not finite, goes back, or jumps more than a second ahead of its own stream is
 /// fed where it stands in the file, so the estimator sees it and rejects it). A row is written
 /// for every odometry step as the estimate stood when the step was done: the causal, online
-/// estimate.
+/// estimate. With options.twist the increments come from samples.twist (platform unused); with
+/// initial_pose_from_landmarks the rows start where the landmarks fixed the pose.
 EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
                            std::optional<TrackerCalibration> calibration,
                            const EstimateOptions& options);

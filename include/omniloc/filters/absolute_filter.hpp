@@ -1,5 +1,5 @@
 #pragma once
-// EKF2 of the thesis (4.15-4.17): the absolute pose, with a history for late fixes.
+// EKF2 of the thesis (4.15-4.17): the absolute pose, with a history for late measurements.
 
 #include <Eigen/Core>
 #include <array>
@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "omniloc/filters/ekf_update.hpp"
+#include "omniloc/filters/measurement_model.hpp"
 #include "omniloc/odometry/odometry_model.hpp"
 
 namespace omniloc {
@@ -19,7 +20,8 @@ struct AbsoluteFilterConfig {
   /// motion within an interval that the constant-curvature integration does not see.
   Eigen::Vector3d max_acceleration{0.5, 0.5, 0.5};
   bool acceleration_noise = true;
-  /// Fixes whose NIS exceeds the chi-square quantile (2 dof) at this probability are gated.
+  /// Position fixes (applyFix) whose NIS exceeds the chi-square quantile (2 dof) at this
+  /// probability are gated. (A Measurement carries its own gate.)
   double gate_probability = 0.999;
   /// Steps kept for late fixes: 256 steps at 125 Hz is about 2 s.
   std::size_t history_steps = 256;
@@ -34,7 +36,8 @@ struct AbsoluteFilterConfig {
 };
 
 /// An absolute position fix of a sensor mounted at `lever_arm` in the platform frame,
-/// measured at t_s: z = p + R(psi) lever_arm + noise.
+/// measured at t_s: z = p + R(psi) lever_arm + noise (a kPositionFix Measurement, gated at the
+/// filter's gate_probability).
 struct AbsoluteFix {
   double t_s = 0.0;
   Eigen::Vector2d z_world = Eigen::Vector2d::Zero();
@@ -43,26 +46,21 @@ struct AbsoluteFix {
   double systematic_std_m = 0.0;  ///< the residual systematic error at this fix, per axis
 };
 
-/// The fix a sensor at `lever_arm` (platform frame) should read at pose T_world_platform,
-/// h(x) = p + R(psi) l, and optionally its Jacobian with respect to (x, y, psi). (The filter
-/// adds sigma beta, its bias state scaled by the fix's systematic std, with Jacobian sigma I.)
-Eigen::Vector2d predictFix(const Pose2& T_world_platform, const Eigen::Vector2d& lever_arm,
-                           Eigen::Matrix<double, 2, 3>* H = nullptr);
-
-enum class FixOutcome : std::uint8_t {
-  kApplied,  ///< used
-  kGated,    ///< NIS above the gate: an outlier, not used
-  kTooOld,   ///< measured before the oldest step kept
-  kFuture,   ///< measured after the newest step (the caller holds it until the filter gets there)
+enum class MeasurementOutcome : std::uint8_t {
+  kApplied,       ///< used
+  kDownweighted,  ///< used, with R inflated by the Huber weight
+  kGated,         ///< NIS above the gate: an outlier, not used
+  kTooOld,        ///< measured before the oldest step kept
+  kFuture,  ///< measured after the newest step (the caller holds it until the filter gets there)
   kDegenerate,  ///< innovation covariance not positive definite
-  kStepFull,    ///< too many fixes at one step to keep for re-propagation
+  kStepFull,    ///< too many measurements at one step to keep for re-propagation
 };
 
-struct FixResult {
-  FixOutcome outcome = FixOutcome::kApplied;
+struct MeasurementResult {
+  MeasurementOutcome outcome = MeasurementOutcome::kApplied;
   double nis = 0.0;
   Eigen::Vector2d innovation = Eigen::Vector2d::Zero();
-  /// World-frame platform velocity over the step the fix was applied at [m/s].
+  /// World-frame platform velocity over the step the measurement was applied at [m/s].
   Eigen::Vector2d velocity_world = Eigen::Vector2d::Zero();
   std::size_t steps_repropagated = 0;
 };
@@ -88,7 +86,9 @@ struct PoseEstimate {
 /// allocated once, at construction.
 class AbsoluteFilter {
  public:
-  static constexpr int kMaxFixesPerStep = 4;
+  /// Measurements kept per step for re-propagation (a laser sees up to about 11 landmarks at
+  /// once).
+  static constexpr int kMaxMeasurementsPerStep = 12;
 
   AbsoluteFilter(const AbsoluteFilterConfig& config, double t0_s, const Pose2& T_world_platform,
                  const Eigen::Matrix3d& covariance);
@@ -103,9 +103,16 @@ class AbsoluteFilter {
   /// Time update to t_s (> time()) with one increment from EKF1.
   void predict(double t_s, const OdometryIncrement& increment);
 
-  /// Measurement update with a fix; see FixOutcome. Applied fixes with t_s before the newest
-  /// step re-propagate the steps after them.
-  FixResult applyFix(const AbsoluteFix& fix);
+  /// Measurement update, at the step nearest m.t_s with h evaluated at the pose moved to
+  /// m.t_s by that interval's motion; see MeasurementOutcome. One measured before the newest
+  /// step re-propagates the steps after it, re-applying the measurements already used there.
+  MeasurementResult applyMeasurement(const Measurement& m);
+  /// A position fix, gated at the config's gate_probability.
+  MeasurementResult applyFix(const AbsoluteFix& fix);
+
+  /// Starts the filter anew from this state (the history is cleared; nothing is allocated):
+  /// for an initial pose found after the first samples.
+  void reset(double t0_s, const Pose2& T_world_platform, const Eigen::Matrix3d& covariance);
 
   double time() const { return newest().t_s; }
   const Pose2& pose() const { return newest().pose; }
@@ -125,7 +132,7 @@ class AbsoluteFilter {
   double halfStep() const {
     return count_ > 1 ? 0.5 * (newest().t_s - entry(count_ - 2).t_s) : 0.0;
   }
-  /// Number of steps since construction (the initial state is step 0).
+  /// Number of steps since construction or reset (the initial state is step 0).
   std::uint64_t stepCount() const { return step_count_; }
   /// Estimate at the step nearest t_s, within the history; nullopt outside it.
   std::optional<PoseEstimate> estimateAt(double t_s) const;
@@ -135,12 +142,6 @@ class AbsoluteFilter {
   double gateNis() const { return gate_nis_; }
 
  private:
-  struct StoredFix {
-    Eigen::Vector2d z;
-    Eigen::Matrix2d R;
-    Eigen::Vector2d lever;
-    double systematic_std;
-  };
   struct Step {
     double t_s = 0.0;
     Increment2 increment;
@@ -150,8 +151,8 @@ class AbsoluteFilter {
     Eigen::Vector2d bias = Eigen::Vector2d::Zero();
     double drift_error = 0.0;
     Eigen::Matrix<double, 6, 6> P = Eigen::Matrix<double, 6, 6>::Zero();
-    int fix_count = 0;
-    std::array<StoredFix, kMaxFixesPerStep> fixes{};
+    int measurement_count = 0;
+    std::array<Measurement, kMaxMeasurementsPerStep> measurements{};
   };
 
   Step& entry(std::size_t i) { return history_[(head_ + i) % history_.size()]; }
@@ -160,7 +161,9 @@ class AbsoluteFilter {
   /// Index (0 = oldest) of the stored step nearest t_s.
   std::size_t nearestIndex(double t_s) const;
   void propagate(const Step& from, Step& to) const;
-  EkfUpdate<6, 2> update(Step& step, const StoredFix& fix, double gate_nis) const;
+  /// The update of `step` with m; with `robust`, an NIS above m.huber_nis inflates m.R (the
+  /// caller stores the inflated m, so that a replay applies the same update).
+  EkfUpdate<6, 2> update(Step& step, Measurement& m, bool robust) const;
 
   AbsoluteFilterConfig config_;
   double gate_nis_;

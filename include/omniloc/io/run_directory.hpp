@@ -1,26 +1,44 @@
 #pragma once
 // The run directory (docs/run-format.md): run.yaml, odometry.csv, groundtruth.csv, estimates.
 
+#include <yaml-cpp/yaml.h>
+
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include <yaml-cpp/yaml.h>
-
 #include "omniloc/eval/trajectory_metrics.hpp"
 #include "omniloc/kinematics/odometry_sample.hpp"
+#include "omniloc/odometry/twist_odometry_model.hpp"
+#include "omniloc/sensors/range_bearing_model.hpp"
 
 namespace omniloc::io {
 
 /// What run.yaml records about a run. `extra` keeps everything else verbatim (scenario, seed,
-/// simulator truth) so tools can show it.
+/// simulator truth, an import's record) so tools can show it.
 struct RunInfo {
+  /// Required for a wheels run. A twist run may omit it: then this is the default Platform and
+  /// writeRunInfo writes none (unless `extra` holds the `platform:` it was read with).
   Platform platform;
   Pose2 initial_pose;
+  /// run.yaml states the initial pose (false: a recording that does not know it, whose pose
+  /// the estimator takes from the first landmark sightings, or --initial-pose).
+  bool initial_pose_known = true;
+  /// Default [odometry] for a wheels run; [twist] for a twist run ([twist, landmarks] when it has
+  /// a landmark_sensor).
   std::vector<std::string> sensors{"odometry"};
+  /// "wheels": odometry.csv of the platform's modules; "twist": twist.csv (robots that log v and
+  /// omega, docs/run-format.md).
+  std::string odometry = "wheels";
+  std::optional<TwistParameters> twist;               ///< `twist:`, over the defaults
+  std::optional<RangeBearingSensor> landmark_sensor;  ///< `landmark_sensor:`, over the defaults
   YAML::Node extra;
 };
 
+/// Reads RUN_DIR/run.yaml. Throws InputError for a missing or malformed file and ConfigError
+/// naming the key for a missing platform (wheels runs), an unknown `odometry` kind, a sensor a
+/// twist run cannot have, or a bad key in `twist:` or `landmark_sensor:`.
 RunInfo readRunInfo(const std::string& run_dir);
 void writeRunInfo(const std::string& run_dir, const RunInfo& info);
 

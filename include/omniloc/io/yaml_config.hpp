@@ -12,6 +12,8 @@
 #include "omniloc/estimator/estimator.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
 #include "omniloc/odometry/odometry_model.hpp"
+#include "omniloc/odometry/twist_odometry_model.hpp"
+#include "omniloc/sensors/range_bearing_model.hpp"
 #include "omniloc/sim/simulator_config.hpp"
 
 namespace omniloc::io {
@@ -29,8 +31,27 @@ SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::strin
                                         SimulatorConfig defaults = {});
 YAML::Node simulatorConfigToYaml(const SimulatorConfig& config);
 
+/// A number as the shortest text that reads back as the same double (yaml-cpp's own encoding
+/// writes 17 digits: 0.1 becomes 0.10000000000000001); infinities as .inf / -.inf.
+YAML::Node yamlNumber(double value);
+
+/// `twist:` (docs/configuration.md): the twist odometry's systematic errors and noise. Only the
+/// keys present in `node` replace the values of `into` (a null node changes nothing); the
+/// result is validated. Unknown keys, wrong types and invalid values are a ConfigError naming
+/// the key (`key` is the section's path in the file); `into` is left as it was on error.
+void twistParametersFromYaml(const YAML::Node& node, const std::string& source,
+                             TwistParameters& into, const std::string& key = "twist");
+YAML::Node twistParametersToYaml(const TwistParameters& parameters);
+
+/// `landmark_sensor:` (docs/configuration.md): the range-bearing sensor's mount, noise, delay,
+/// robust weighting and gate. Same rules as twistParametersFromYaml; `huber_k` may be .inf.
+void rangeBearingSensorFromYaml(const YAML::Node& node, const std::string& source,
+                                RangeBearingSensor& into,
+                                const std::string& key = "landmark_sensor");
+YAML::Node rangeBearingSensorToYaml(const RangeBearingSensor& sensor);
+
 /// Estimator settings (keys platform, kinematics, odometry, initial_pose, initial_covariance,
-/// gyro, tracker, absolute).
+/// gyro, tracker, absolute, twist, landmark_sensor).
 struct EstimatorConfig {
   std::optional<Platform> platform;            ///< none: the run's own platform
   std::optional<KinematicsMethod> kinematics;  ///< none: averaging on the rectangle, else lsq
@@ -47,6 +68,12 @@ struct EstimatorConfig {
   /// tracker.calibration: a table (as in tracker_calibration.yaml) or the path of one; it
   /// replaces the run's own table.
   std::optional<TrackerCalibrationFile> tracker_calibration;
+  /// twist: the section's keys over TwistParameters' defaults; none: no such section. The
+  /// section itself is root["twist"]: apply it with twistParametersFromYaml over run.yaml's
+  /// values where only the keys the config gives should win.
+  std::optional<TwistParameters> twist;
+  /// landmark_sensor: as twist, over RangeBearingSensor's defaults.
+  std::optional<RangeBearingSensor> landmark_sensor;
 };
 EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::string& source);
 

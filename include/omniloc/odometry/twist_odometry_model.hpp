@@ -1,0 +1,43 @@
+#pragma once
+// Velocity odometry as a sensor: a held twist over an interval -> increment and covariance.
+
+#include <Eigen/Core>
+
+#include "omniloc/odometry/odometry_model.hpp"
+#include "omniloc/sensors/twist_sample.hpp"
+
+namespace omniloc {
+
+/// The twist odometry's error model, in the spirit of the thesis's (3.4)-(3.8): the variance of
+/// an increment grows with the distance driven and the angle turned, not with time (a robot that
+/// stands still, or whose logged twist is zero, accumulates no error).
+///   var(dx)   = variance_long  |ds|
+///   var(dy)   = variance_lat   |ds|
+///   var(dpsi) = variance_heading_per_rad |dpsi| + variance_heading_per_m |ds|
+/// with ds = sqrt(dx^2 + dy^2) and dpsi the increment's components (after scaling), uncorrelated.
+struct TwistNoise {
+  double variance_long_m2_per_m = 1e-3;
+  double variance_lat_m2_per_m = 1e-4;
+  double variance_heading_per_rad = 5e-3;  ///< [rad^2/rad]
+  double variance_heading_per_m = 1e-3;    ///< [rad^2/m]
+};
+
+/// Systematic errors of the logged twist: true = scale * logged, and the logged twist describes
+/// the motion latency_s later than its stamp (> 0: the log leads the motion, as commanded
+/// velocities do; < 0: it lags).
+struct TwistParameters {
+  double scale_linear = 1.0;   ///< applied to vx and vy
+  double scale_angular = 1.0;  ///< applied to omega
+  double latency_s = 0.0;
+  TwistNoise noise;
+};
+
+/// Throws std::invalid_argument naming the field when a parameter is out of range.
+void validate(const TwistParameters& parameters);
+
+/// The increment of a twist held for dt_s [s] (the SE(2) exponential's tangent, as the wheel
+/// odometry's increment: (s_l vx dt, s_l vy dt, s_a omega dt)) with the covariance above.
+OdometryIncrement twistIncrement(const TwistParameters& parameters, const TwistSample& held,
+                                 double dt_s);
+
+}  // namespace omniloc

@@ -1,0 +1,89 @@
+// Recorded data, scored as docs/accuracy.md scores it: import, estimate with no config (the
+// pose from the first landmark sightings), evaluate against the motion capture. The bounds are
+// the figures recorded in docs/accuracy.md with a margin, so that a regression fails here.
+// The data sets live beside the checkout (../shared/data); they are never copied into the repo.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <regex>
+#include <string>
+
+#include "apps/cli_support.hpp"
+
+namespace omniloc {
+
+namespace {
+
+namespace fs = std::filesystem;
+using test::runCli;
+
+struct Scores {
+  double rmse_position = 0.0;
+  double rmse_heading = 0.0;
+  double nees_mean = 0.0;
+};
+
+double jsonValue(const std::string& json, const std::string& key) {
+  const std::regex pattern("\"" + key + "\": ([-0-9.eE+]+)");
+  std::smatch match;
+  if (!std::regex_search(json, match, pattern)) {
+    ADD_FAILURE() << "no " << key << " in: " << json;
+    return 0.0;
+  }
+  return std::stod(match[1].str());
+}
+
+Scores importEstimateEvaluate(const std::string& import_args, const std::string& name) {
+  const fs::path run = test::scratchFolder("recorded_" + name);
+  const test::CliResult imported = runCli("import " + import_args + " --out " + run.string());
+  EXPECT_EQ(imported.status, 0) << imported.output;
+  const std::string estimate = (run / "estimate.csv").string();
+  const test::CliResult estimated = runCli("estimate " + run.string() + " --out " + estimate);
+  EXPECT_EQ(estimated.status, 0) << estimated.output;
+  const test::CliResult scored = runCli("evaluate " + run.string() + " " + estimate + " --json");
+  EXPECT_EQ(scored.status, 0) << scored.output;
+  return {jsonValue(scored.output, "rmse_position"), jsonValue(scored.output, "rmse_heading"),
+          jsonValue(scored.output, "nees_mean")};
+}
+
+const fs::path kData(OMNILOC_SHARED_DATA_DIR);
+
+}  // namespace
+
+TEST(RecordedData, LostInTheWoods) {
+  if (!fs::exists(kData / "utias-lost-in-the-woods")) {
+    GTEST_SKIP() << "no " << kData << "/utias-lost-in-the-woods";
+  }
+  const Scores s =
+      importEstimateEvaluate("litw " + (kData / "utias-lost-in-the-woods").string(), "litw");
+  // Recorded: 0.0269 m, 0.0207 rad, NEES 5.41 (docs/accuracy.md).
+  EXPECT_LT(s.rmse_position, 0.030);
+  EXPECT_LT(s.rmse_heading, 0.025);
+  EXPECT_GE(s.nees_mean, 1.0);
+  EXPECT_LE(s.nees_mean, 6.0);
+}
+
+TEST(RecordedData, MrclamDataset6EveryRobot) {
+  const fs::path dataset = kData / "mrclam" / "MRCLAM_Dataset6";
+  if (!fs::exists(dataset)) {
+    GTEST_SKIP() << "no " << dataset;
+  }
+  // Recorded per robot (docs/accuracy.md): RMSE 0.141, 0.203, 0.161, 0.227, 0.192 m.
+  const double recorded[] = {0.141, 0.203, 0.161, 0.227, 0.192};
+  double sum = 0.0;
+  for (int robot = 1; robot <= 5; ++robot) {
+    const Scores s =
+        importEstimateEvaluate("mrclam " + dataset.string() + " --robot " + std::to_string(robot),
+                               "mrclam" + std::to_string(robot));
+    EXPECT_LT(s.rmse_position, 1.1 * recorded[robot - 1]) << "robot " << robot;
+    // Above the [1, 6] band on four robots (docs/accuracy.md): bounded here so that it does not
+    // get worse unnoticed.
+    EXPECT_LT(s.nees_mean, 30.0) << "robot " << robot;
+    EXPECT_GE(s.nees_mean, 1.0) << "robot " << robot;
+    sum += s.rmse_position;
+  }
+  EXPECT_LT(sum / 5.0, 0.195);  // recorded 0.185; the dead reckoning's is 2.67 m
+}
+
+}  // namespace omniloc
