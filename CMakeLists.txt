@@ -47,6 +47,8 @@ add_library(omniloc_core
   src/calibration/gyro_calibration.cpp
   src/calibration/odometry_calibration.cpp
   src/calibration/tracker_delay.cpp
+  src/calibration/twist_calibration.cpp
+  src/calibration/landmark_sensor_calibration.cpp
   src/kinematics/kinematic_solver.cpp
   src/kinematics/inverse_kinematics.cpp
   src/odometry/pose_propagation.cpp

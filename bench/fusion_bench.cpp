@@ -1,6 +1,8 @@
 // The two-stage filter: ns per odometry+gyro sample, per tracker fix (on time and 180 ms late),
 // and the whole 60 s workload (7,500 odometry, 7,500 gyro, 1,800 tracker events) beside a
-// textbook fixed-size 3-state EKF doing the same number of predicts and updates.
+// textbook fixed-size 3-state EKF doing the same number of predicts and updates. Late fixes reach
+// the later steps through the cross-covariance (the default) or by replay
+// (BM_FusionWorkload60sReplay); BM_FusionLateAgreement reports how far the two estimates differ.
 // Run: build/release/bench/omniloc_bench --benchmark_filter=Fusion --benchmark_repetitions=5
 //        --benchmark_report_aggregates_only=true
 
@@ -11,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include "omniloc/estimator/estimator.hpp"
@@ -50,7 +53,10 @@ struct Workload {
   std::vector<GyroSample> gyro;
   std::vector<TrackerSample> fixes;
 
-  explicit Workload(double delay_s) {
+  /// fix_noise_m: white noise on each fix (0: the fixes lie on the circle).
+  explicit Workload(double delay_s, double fix_noise_m = 0.0) {
+    std::mt19937 rng(5);
+    std::normal_distribution<double> noise(0.0, fix_noise_m > 0.0 ? fix_noise_m : 1.0);
     const Platform platform = thesisPlatform();
     const double v = 0.3;
     const double omega = v / 1.75;
@@ -69,7 +75,10 @@ struct Workload {
       add(Event::kOdometry, odometry, s);
       if (k % kFixEvery == 0 && t >= delay_s) {
         const double a = omega * (t - delay_s);
-        const Eigen::Vector2d p(2.5 + 1.75 * std::sin(a), 0.75 + 1.75 * (1.0 - std::cos(a)));
+        Eigen::Vector2d p(2.5 + 1.75 * std::sin(a), 0.75 + 1.75 * (1.0 - std::cos(a)));
+        if (fix_noise_m > 0.0) {
+          p += Eigen::Vector2d(noise(rng), noise(rng));
+        }
         add(Event::kTracker, fixes, TrackerSample{t, p});
       }
     }
@@ -83,10 +92,11 @@ struct Workload {
   }
 };
 
-FusionSettings settings(double delay_s) {
+FusionSettings settings(double delay_s, LateUpdate late_update = LateUpdate::kCrossCovariance) {
   FusionSettings f;
   f.tracker_delay_s = delay_s;
   f.drift_from_standstill = false;
+  f.absolute.late_update = late_update;
   return f;
 }
 
@@ -123,6 +133,66 @@ BENCHMARK(BM_FusionWorkload60s)
     ->Arg(180)
     ->ArgNames({"delay_ms"})
     ->Unit(benchmark::kMicrosecond);
+
+/// The same workload with late fixes replayed (LateUpdate::kReplay), the exact method.
+void BM_FusionWorkload60sReplay(benchmark::State& state) {
+  const double delay = static_cast<double>(state.range(0)) / 1000.0;
+  const Workload w(delay);
+  const TrackerCalibration table(flatGrid(), 0.01);
+  for (auto _ : state) {
+    Estimator e(OdometryModel(thesisPlatform(), KinematicsMethod::kLeastSquares, {}),
+                settings(delay, LateUpdate::kReplay), table, Pose2(2.5, 0.75, 0.0));
+    for (const Workload::Event& ev : w.events) {
+      feed(e, w, ev);
+    }
+    benchmark::DoNotOptimize(e.pose());
+  }
+  state.counters["events"] = static_cast<double>(w.events.size());
+}
+BENCHMARK(BM_FusionWorkload60sReplay)
+    ->Arg(180)
+    ->ArgNames({"delay_ms"})
+    ->Unit(benchmark::kMicrosecond);
+
+/// Not a timing: the workload with fixes 180 ms late through the cross-covariance and through
+/// replay, side by side; counters give the largest difference of the newest estimate over the
+/// run (position [m], heading [rad], covariance relative to its largest entry) and at the end.
+/// noise_mm: white noise on the fixes (0: on the circle), so that the fixes move the estimate.
+void BM_FusionLateAgreement(benchmark::State& state) {
+  const double delay = 0.18;
+  const Workload w(delay, static_cast<double>(state.range(0)) * 1e-3);
+  const TrackerCalibration table(flatGrid(), 0.01);
+  double position = 0.0;
+  double heading = 0.0;
+  double covariance = 0.0;
+  double final_position = 0.0;
+  for (auto _ : state) {
+    const OdometryModel model(thesisPlatform(), KinematicsMethod::kLeastSquares, {});
+    Estimator cross(model, settings(delay), table, Pose2(2.5, 0.75, 0.0));
+    Estimator replay(model, settings(delay, LateUpdate::kReplay), table, Pose2(2.5, 0.75, 0.0));
+    for (const Workload::Event& ev : w.events) {
+      feed(cross, w, ev);
+      feed(replay, w, ev);
+      position =
+          std::max(position, (cross.pose().translation() - replay.pose().translation()).norm());
+      heading = std::max(heading, std::abs(cross.pose().heading() - replay.pose().heading()));
+      covariance =
+          std::max(covariance, (cross.covariance() - replay.covariance()).cwiseAbs().maxCoeff() /
+                                   replay.covariance().cwiseAbs().maxCoeff());
+    }
+    final_position = (cross.pose().translation() - replay.pose().translation()).norm();
+  }
+  state.counters["max_dpos_m"] = position;
+  state.counters["max_dpsi_rad"] = heading;
+  state.counters["max_dcov_rel"] = covariance;
+  state.counters["final_dpos_m"] = final_position;
+}
+BENCHMARK(BM_FusionLateAgreement)
+    ->Arg(0)
+    ->Arg(3)
+    ->ArgNames({"noise_mm"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 /// Per event kind, with the latency distribution of each call (p50, p99) as counters.
 void BM_FusionPerEvent(benchmark::State& state) {

@@ -9,11 +9,14 @@
 #include <iostream>
 #include <sstream>
 
+#include "omniloc/calibration/landmark_sensor_calibration.hpp"
 #include "omniloc/calibration/tracker_delay.hpp"
+#include "omniloc/calibration/twist_calibration.hpp"
 #include "omniloc/commands.hpp"
 #include "omniloc/experiments/calibration_runs.hpp"
 #include "omniloc/geometry/angle.hpp"
 #include "omniloc/io/csv.hpp"
+#include "omniloc/io/landmark_files.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
 
 namespace omniloc::cli {
@@ -256,6 +259,102 @@ Output calibrateTrackerDelayRun(const CalibrateOptions& o, const io::EstimatorCo
   return out;
 }
 
+Output calibrateTwistRuns(const CalibrateOptions& o) {
+  requireInputs(o, 1, "run directories with twist.csv and groundtruth.csv");
+  std::vector<TwistRun> runs;
+  for (const std::string& input : o.inputs) {
+    const fs::path dir(input);
+    runs.push_back({io::readTwist((dir / "twist.csv").string()),
+                    io::readGroundtruth((dir / "groundtruth.csv").string())});
+  }
+  TwistCalibrationOptions options;
+  options.window_s = o.window_s;
+  options.latency_min_s = o.latency_min_s;
+  options.latency_max_s = o.latency_max_s;
+  const TwistCalibration c = calibrateTwist(runs, options);
+  const TwistParameters& p = c.parameters;
+  Output out;
+  std::ostringstream r;
+  r << "# Twist odometry\n\nThe logged twist integrated over " << c.windows << " windows of "
+    << readable(o.window_s) << " s (" << runs.size()
+    << " runs) against the ground truth's increments over the same windows.\n\n"
+    << "- latency " << readable(p.latency_s)
+    << " s (the log's stamp plus this is the motion's time; scanned over ["
+    << readable(o.latency_min_s) << ", " << readable(o.latency_max_s)
+    << "] s for the smallest heading residual)\n"
+    << "- scale: linear " << readable(p.scale_linear) << ", angular " << readable(p.scale_angular)
+    << " (true = scale x logged); one run's angular scale against the pooled, std "
+    << readable(p.scale_angular_std) << " (relative; 0 with one run)\n"
+    << "- variance per window: long " << readable(p.noise.variance_long_m2_per_m) << " m^2/m, lat "
+    << readable(p.noise.variance_lat_m2_per_m) << " m^2/m, heading "
+    << readable(p.noise.variance_heading_per_rad) << " rad^2/rad + "
+    << readable(p.noise.variance_heading_per_m) << " rad^2/m\n"
+    << "- residual per window at the fit: heading " << readable(c.rms_heading_rad)
+    << " rad RMS, forward " << readable(c.rms_forward_m) << " m RMS\n";
+  out.report = r.str();
+  out.yaml["twist"] = io::twistParametersToYaml(p);
+  out.json = "{\"scale_linear\": " + num(p.scale_linear) +
+             ", \"scale_angular\": " + num(p.scale_angular) +
+             ", \"scale_angular_std\": " + num(p.scale_angular_std) +
+             ", \"latency\": " + num(p.latency_s) +
+             ", \"variance_long\": " + num(p.noise.variance_long_m2_per_m) +
+             ", \"variance_lat\": " + num(p.noise.variance_lat_m2_per_m) +
+             ", \"variance_heading_per_rad\": " + num(p.noise.variance_heading_per_rad) +
+             ", \"variance_heading_per_m\": " + num(p.noise.variance_heading_per_m) +
+             ", \"rms_heading\": " + num(c.rms_heading_rad) +
+             ", \"windows\": " + std::to_string(c.windows) + "}";
+  return out;
+}
+
+Output calibrateLandmarkSensorRuns(const CalibrateOptions& o) {
+  requireInputs(o, 1, "run directories with landmarks.csv, landmark_obs.csv and groundtruth.csv");
+  std::vector<LandmarkRun> runs;
+  std::optional<LandmarkMap> map;
+  Pose2 mount;
+  for (const std::string& input : o.inputs) {
+    const fs::path dir(input);
+    const io::RunInfo info = io::readRunInfo(dir.string());
+    if (!map) {
+      map = LandmarkMap(io::readLandmarkMap((dir / "landmarks.csv").string()));
+      mount = info.landmark_sensor.value_or(RangeBearingSensor{}).T_platform_sensor;
+    }
+    runs.push_back({io::readLandmarkObservations((dir / "landmark_obs.csv").string()),
+                    io::readGroundtruth((dir / "groundtruth.csv").string())});
+  }
+  const LandmarkSensorCalibration c = calibrateLandmarkSensor(runs, *map, mount);
+  const RangeBearingSensor& s = c.sensor;
+  Output out;
+  std::ostringstream r;
+  r << "# Landmark sensor\n\n"
+    << c.sightings << " sightings of mapped landmarks (" << runs.size()
+    << " runs; the map and the mount of the first) against the ground truth at "
+    << "their time less the delay; spreads within 5 robust stds (1.4826 x MAD) of the median.\n\n"
+    << "- delay " << readable(s.delay_s)
+    << " s (the smallest bearing spread; the truth's time = the stamp - delay)\n"
+    << "- bearing std " << readable(s.bearing_std_rad) << " rad (median residual "
+    << readable(c.bearing_bias_rad) << " rad, not corrected)\n"
+    << "- range std sqrt(" << readable(s.range_std_m) << "^2 + (" << readable(s.range_std_per_m)
+    << " r)^2) m (median residual " << readable(c.range_bias_m) << " m, not corrected)\n\n"
+    << "| range bin centre [m] | std [m] | sightings |\n|---|---|---|\n";
+  for (const LandmarkSensorCalibration::RangeBin& b : c.range_bins) {
+    r << "| " << readable(b.range_m) << " | " << readable(b.std_m) << " | " << b.count << " |\n";
+  }
+  out.report = r.str();
+  YAML::Node sensor;
+  sensor["range_std"] = s.range_std_m;
+  sensor["range_std_per_m"] = s.range_std_per_m;
+  sensor["bearing_std"] = s.bearing_std_rad;
+  sensor["delay"] = s.delay_s;
+  out.yaml["landmark_sensor"] = sensor;
+  out.json = "{\"delay\": " + num(s.delay_s) + ", \"range_std\": " + num(s.range_std_m) +
+             ", \"range_std_per_m\": " + num(s.range_std_per_m) +
+             ", \"bearing_std\": " + num(s.bearing_std_rad) +
+             ", \"bearing_bias\": " + num(c.bearing_bias_rad) +
+             ", \"range_bias\": " + num(c.range_bias_m) +
+             ", \"sightings\": " + std::to_string(c.sightings) + "}";
+  return out;
+}
+
 }  // namespace
 
 int runCalibrate(const CalibrateOptions& o) {
@@ -277,10 +376,14 @@ int runCalibrate(const CalibrateOptions& o) {
       out = calibrateTrackerSurvey(o);
     } else if (o.what == "tracker-delay") {
       out = calibrateTrackerDelayRun(o, config);
+    } else if (o.what == "twist") {
+      out = calibrateTwistRuns(o);
+    } else if (o.what == "landmark-sensor") {
+      out = calibrateLandmarkSensorRuns(o);
     } else {
       throw std::invalid_argument("unknown calibration '" + o.what +
                                   "' (odometry, gyro-static, gyro-scale, gyro-noise, tracker, "
-                                  "tracker-delay)");
+                                  "tracker-delay, twist, landmark-sensor)");
     }
     YAML::Emitter emitter;
     emitter << YAML::Comment("omniloc calibrate " + o.what + ": read by omniloc estimate --config")

@@ -251,8 +251,8 @@ void printCounters(const EstimateResult& result, const std::string& out) {
     const auto sensor = static_cast<AbsoluteSensor>(k);
     const MeasurementCounters& t = c.of(sensor);
     if (t.applied + t.gated + t.outside_calibration + t.unknown_landmark + t.initialisation +
-            t.too_old + t.future + t.skipped_rate + t.rejected_non_finite + t.degenerate +
-            t.pending ==
+            t.too_old + t.future + t.skipped_rate + t.rejected_non_finite + t.rejected_range +
+            t.step_full + t.queue_full + t.degenerate + t.pending ==
         0) {
       continue;
     }
@@ -265,8 +265,15 @@ void printCounters(const EstimateResult& result, const std::string& out) {
                 << " for the initial pose, ";
     }
     std::cerr << t.too_old << " too old, " << t.future << " future, " << t.skipped_rate
-              << " skipped (rate), " << t.rejected_non_finite << " rejected (non-finite), "
-              << t.degenerate << " degenerate, " << t.pending << " pending at end\n";
+              << " skipped (rate), " << t.rejected_non_finite << " rejected (non-finite), ";
+    if (sensor == AbsoluteSensor::kLandmarks) {
+      std::cerr << t.rejected_range << " rejected (range <= 0), ";
+    }
+    if (t.step_full + t.queue_full > 0) {
+      std::cerr << t.step_full << " dropped (step full), " << t.queue_full
+                << " dropped (queue full), ";
+    }
+    std::cerr << t.degenerate << " degenerate, " << t.pending << " pending at end\n";
   }
 }
 

@@ -79,6 +79,9 @@ struct CalibrateOptions {
   double warmup_s = 3600.0;
   double delay_min_s = 0.0;
   double delay_max_s = 0.5;
+  double latency_min_s = -0.5;  ///< twist: latency search range [s]
+  double latency_max_s = 0.5;
+  double window_s = 1.0;  ///< twist: window the increments are compared over [s]
   bool json = false;
 };
 

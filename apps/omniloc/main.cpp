@@ -85,7 +85,8 @@ void addCalibrate(CLI::App& app, CalibrateOptions& o) {
   CLI::App* cmd = app.add_subcommand(
       "calibrate", "Estimate a sensor model's parameters from recorded runs (thesis Chapter 3)");
   cmd->add_option("what", o.what,
-                  "odometry | gyro-static | gyro-scale | gyro-noise | tracker | tracker-delay")
+                  "odometry | gyro-static | gyro-scale | gyro-noise | tracker | tracker-delay | "
+                  "twist | landmark-sensor")
       ->required();
   cmd->add_option("inputs", o.inputs, "run directories")->required();
   cmd->add_option("--out", o.out, "estimator YAML to write (estimate --config reads it)")
@@ -105,6 +106,12 @@ void addCalibrate(CLI::App& app, CalibrateOptions& o) {
   cmd->add_option("--delay-min", o.delay_min_s, "tracker-delay: search from [s]")
       ->capture_default_str();
   cmd->add_option("--delay-max", o.delay_max_s, "tracker-delay: search to [s]")
+      ->capture_default_str();
+  cmd->add_option("--latency-min", o.latency_min_s, "twist: latency search from [s]")
+      ->capture_default_str();
+  cmd->add_option("--latency-max", o.latency_max_s, "twist: latency search to [s]")
+      ->capture_default_str();
+  cmd->add_option("--window", o.window_s, "twist: window the increments are compared over [s]")
       ->capture_default_str();
   cmd->callback([&o] { g_status = runCalibrate(o); });
 }

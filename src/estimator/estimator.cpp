@@ -75,8 +75,8 @@ Estimator::Estimator(const IncrementSource& source, const FusionSettings& settin
   if (!(std::isfinite(drift_std) && drift_std >= 0.0)) {
     throw std::invalid_argument("estimator: gyro drift std must be finite and >= 0");
   }
-  if (const auto* twist = std::get_if<TwistSource>(&source_)) {
-    validate(twist->parameters);
+  if (const auto* twist_source = std::get_if<TwistSource>(&source_)) {
+    validate(twist_source->parameters);
   }
   if (settings.landmarks.use) {
     validate(settings.landmarks.sensor);
@@ -85,8 +85,12 @@ Estimator::Estimator(const IncrementSource& source, const FusionSettings& settin
     throw std::invalid_argument(
         "estimator: without an initial pose, landmarks must be in use to find it");
   }
-  // The configured drift's error, until (and unless) a standstill measures the drift.
-  filter_.setDriftErrorVariance(drift_std * drift_std);
+  // The configured drift's error, until (and unless) a standstill measures the drift. Without a
+  // gyro, a twist source's angular scale error takes that state (twistIncrement's Jacobian).
+  const auto* twist = std::get_if<TwistSource>(&source_);
+  const double error_std =
+      twist != nullptr && !settings.use_gyro ? twist->parameters.scale_angular_std : drift_std;
+  filter_.setDriftErrorVariance(error_std * error_std);
   counters_.drift_radps = drift_radps_;
   counters_.drift_std_radps = drift_std;
 }
@@ -114,6 +118,7 @@ SampleOutcome Estimator::addOdometry(const OdometrySample& sample) {
   }
   ++c.accepted;
   last_queued_t_ = sample.t_s;
+  last_source_stamp_t_ = sample.t_s;
   noteTime(sample.t_s);
   if (!has_reference_) {
     wheels->reference = sample;
@@ -151,6 +156,7 @@ SampleOutcome Estimator::addTwist(const TwistSample& sample) {
   }
   ++c.accepted;
   last_queued_t_ = t_motion;
+  last_source_stamp_t_ = sample.t_s;
   noteTime(sample.t_s);
   TwistSample held = sample;
   held.t_s = t_motion;
@@ -206,7 +212,9 @@ void Estimator::processPending() {
   while (interval_count_ > 0) {
     const PendingInterval& next = interval_queue_[interval_head_];
     const bool gyro_covers = !gyro_.empty() && gyro_.latestTime() >= next.t1_s;
-    const bool waited_enough = *last_queued_t_ - next.t1_s > settings_.gyro_max_wait_s;
+    // Waited on the clock the gyro's stamps share: a twist log's own stamps, not the motion's
+    // (which a positive latency puts ahead of every gyro reading yet received).
+    const bool waited_enough = last_source_stamp_t_ - next.t1_s > settings_.gyro_max_wait_s;
     if (settings_.use_gyro && !gyro_covers && !waited_enough) {
       return;  // the gyro is expected shortly
     }
@@ -318,6 +326,15 @@ AbsoluteOutcome Estimator::count(AbsoluteSensor sensor, AbsoluteOutcome outcome)
     case AbsoluteOutcome::kRejectedNonFinite:
       ++c.rejected_non_finite;
       break;
+    case AbsoluteOutcome::kRejectedRange:
+      ++c.rejected_range;
+      break;
+    case AbsoluteOutcome::kStepFull:
+      ++c.step_full;
+      break;
+    case AbsoluteOutcome::kQueueFull:
+      ++c.queue_full;
+      break;
     case AbsoluteOutcome::kDegenerate:
       ++c.degenerate;
       break;
@@ -386,12 +403,14 @@ AbsoluteOutcome Estimator::addLandmark(const LandmarkObservation& sighting) {
     return count(kSensor, AbsoluteOutcome::kIgnored);
   }
   if (!std::isfinite(sighting.t_s) || !std::isfinite(sighting.range_m) ||
-      !std::isfinite(sighting.bearing_rad) || !(sighting.range_m > 0.0)) {
+      !std::isfinite(sighting.bearing_rad)) {
     return count(kSensor, AbsoluteOutcome::kRejectedNonFinite);
   }
-  if (sighting.t_s > newest_t_ + settings_.max_lead_s) {
-    return count(kSensor, AbsoluteOutcome::kFuture);
+  if (!(sighting.range_m > 0.0)) {
+    return count(kSensor, AbsoluteOutcome::kRejectedRange);
   }
+  // No lead test: a sighting stamped past the odometry (a gap in the twist log) waits in the
+  // queue for the odometry to get there.
   const std::optional<Eigen::Vector2d> p_landmark = landmarks.map.find(sighting.id);
   if (!p_landmark) {
     return count(kSensor, AbsoluteOutcome::kUnknownLandmark);
@@ -405,7 +424,8 @@ AbsoluteOutcome Estimator::addLandmark(const LandmarkObservation& sighting) {
   m.kind = MeasurementKind::kRangeBearing;
   m.sensor = static_cast<std::uint8_t>(kSensor);
   m.z = Eigen::Vector2d(sighting.range_m, wrapAngle(sighting.bearing_rad));
-  m.R = Eigen::Vector2d(sensor.range_std_m * sensor.range_std_m,
+  const double range_growth = sensor.range_std_per_m * sighting.range_m;
+  m.R = Eigen::Vector2d(sensor.range_std_m * sensor.range_std_m + range_growth * range_growth,
                         sensor.bearing_std_rad * sensor.bearing_std_rad)
             .asDiagonal();
   m.T_platform_sensor = sensor.T_platform_sensor;
@@ -422,7 +442,7 @@ AbsoluteOutcome Estimator::submit(const Measurement& m) {
   const auto sensor = static_cast<AbsoluteSensor>(m.sensor);
   if (m.t_s > time()) {
     if (measurement_count_ == kMeasurementQueue) {
-      return count(sensor, AbsoluteOutcome::kFuture);
+      return count(sensor, AbsoluteOutcome::kQueueFull);
     }
     measurement_queue_[measurement_count_++] = m;
     return AbsoluteOutcome::kPending;
@@ -468,6 +488,8 @@ AbsoluteOutcome Estimator::holdForInitialisation(const Measurement& m) {
   for (std::size_t i = 0; i < initial_count_; ++i) {
     relative[i] = initial_sightings_[i];
     relative[i].T_now_then = now.T_world_platform.between(initial_sightings_[i].T_now_then);
+    relative[i].relative_covariance =
+        filter_.relativeCovariance(relative[i].measurement.t_s).value_or(Eigen::Matrix3d::Zero());
   }
   const std::optional<InitialPose> pose = poseFromSightings(relative.data(), initial_count_);
   const LandmarkSettings& settings = settings_.landmarks;
@@ -477,7 +499,7 @@ AbsoluteOutcome Estimator::holdForInitialisation(const Measurement& m) {
       pose->covariance(2, 2) > square(settings.init_max_heading_std_rad)) {
     return AbsoluteOutcome::kInitialisation;  // inconsistent or too uncertain: wait for more
   }
-  filter_.reset(now.t_s, pose->T_world_platform, pose->covariance);
+  filter_.rebase(pose->T_world_platform * now.T_world_platform.inverse(), pose->covariance);
   initialised_ = true;
   initial_count_ = 0;
   measurement_count_ = 0;  // none queued before the pose was known applies to this frame
@@ -516,8 +538,9 @@ AbsoluteOutcome Estimator::apply(const Measurement& m) {
     case MeasurementOutcome::kGated:
       return AbsoluteOutcome::kGated;
     case MeasurementOutcome::kTooOld:
-    case MeasurementOutcome::kStepFull:
       return AbsoluteOutcome::kTooOld;
+    case MeasurementOutcome::kStepFull:
+      return AbsoluteOutcome::kStepFull;
     case MeasurementOutcome::kFuture:
       return AbsoluteOutcome::kFuture;
     case MeasurementOutcome::kDegenerate:

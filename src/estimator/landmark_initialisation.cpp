@@ -62,6 +62,7 @@ std::optional<InitialPose> poseFromSightings(const InitialSighting* s, std::size
   Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
   double chi_square = 0.0;
   constexpr int kIterations = 20;
+  bool converged = false;
   for (int iteration = 0; iteration < kIterations; ++iteration) {
     information.setZero();
     Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
@@ -78,7 +79,11 @@ std::optional<InitialPose> poseFromSightings(const InitialSighting* s, std::size
       J_then_X(0, 2) = -Rt.y();
       J_then_X(1, 2) = Rt.x();
       const Eigen::Matrix<double, 2, 3> J = H_then * J_then_X;
-      const Eigen::Matrix2d W = m.R.inverse();  // 2 x 2, diagonal in practice
+      // The dead reckoning's error between then and now, turned into the world frame.
+      Eigen::Matrix3d to_world = Eigen::Matrix3d::Identity();
+      to_world.topLeftCorner<2, 2>() = X.rotation().matrix();
+      const Eigen::Matrix3d relative = to_world * s[i].relative_covariance * to_world.transpose();
+      const Eigen::Matrix2d W = (m.R + H_then * relative * H_then.transpose()).inverse();
       information.noalias() += J.transpose() * W * J;
       gradient.noalias() += J.transpose() * W * nu;
       chi_square += nu.dot(W * nu);
@@ -90,8 +95,12 @@ std::optional<InitialPose> poseFromSightings(const InitialSighting* s, std::size
     const Eigen::Vector3d delta = ldlt.solve(gradient);
     X = Pose2(X.translation() + delta.head<2>(), X.rotation().turnedBy(delta(2)));
     if (delta.head<2>().norm() < 1e-9 && std::abs(delta(2)) < 1e-10) {
+      converged = true;
       break;
     }
+  }
+  if (!converged) {
+    return std::nullopt;
   }
   const int dof = static_cast<int>(2 * n) - 3;
   if (dof > 0 && chi_square > chiSquareQuantile(dof, probability)) {

@@ -23,6 +23,19 @@ double expOfNegative(double x) {
   return 1.0 + x * (-1.0 + x * (c2 + x * (c3 + x * (c4 + x * (c5 + x * c6)))));
 }
 
+/// exp(-x) over the few dozen steps a late correction spans (x up to about 0.1): the series at
+/// x / 16, squared four times (relative error below 1e-15), else the library's.
+double expOfNegativeSpan(double x) {
+  if (x >= 0.16) {
+    return std::exp(-x);
+  }
+  double e = expOfNegative(x * 0.0625);
+  e *= e;
+  e *= e;
+  e *= e;
+  return e * e;
+}
+
 }  // namespace
 
 AbsoluteFilter::AbsoluteFilter(const AbsoluteFilterConfig& config, double t0_s,
@@ -37,7 +50,13 @@ AbsoluteFilter::AbsoluteFilter(const AbsoluteFilterConfig& config, double t0_s,
   if (!(config.bias_length_m > 0.0)) {
     throw std::invalid_argument("absolute filter: bias length must be > 0");
   }
+  if (!(config.late_linearisation_tolerance_m >= 0.0)) {
+    throw std::invalid_argument("absolute filter: late linearisation tolerance must be >= 0");
+  }
   history_.resize(config.history_steps);
+  // A correction is needed until the newest step of its time leaves the ring: one per step
+  // holds a measurement every step (more per step: the oldest is applied and dropped).
+  corrections_.resize(config.history_steps);
   reset(t0_s, T_world_platform, covariance);
 }
 
@@ -47,6 +66,12 @@ void AbsoluteFilter::reset(double t0_s, const Pose2& T_world_platform,
   head_ = 0;
   count_ = 1;
   step_count_ = 0;
+  newest_index_ = 0;
+  sums_through_ = 0;
+  measured_before_ = 0;
+  corrections_head_ = 0;
+  corrections_count_ = 0;
+  correction_serial_ = 0;
   Step& first = history_[0];
   first = Step{};
   first.t_s = t0_s;
@@ -58,10 +83,46 @@ void AbsoluteFilter::reset(double t0_s, const Pose2& T_world_platform,
   }
 }
 
+void AbsoluteFilter::rebase(const Pose2& T_world_provisional, const Eigen::Matrix3d& covariance) {
+  // Pending late corrections and the transition's terms are in the old frame: apply the former
+  // there, turn the latter (u and c's position part are world-frame vectors), and sum anew.
+  flushCorrections();
+  sums_through_ = 0;
+  for (std::size_t k = 0; k < count_; ++k) {
+    Step& step = entry(k);
+    step.u = T_world_provisional.rotation() * step.u;
+    step.c.head<2>() = T_world_provisional.rotation() * Eigen::Vector2d(step.c.head<2>());
+    step.pose = T_world_provisional * step.pose;
+    step.P.topRows<3>().setZero();
+    step.P.leftCols<3>().setZero();
+    step.P.topLeftCorner<3, 3>() = covariance;
+  }
+  step_count_ = 0;
+}
+
+std::optional<Eigen::Matrix3d> AbsoluteFilter::relativeCovariance(double t_s) const {
+  if (!(t_s >= oldestTime() - halfStep() && t_s <= time() + halfStep())) {
+    return std::nullopt;
+  }
+  Pose2 relative;
+  Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+  for (std::size_t k = nearestIndex(t_s) + 1; k < count_; ++k) {
+    const Step& step = entry(k);
+    Eigen::Matrix3d J_pose;
+    Eigen::Matrix3d J_increment;
+    relative = propagatePose(relative, step.increment, &J_pose, &J_increment);
+    P = propagateCovariance(P, J_pose, J_increment, step.Q);
+  }
+  Eigen::Matrix3d to_now = Eigen::Matrix3d::Identity();
+  to_now.topLeftCorner<2, 2>() = relative.rotation().inverse().matrix();
+  return to_now * P * to_now.transpose();
+}
+
 void AbsoluteFilter::setDriftErrorVariance(double variance) {
   if (!(variance >= 0.0) || !std::isfinite(variance)) {
     throw std::invalid_argument("absolute filter: drift error variance must be finite and >= 0");
   }
+  flushCorrections();
   for (std::size_t k = 0; k < count_; ++k) {
     entry(k).P(5, 5) = variance;
   }
@@ -91,11 +152,15 @@ void AbsoluteFilter::propagate(const Step& from, Step& to) const {
   const double P_ee = from.P(5, 5);
   Eigen::Matrix3d P_pp =
       propagateCovariance(from.P.topLeftCorner<3, 3>(), J_pose, J_increment, to.Q);
-  P_pp.noalias() += P_pe * c.transpose() + c * P_pe.transpose() + P_ee * c * c.transpose();
+  // + P_pe c^T + c P_pe^T + P_ee c c^T, as the rank-two w c^T + c w^T with w = P_pe + P_ee c / 2.
+  const Eigen::Vector3d w = P_pe + (0.5 * P_ee) * c;
+  P_pp.noalias() += w * c.transpose() + c * w.transpose();
   to.P.topLeftCorner<3, 3>() = P_pp;
   to.P.topRightCorner<3, 1>() = P_pe + c * P_ee;
   to.P.bottomLeftCorner<1, 3>() = to.P.topRightCorner<3, 1>().transpose();
   to.P(5, 5) = P_ee;
+  to.u = u;
+  to.c = c;
   if (!config_.bias_state) {
     // The bias and its blocks are zero from construction, and stay so: nothing writes them, and
     // an update with zero bias rows and columns in P leaves them exactly zero.
@@ -104,7 +169,8 @@ void AbsoluteFilter::propagate(const Step& from, Step& to) const {
   // beta' = phi beta, phi = exp(-ds / L); var(w) = 1 - phi^2 keeps it stationary.
   const double ds =
       std::sqrt(to.increment.dx_m * to.increment.dx_m + to.increment.dy_m * to.increment.dy_m);
-  const double phi = expOfNegative(ds / config_.bias_length_m);
+  to.decay = ds / config_.bias_length_m;
+  const double phi = expOfNegative(to.decay);
   to.bias = phi * from.bias;
   const Eigen::Vector2d P_be = from.P.block<2, 1>(3, 5);
   to.P.block<3, 2>(0, 3) = (turned(from.P.block<3, 2>(0, 3)) + c * P_be.transpose()) * phi;
@@ -116,7 +182,8 @@ void AbsoluteFilter::propagate(const Step& from, Step& to) const {
 }
 
 void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
-  // Written in place into the ring slot it will occupy (a Step is about 780 bytes).
+  // Written in place into the ring slot it will occupy (a Step is about 2.9 KB, most of it
+  // the room for its measurements, which predict does not touch).
   if (count_ < history_.size()) {
     ++count_;
   } else {
@@ -126,7 +193,8 @@ void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
   Step& next = entry(count_ - 1);
   const double dt = t_s - last.t_s;
   next.t_s = t_s;
-  next.measurement_count = 0;  // propagate() writes every other field
+  next.measurement_count = 0;                  // propagate() writes every other field
+  next.corrections_seen = correction_serial_;  // the newest step has every correction
   next.increment = increment.increment;
   next.drift_jacobian = increment.drift_jacobian_s;
   next.Q = increment.covariance;
@@ -139,9 +207,13 @@ void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
   }
   propagate(last, next);
   ++step_count_;
+  ++newest_index_;
 }
 
 std::size_t AbsoluteFilter::nearestIndex(double t_s) const {
+  if (t_s >= newest().t_s) {
+    return count_ - 1;  // on time: no search (the earlier steps are all farther)
+  }
   // Binary search over the time-ordered ring.
   std::size_t lo = 0;
   std::size_t hi = count_ - 1;
@@ -179,11 +251,15 @@ EkfUpdate<6, 2> AbsoluteFilter::update(Step& step, Measurement& m, bool robust) 
   EkfUpdate<6, 2> result =
       ekfUpdate<6, 2>(step.P, nu, H, R, robust ? std::min(m.gate_nis, m.huber_nis) : no_gate);
   if (robust && !result.accepted && !result.degenerate && result.nis <= m.gate_nis) {
-    // Huber: beyond the threshold the measurement counts as if its noise were larger, in
-    // proportion, so its pull on the state stays bounded.
-    const double inflation = result.nis / m.huber_nis;
-    m.R *= inflation;
-    R *= inflation;
+    // Huber on the Mahalanobis distance d = sqrt(NIS): beyond k = sqrt(huber_nis) the weight
+    // is w = k / d, i.e. the innovation covariance S becomes S / w. With S = H P H^T + R that
+    // is R' = R + (1 / w - 1) S: the pull on the state then stays bounded (it grows as d, not
+    // d^2, with the innovation) whether R or H P H^T dominates S. The stored R' makes a replay
+    // apply the same update.
+    const Eigen::Matrix2d added =
+        (std::sqrt(result.nis / m.huber_nis) - 1.0) * result.innovation_covariance;
+    m.R += added;
+    R += added;
     result = ekfUpdate<6, 2>(step.P, nu, H, R, no_gate);
   }
   if (result.accepted) {
@@ -207,6 +283,138 @@ MeasurementResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
   return applyMeasurement(m);
 }
 
+void AbsoluteFilter::extendSums(std::size_t i) {
+  const std::uint64_t oldest = absoluteIndex(0);
+  if (sums_through_ < oldest) {
+    // Every correction recorded was summed through its newest step, so all of them have left
+    // the ring with the steps the sums were valid for: start the sums anew.
+    corrections_count_ = 0;
+    entry(0).sums = TransitionSums{};
+    sums_through_ = oldest;
+  }
+  for (std::size_t k = static_cast<std::size_t>(sums_through_ - oldest) + 1; k <= i; ++k) {
+    const TransitionSums& before = entry(k - 1).sums;
+    Step& s = entry(k);
+    s.sums.u = before.u + s.u;
+    s.sums.c = before.c + s.c;
+    s.sums.uc = before.uc + s.sums.u * s.c(2);
+    s.sums.decay = before.decay + s.decay;
+  }
+  sums_through_ = std::max(sums_through_, absoluteIndex(i));
+}
+
+template <int C>
+void AbsoluteFilter::transport(const TransitionSums& to, const TransitionSums& from,
+                               Eigen::Matrix<double, 6, C>& X) const {
+  // The steps m = j+1..k have F_m = [J_m 0 c_m; 0 phi_m I 0; 0 0 1], J_m = I + u_m e3^T with
+  // u_m's third element zero, so J_k ... J_m+1 = I + (U_k - U_m) e3^T and
+  //   Phi(k <- j) = [I + dU e3^T, 0, e; 0, exp(-dD) I, 0; 0, 0, 1],
+  //   dU = U_k - U_j, e = sum_m (I + (U_k - U_m) e3^T) c_m
+  //     = (C_k - C_j) + U_k (C_k,3 - C_j,3) - (W_k - W_j) on the position, W = sum U_m c_m,3.
+  const Eigen::Vector2d dU = to.u - from.u;
+  const double e_psi = to.c(2) - from.c(2);
+  const Eigen::Vector2d e_p = to.c.head<2>() - from.c.head<2>() + to.u * e_psi - (to.uc - from.uc);
+  X.template topRows<2>() += dU * X.row(2) + e_p * X.row(5);
+  X.row(2) += e_psi * X.row(5);
+  if (config_.bias_state) {
+    X.template middleRows<2>(3) *= expOfNegativeSpan(to.decay - from.decay);
+  }
+}
+
+void AbsoluteFilter::applyCorrection(const LateCorrection& c, const TransitionSums& at, Pose2& pose,
+                                     Eigen::Vector2d& bias, double& drift_error,
+                                     Eigen::Matrix<double, 6, 6>& P) const {
+  Eigen::Matrix<double, 6, 3> X = c.columns;
+  transport(at, c.sums, X);
+  pose = Pose2(pose.translation() + X.col(0).head<2>(), pose.rotation().turnedBy(X(2, 0)));
+  bias += X.col(0).segment<2>(3);
+  drift_error += X(5, 0);
+  // P - (Phi F)(Phi F)^T: each entry is the same two products in the same order as its mirror,
+  // so the result stays exactly symmetric.
+  const Eigen::Matrix<double, 6, 2> G = X.rightCols<2>();
+  P.noalias() -= G * G.transpose();
+}
+
+template <typename F>
+void AbsoluteFilter::forEachPending(std::size_t i, F&& f) const {
+  const Step& s = entry(i);
+  if (s.corrections_seen == correction_serial_ || corrections_count_ == 0) {
+    return;
+  }
+  // The record holds serials front..correction_serial_; those after corrections_seen were all
+  // made while step i was stored, so they concern it if they were applied at an earlier step.
+  const std::uint64_t front = correction_serial_ + 1 - corrections_count_;
+  const std::uint64_t first = std::max(front, s.corrections_seen + 1);
+  const std::uint64_t at = absoluteIndex(i);
+  std::size_t slot =
+      (corrections_head_ + static_cast<std::size_t>(first - front)) % corrections_.size();
+  for (std::uint64_t serial = first; serial <= correction_serial_; ++serial) {
+    const LateCorrection& c = corrections_[slot];
+    if (c.step < at) {
+      f(c);
+    }
+    slot = slot + 1 == corrections_.size() ? 0 : slot + 1;
+  }
+}
+
+void AbsoluteFilter::catchUp(std::size_t i) {
+  Step& s = entry(i);
+  forEachPending(i, [&](const LateCorrection& c) {
+    applyCorrection(c, s.sums, s.pose, s.bias, s.drift_error, s.P);
+  });
+  s.corrections_seen = correction_serial_;
+}
+
+PoseEstimate AbsoluteFilter::estimateOf(std::size_t i) const {
+  const Step& s = entry(i);
+  if (s.corrections_seen == correction_serial_) {
+    return {s.t_s, s.pose, s.P.topLeftCorner<3, 3>()};
+  }
+  Pose2 pose = s.pose;
+  Eigen::Vector2d bias = s.bias;
+  double drift_error = s.drift_error;
+  Eigen::Matrix<double, 6, 6> P = s.P;
+  forEachPending(
+      i, [&](const LateCorrection& c) { applyCorrection(c, s.sums, pose, bias, drift_error, P); });
+  return {s.t_s, pose, P.topLeftCorner<3, 3>()};
+}
+
+void AbsoluteFilter::flushOldestCorrection() {
+  const LateCorrection& c = correction(0);
+  for (std::size_t k = 0; k < count_; ++k) {
+    Step& s = entry(k);
+    const std::uint64_t at = absoluteIndex(k);
+    if (at > c.step && at <= c.newest && s.corrections_seen < c.serial) {
+      applyCorrection(c, s.sums, s.pose, s.bias, s.drift_error, s.P);
+      s.corrections_seen = c.serial;  // every older correction is applied or concerns it not
+    }
+  }
+  corrections_head_ = (corrections_head_ + 1) % corrections_.size();
+  --corrections_count_;
+}
+
+void AbsoluteFilter::flushCorrections() {
+  for (std::size_t k = 0; k < count_; ++k) {
+    catchUp(k);
+  }
+  corrections_count_ = 0;
+}
+
+void AbsoluteFilter::record(const LateCorrection& c) {
+  // Corrections whose newest step has left the ring concern no stored step.
+  const std::uint64_t oldest = absoluteIndex(0);
+  while (corrections_count_ > 0 && correction(0).newest < oldest) {
+    corrections_head_ = (corrections_head_ + 1) % corrections_.size();
+    --corrections_count_;
+  }
+  if (corrections_count_ == corrections_.size()) {
+    flushOldestCorrection();
+  }
+  corrections_[(corrections_head_ + corrections_count_) % corrections_.size()] = c;
+  ++corrections_count_;
+  correction_serial_ = c.serial;
+}
+
 MeasurementResult AbsoluteFilter::applyMeasurement(const Measurement& measurement) {
   MeasurementResult result;
   const double half_step = halfStep();
@@ -224,6 +432,9 @@ MeasurementResult AbsoluteFilter::applyMeasurement(const Measurement& measuremen
     result.outcome = MeasurementOutcome::kStepFull;
     return result;
   }
+  if (step.corrections_seen != correction_serial_) {
+    catchUp(index);  // the step's estimate with every measurement made at or before it
+  }
   // The motion over the interval holding the measurement's time carries it from its time to the
   // step's (at most half an interval): without it the rounding to a step is a position error of
   // up to v dt / 2 along the track.
@@ -235,11 +446,20 @@ MeasurementResult AbsoluteFilter::applyMeasurement(const Measurement& measuremen
     const Step& from = entry(interval_end - 1);
     const Step& to = entry(interval_end);
     const double dt = to.t_s - from.t_s;
-    result.velocity_world =
-        from.pose.rotation() * Eigen::Vector2d(to.increment.dx_m, to.increment.dy_m) / dt;
+    // The interval's start may still lack a late correction: its heading with it.
+    Rotation2 heading = from.pose.rotation();
+    if (from.corrections_seen != correction_serial_) {
+      forEachPending(interval_end - 1, [&](const LateCorrection& c) {
+        heading =
+            heading.turnedBy(c.columns(2, 0) + (from.sums.c(2) - c.sums.c(2)) * c.columns(5, 0));
+      });
+    }
+    result.velocity_world = heading * Eigen::Vector2d(to.increment.dx_m, to.increment.dy_m) / dt;
     yaw_rate = to.increment.dpsi_rad / dt;
   }
-  Measurement stored = measurement;
+  // Written into the step's next slot, which counts only once the update is accepted.
+  Measurement& stored = step.measurements[step.measurement_count];
+  stored = measurement;
   const double lead = measurement.t_s - step.t_s;
   if (stored.kind == MeasurementKind::kPositionFix) {
     // A fix moves with the platform's position: carry z back to the step (the thesis's path).
@@ -258,14 +478,55 @@ MeasurementResult AbsoluteFilter::applyMeasurement(const Measurement& measuremen
   if (!(stored.R == measurement.R)) {
     result.outcome = MeasurementOutcome::kDownweighted;
   }
-  step.measurements[step.measurement_count++] = stored;
+  ++step.measurement_count;
+  const std::uint64_t at = absoluteIndex(index);
+  const bool in_order = at + 1 >= measured_before_;  // no later step holds a measurement
+  measured_before_ = std::max(measured_before_, at + 1);
+  if (index + 1 == count_) {
+    return result;  // on time: there are no later steps
+  }
+  if (config_.late_update == LateUpdate::kCrossCovariance && in_order) {
+    extendSums(count_ - 1);
+    LateCorrection c;
+    c.serial = correction_serial_ + 1;
+    c.step = at;
+    c.newest = newest_index_;
+    c.sums = step.sums;
+    c.columns.col(0) = applied.correction;
+    // S = L D L^T (2 x 2), F = K L D^(1/2): K S K^T = F F^T.
+    const Eigen::Matrix2d& S = applied.innovation_covariance;
+    const double l = S(1, 0) / S(0, 0);
+    const double d1 = std::max(S(1, 1) - l * S(1, 0), 0.0);
+    c.columns.col(1) = (applied.gain.col(0) + l * applied.gain.col(1)) * std::sqrt(S(0, 0));
+    c.columns.col(2) = applied.gain.col(1) * std::sqrt(d1);
+    // The linearisation's position error, 0.5 dpsi^2 d, for the largest heading correction over
+    // the span (at its ends: it changes linearly with the drift error's correction) and the
+    // distance d = |U_n - U_j| from the step to the newest (u_m is the step's displacement
+    // turned by 90 degrees).
+    const Step& last = newest();
+    const double dpsi_end =
+        applied.correction(2) + (last.sums.c(2) - step.sums.c(2)) * applied.correction(5);
+    const double dpsi = std::max(std::abs(applied.correction(2)), std::abs(dpsi_end));
+    const double error_m = 0.5 * dpsi * dpsi * (last.sums.u - step.sums.u).norm();
+    if (error_m <= config_.late_linearisation_tolerance_m) {
+      record(c);
+      step.corrections_seen = correction_serial_;  // made at this step: not for it
+      Step& now = entry(count_ - 1);
+      applyCorrection(c, now.sums, now.pose, now.bias, now.drift_error, now.P);
+      now.corrections_seen = correction_serial_;
+      result.cross_covariance = true;
+      return result;
+    }
+  }
   // Bring the later steps forward again from their recorded inputs.
+  sums_through_ = std::min(sums_through_, at);  // the later steps' terms change
   for (std::size_t k = index + 1; k < count_; ++k) {
     Step& later = entry(k);
     propagate(entry(k - 1), later);
     for (int i = 0; i < later.measurement_count; ++i) {
       update(later, later.measurements[i], /*robust=*/false);
     }
+    later.corrections_seen = correction_serial_;  // recomputed with every correction
     ++result.steps_repropagated;
   }
   return result;
@@ -276,13 +537,11 @@ std::optional<PoseEstimate> AbsoluteFilter::estimateAt(double t_s) const {
   if (!(t_s >= oldestTime() - half_step && t_s <= time() + half_step)) {
     return std::nullopt;
   }
-  const Step& s = entry(nearestIndex(t_s));
-  return PoseEstimate{s.t_s, s.pose, s.P.topLeftCorner<3, 3>()};
+  return estimateOf(nearestIndex(t_s));
 }
 
 PoseEstimate AbsoluteFilter::recent(std::size_t age) const {
-  const Step& s = entry(count_ - 1 - age);
-  return {s.t_s, s.pose, s.P.topLeftCorner<3, 3>()};
+  return estimateOf(count_ - 1 - age);
 }
 
 }  // namespace omniloc

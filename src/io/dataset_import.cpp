@@ -23,39 +23,36 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The iRobot Create's commanded-velocity log, as every MRCLAM robot records it, not one run
-// (docs/accuracy.md): the scale and the latency are the means over dataset 6's five robots of
-// the window fit against Vicon (per robot 0.937-0.952 linear, 0.913-0.943 angular, 0.20-0.25 s;
-// the commands are larger than the motion and lead it). The variances are those the estimator
-// was scored with on dataset 6 (docs/accuracy.md says how they were chosen and what they
-// leave: the mean NEES is above the band).
-const TwistParameters kMrclamCreateTwist{.scale_linear = 0.945,
-                                         .scale_angular = 0.935,
-                                         .latency_s = 0.22,
-                                         .noise = {.variance_long_m2_per_m = 5e-3,
-                                                   .variance_lat_m2_per_m = 1e-3,
-                                                   .variance_heading_per_rad = 2e-3,
-                                                   .variance_heading_per_m = 3e-2}};
+// The iRobot Create's commanded-velocity log, as every MRCLAM robot records it, not one run:
+// `omniloc calibrate twist` over dataset 6's five robots pooled (docs/accuracy.md). The
+// commands are larger than the motion (true = scale x logged: per robot 0.908-0.953 linear,
+// 0.920-0.943 angular) and lead it by 0.22 s (per robot 0.21-0.27 s); one robot's angular
+// scale differs from the pooled one by 1 % (std), a filter state.
+const TwistParameters kMrclamCreateTwist{.scale_linear = 0.9322,
+                                         .scale_angular = 0.9302,
+                                         .scale_angular_std = 0.0098,
+                                         .latency_s = 0.2246,
+                                         .noise = {.variance_long_m2_per_m = 1.953e-3,
+                                                   .variance_lat_m2_per_m = 1.286e-4,
+                                                   .variance_heading_per_rad = 6.716e-3,
+                                                   .variance_heading_per_m = 0.0}};
 
-// The LITW robot's wheel odometry (../shared/data/utias-lost-in-the-woods/README.md and our
-// window fit: omega about 5 % too large, v right, no lag at 0.1 s). The variances, as for
-// MRCLAM, are those scored in docs/accuracy.md.
-const TwistParameters kLitwTwist{.scale_linear = 1.0,
-                                 .scale_angular = 0.953,
-                                 .latency_s = 0.0,
-                                 .noise = {.variance_long_m2_per_m = 1e-2,
-                                           .variance_lat_m2_per_m = 1e-3,
-                                           .variance_heading_per_rad = 1e-2,
-                                           .variance_heading_per_m = 1e-2}};
+// The LITW robot's wheel odometry: `omniloc calibrate twist` against the truth (omega 4.7 %
+// too large, v right, latency 5 ms, i.e. none at the log's 0.1 s); its noise from the data
+// set's own figures (litwTwist below).
+constexpr double kLitwScaleAngular = 0.953;
 
-/// MRCLAM's monocular camera at the robot's centre; its noise as measured against Vicon
-/// (../shared/data/mrclam/README.md: robust sigma 0.07-0.18 m in range, 0.006-0.018 rad in
-/// bearing), before the heavy tails that the Huber weight is for.
+/// MRCLAM's monocular camera at the robot's centre: `omniloc calibrate landmark-sensor` over
+/// dataset 6's five robots (docs/accuracy.md): the sightings are stamped 40 ms after the
+/// image, the range noise grows with the range (a range from the tube's apparent size:
+/// 0.07 m at 1.5 m, 0.2 m at 4.5 m), the bearing's is 0.01 rad; tails within 5 robust stds
+/// included, the rest left to the gate and the Huber weight.
 RangeBearingSensor mrclamCamera() {
   RangeBearingSensor sensor;
-  sensor.range_std_m = 0.15;
-  sensor.bearing_std_rad = 0.01;
-  sensor.delay_s = 0.0;
+  sensor.range_std_m = 0.05146;
+  sensor.range_std_per_m = 0.04062;
+  sensor.bearing_std_rad = 0.01038;
+  sensor.delay_s = 0.04;
   return sensor;
 }
 
@@ -451,6 +448,8 @@ struct LitwParams {
   double d_m = 0.0;  ///< the laser sits d ahead of the robot centre, along its heading
   double r_var_m2 = 0.0;
   double b_var_rad2 = 0.0;
+  double v_var = 0.0;   ///< of each speed sample [(m/s)^2]
+  double om_var = 0.0;  ///< of each yaw-rate sample [(rad/s)^2]
 };
 
 /// litw_params.csv: `name,value` rows (d, r_var, b_var, v_var, om_var).
@@ -488,7 +487,36 @@ LitwParams readLitwParams(const std::string& path) {
     }
     return it->second;
   };
-  return {required("d"), required("r_var"), required("b_var")};
+  return {required("d"), required("r_var"), required("b_var"), required("v_var"),
+          required("om_var")};
+}
+
+/// The data set states the noise of each 10 Hz speed sample (v_var, om_var). Held over dt it
+/// is an increment variance v_var dt^2 per sample, i.e. v_var dt / v per metre driven at the
+/// log's mean speed v: the error model's per-metre bases (the same for the lateral axis, for
+/// which no figure is given). dt is the log's median interval.
+TwistParameters litwTwist(const LitwParams& params, const std::vector<TwistSample>& twist) {
+  TwistParameters p;
+  p.scale_angular = kLitwScaleAngular;
+  std::vector<double> intervals;
+  double speed_sum = 0.0;
+  for (std::size_t k = 0; k < twist.size(); ++k) {
+    speed_sum += std::abs(twist[k].vx_mps);
+    if (k > 0) {
+      intervals.push_back(twist[k].t_s - twist[k - 1].t_s);
+    }
+  }
+  if (intervals.empty() || !(speed_sum > 0.0)) {
+    return p;  // no motion logged: the defaults
+  }
+  std::nth_element(intervals.begin(), intervals.begin() + intervals.size() / 2, intervals.end());
+  const double dt = intervals[intervals.size() / 2];
+  const double speed = speed_sum / static_cast<double>(twist.size());
+  p.noise.variance_long_m2_per_m = params.v_var * dt / speed;
+  p.noise.variance_lat_m2_per_m = params.v_var * dt / speed;
+  p.noise.variance_heading_per_rad = 0.0;
+  p.noise.variance_heading_per_m = params.om_var * dt / speed;
+  return p;
 }
 
 RangeBearingSensor litwLaser(const LitwParams& params, const std::string& path) {
@@ -496,6 +524,9 @@ RangeBearingSensor litwLaser(const LitwParams& params, const std::string& path) 
   sensor.T_platform_sensor = Pose2(params.d_m, 0.0, 0.0);
   sensor.range_std_m = std::sqrt(std::max(params.r_var_m2, 0.0));
   sensor.bearing_std_rad = std::sqrt(std::max(params.b_var_rad2, 0.0));
+  // The scans are stamped 65 ms after the poses they were taken from: `omniloc calibrate
+  // landmark-sensor` against the truth (the delay with the smallest bearing spread).
+  sensor.delay_s = 0.065;
   try {
     validate(sensor);
   } catch (const std::invalid_argument& e) {
@@ -562,7 +593,8 @@ ImportedRun importLostInTheWoods(const std::string& dir) {
   Table truth = readFiniteCsv(inDir(dir, "litw_groundtruth.csv"),
                               {"t_s", "x_m", "y_m", "theta_rad", "valid"});
   const std::string params_path = inDir(dir, "litw_params.csv");
-  const RangeBearingSensor laser = litwLaser(readLitwParams(params_path), params_path);
+  const LitwParams params = readLitwParams(params_path);
+  const RangeBearingSensor laser = litwLaser(params, params_path);
   for (const Table* table : {&std::as_const(odometry), &measurements, &std::as_const(truth)}) {
     requireNonDecreasingTime(*table);
   }
@@ -603,7 +635,7 @@ ImportedRun importLostInTheWoods(const std::string& dir) {
   report.landmarks = run.landmarks.size();
   report.observations = run.observations.size();
   report.groundtruth_rows = run.groundtruth.size();
-  run.info = importedRunInfo(run, kLitwTwist, laser);
+  run.info = importedRunInfo(run, litwTwist(params, run.twist), laser);
   return run;
 }
 

@@ -244,14 +244,15 @@ YAML::Node yamlNumber(double value) {
 void twistParametersFromYaml(const YAML::Node& node, const std::string& source,
                              TwistParameters& into, const std::string& key) {
   const MapReader r(node, source, key);
-  r.requireOnly({"scale", "latency", "variance_long", "variance_lat", "variance_heading_per_rad",
-                 "variance_heading_per_m"});
+  r.requireOnly({"scale", "scale_angular_std", "latency", "variance_long", "variance_lat",
+                 "variance_heading_per_rad", "variance_heading_per_m"});
   TwistParameters p = into;
   if (r.has("scale")) {
     const std::vector<double> scale = r.numbers("scale", 2);  // [linear, angular]
     p.scale_linear = scale[0];
     p.scale_angular = scale[1];
   }
+  r.read("scale_angular_std", p.scale_angular_std);
   r.read("latency", p.latency_s);
   r.read("variance_long", p.noise.variance_long_m2_per_m);
   r.read("variance_lat", p.noise.variance_lat_m2_per_m);
@@ -268,6 +269,7 @@ void twistParametersFromYaml(const YAML::Node& node, const std::string& source,
 YAML::Node twistParametersToYaml(const TwistParameters& p) {
   YAML::Node node;
   node["scale"] = flowNumbers({p.scale_linear, p.scale_angular});
+  node["scale_angular_std"] = yamlNumber(p.scale_angular_std);
   node["latency"] = yamlNumber(p.latency_s);
   node["variance_long"] = yamlNumber(p.noise.variance_long_m2_per_m);
   node["variance_lat"] = yamlNumber(p.noise.variance_lat_m2_per_m);
@@ -279,13 +281,15 @@ YAML::Node twistParametersToYaml(const TwistParameters& p) {
 void rangeBearingSensorFromYaml(const YAML::Node& node, const std::string& source,
                                 RangeBearingSensor& into, const std::string& key) {
   const MapReader r(node, source, key);
-  r.requireOnly({"mount", "range_std", "bearing_std", "delay", "huber_k", "gate_probability"});
+  r.requireOnly({"mount", "range_std", "range_std_per_m", "bearing_std", "delay", "huber_k",
+                 "gate_probability"});
   RangeBearingSensor s = into;
   if (r.has("mount")) {
     const std::vector<double> mount = r.numbers("mount", 3);  // x, y [m], psi [rad]
     s.T_platform_sensor = Pose2(mount[0], mount[1], mount[2]);
   }
   r.read("range_std", s.range_std_m);
+  r.read("range_std_per_m", s.range_std_per_m);
   r.read("bearing_std", s.bearing_std_rad);
   r.read("delay", s.delay_s);
   readNumberOrInfinity(r, "huber_k", s.huber_k);
@@ -303,6 +307,7 @@ YAML::Node rangeBearingSensorToYaml(const RangeBearingSensor& s) {
   const Pose2& T = s.T_platform_sensor;
   node["mount"] = flowNumbers({T.x(), T.y(), T.heading()});
   node["range_std"] = yamlNumber(s.range_std_m);
+  node["range_std_per_m"] = yamlNumber(s.range_std_per_m);
   node["bearing_std"] = yamlNumber(s.bearing_std_rad);
   node["delay"] = yamlNumber(s.delay_s);
   node["huber_k"] = yamlNumber(s.huber_k);

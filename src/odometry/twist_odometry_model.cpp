@@ -27,6 +27,7 @@ void validate(const TwistParameters& p) {
   if (!std::isfinite(p.latency_s) || std::abs(p.latency_s) > 10.0) {
     throw std::invalid_argument("twist odometry: latency must be finite, within +-10 s");
   }
+  requireNonNegative(p.scale_angular_std, "scale_angular_std");
   requireNonNegative(p.noise.variance_long_m2_per_m, "variance_long");
   requireNonNegative(p.noise.variance_lat_m2_per_m, "variance_lat");
   requireNonNegative(p.noise.variance_heading_per_rad, "variance_heading_per_rad");
@@ -39,6 +40,7 @@ OdometryIncrement twistIncrement(const TwistParameters& p, const TwistSample& he
   const double dy = p.scale_linear * held.vy_mps * dt_s;
   const double dpsi = p.scale_angular * held.omega_radps * dt_s;
   out.increment = {dx, dy, dpsi};
+  out.drift_jacobian_s = Eigen::Vector3d(0.0, 0.0, -dpsi);
   const double ds = std::sqrt(dx * dx + dy * dy);
   const double turned = std::abs(dpsi);
   out.covariance.diagonal() << p.noise.variance_long_m2_per_m * ds,

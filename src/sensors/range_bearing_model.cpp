@@ -15,6 +15,9 @@ void validate(const RangeBearingSensor& s) {
   if (!positive(s.range_std_m)) {
     throw std::invalid_argument("landmark sensor: range_std must be finite and > 0");
   }
+  if (!(s.range_std_per_m >= 0.0) || !std::isfinite(s.range_std_per_m)) {
+    throw std::invalid_argument("landmark sensor: range_std_per_m must be finite and >= 0");
+  }
   if (!positive(s.bearing_std_rad)) {
     throw std::invalid_argument("landmark sensor: bearing_std must be finite and > 0");
   }

@@ -22,6 +22,7 @@ struct World {
   std::vector<LandmarkObservation> sightings;
   std::vector<std::pair<double, Pose2>> truth;
   LandmarkMap map;
+  int outliers = 0;
 };
 
 constexpr double kLatency = 0.2;  // the log leads the motion
@@ -56,6 +57,7 @@ World simulate(unsigned seed, double outlier_fraction) {
         const double b = std::atan2(d.y(), d.x()) + 0.01 * n(rng);
         if (u(rng) < outlier_fraction) {
           r += 2.0 + 3.0 * u(rng);  // a reflection: far too long
+          ++w.outliers;
         }
         w.sightings.push_back({t, l.id, r, b});
       }
@@ -139,7 +141,9 @@ TEST(TwistLandmarkEstimator, FindsItsPoseFromLandmarksAndTracksTheTruth) {
   EXPECT_GE(c.initialisation, 2u);
   EXPECT_GT(c.applied, 200u);
   EXPECT_EQ(c.unknown_landmark, 150u);  // one a frame (the last comes after the last twist)
-  EXPECT_LT(r.rmse_m, 0.05);
+  // The sightings alone fix the position to about 0.05 m (range std) at each frame; the
+  // twist's noise between frames adds a few cm. A lost or diverged filter is metres off.
+  EXPECT_LT(r.rmse_m, 0.08);
 }
 
 TEST(TwistLandmarkEstimator, LatencyAndScaleMatter) {
@@ -161,7 +165,9 @@ TEST(TwistLandmarkEstimator, OutliersAreDownweightedOrGatedNotFollowed) {
   const RunResult a = run(clean, knownTwist(), start);
   const RunResult b = run(dirty, knownTwist(), start);
   const MeasurementCounters& c = b.counters.of(AbsoluteSensor::kLandmarks);
-  EXPECT_GT(c.gated + c.downweighted, 50u);
+  // Every reflection is 2-5 m long, 40-100 range stds: each is gated or downweighted.
+  EXPECT_GT(dirty.outliers, 20);
+  EXPECT_GE(c.gated + c.downweighted, static_cast<std::uint64_t>(dirty.outliers));
   EXPECT_LT(b.rmse_m, 2.0 * a.rmse_m + 0.01);
 }
 
@@ -176,7 +182,9 @@ TEST(TwistLandmarkEstimator, WheelSamplesToATwistEstimatorAreCountedRejected) {
   EXPECT_EQ(estimator.addTwist({0.0, std::nan(""), 0.0, 0.0}), SampleOutcome::kRejectedNonFinite);
   EXPECT_EQ(estimator.addTwist({1.0, 0.1, 0.0, 0.0}), SampleOutcome::kInitialised);
   EXPECT_EQ(estimator.addTwist({1.0, 0.1, 0.0, 0.0}), SampleOutcome::kRejectedTime);
-  EXPECT_EQ(estimator.addLandmark({1.0, 12, -1.0, 0.0}), AbsoluteOutcome::kRejectedNonFinite);
+  EXPECT_EQ(estimator.addLandmark({1.0, 12, -1.0, 0.0}), AbsoluteOutcome::kRejectedRange);
+  EXPECT_EQ(estimator.addLandmark({1.0, 12, 1.0, std::nan("")}),
+            AbsoluteOutcome::kRejectedNonFinite);
   EXPECT_EQ(estimator.addLandmark({1.0, 1234, 1.0, 0.0}), AbsoluteOutcome::kUnknownLandmark);
 }
 

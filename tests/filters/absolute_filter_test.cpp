@@ -2,6 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "omniloc/odometry/pose_propagation.hpp"
+#include "omniloc/sensors/range_bearing_model.hpp"
 #include "support/numerical_jacobian.hpp"
 
 namespace omniloc {
@@ -24,6 +33,137 @@ AbsoluteFix fixAt(double t, const Eigen::Vector2d& z) {
   return fix;
 }
 
+/// A 3.2 s arc (0.3 m/s, 0.19 rad/s, the bench's circle) with the bias and drift states on,
+/// measurements made every `every` steps and arriving `delay_steps` steps later (23: 180 ms),
+/// from a start estimate that is off by `heading_error`. The same inputs go to one filter per
+/// late_update, so the runs differ only by how the late measurements reach the later steps.
+struct LateRun {
+  bool range_bearing = false;
+  int steps = 400;
+  int every = 4;
+  int delay_steps = 23;
+  int per_step = 1;  ///< measurements made at a measuring step
+  double heading_error = 0.0;
+  double heading_std = 0.01;
+  double tolerance_m = 1e-6;  ///< late_linearisation_tolerance_m
+  std::size_t history_steps = 256;
+};
+
+struct LateRunResult {
+  AbsoluteFilter filter;
+  int late = 0;              ///< measurements applied at a past step
+  int cross_covariance = 0;  ///< of them, carried by the cross-covariance
+  /// Sum over the late measurements of 0.5 dpsi^2 d, dpsi the heading correction at the newest
+  /// step and d the distance from the measurement's step to the newest: the second-order term
+  /// that replay's re-linearisation keeps and the cross-covariance drops.
+  double relinearisation_m = 0.0;
+  double largest_heading_correction = 0.0;  ///< [rad]
+  double shortest_span_m = 1e300;           ///< of the late measurements' d
+};
+
+LateRunResult runLate(const LateRun& run, LateUpdate method) {
+  AbsoluteFilterConfig config;
+  config.bias_state = true;
+  config.late_update = method;
+  config.late_linearisation_tolerance_m = run.tolerance_m;
+  config.history_steps = run.history_steps;
+  const Pose2 truth0(1.0, 2.0, 0.3);
+  const Eigen::Matrix3d P0 =
+      Eigen::Vector3d(1e-4, 1e-4, run.heading_std * run.heading_std).asDiagonal();
+  LateRunResult out{AbsoluteFilter(config, 0.0, Pose2(1.0, 2.0, 0.3 + run.heading_error), P0)};
+  out.filter.setDriftErrorVariance(1e-6);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> unit;
+  const std::vector<Eigen::Vector2d> landmarks = {{2.0, 3.0}, {0.0, 4.0}, {3.0, 1.0}, {1.5, 5.0}};
+  const Pose2 T_platform_sensor(0.2, 0.05, 0.1);
+  std::vector<std::pair<int, Measurement>> in_flight;
+  Pose2 truth = truth0;
+  for (int k = 1; k <= run.steps; ++k) {
+    OdometryIncrement inc = turnStep(k);
+    inc.drift_jacobian_s = Eigen::Vector3d(1e-4, -2e-4, 0.008);
+    truth = propagatePose(truth, inc.increment);
+    out.filter.predict(0.008 * k, inc);
+    for (int i = 0; k % run.every == 0 && i < run.per_step; ++i) {
+      Measurement m;
+      m.t_s = 0.008 * k;
+      m.systematic_std_m = 0.0;
+      if (run.range_bearing) {
+        m.kind = MeasurementKind::kRangeBearing;
+        m.T_platform_sensor = T_platform_sensor;
+        m.p_target_world =
+            landmarks[static_cast<std::size_t>(k / run.every + i) % landmarks.size()];
+        m.R = Eigen::Vector2d(0.01 * 0.01, 0.005 * 0.005).asDiagonal();
+        m.z = predictRangeBearing(truth, T_platform_sensor, m.p_target_world) +
+              Eigen::Vector2d(0.01 * unit(rng), 0.005 * unit(rng));
+      } else {
+        m.kind = MeasurementKind::kPositionFix;
+        m.T_platform_sensor = Pose2(Eigen::Vector2d(0.1, -0.05), Rotation2());
+        m.R = Eigen::Matrix2d::Identity() * 9e-6;
+        m.systematic_std_m = 0.002;
+        m.z = predictFix(truth, m.T_platform_sensor.translation()) +
+              Eigen::Vector2d(0.003 * unit(rng), 0.003 * unit(rng));
+      }
+      in_flight.emplace_back(k + run.delay_steps, m);
+    }
+    for (const auto& [arrival, m] : in_flight) {
+      if (arrival != k) {
+        continue;
+      }
+      const Pose2 before = out.filter.pose();
+      const double d = (out.filter.pose().translation() -
+                        out.filter.estimateAt(m.t_s)->T_world_platform.translation())
+                           .norm();
+      const MeasurementResult r = out.filter.applyMeasurement(m);
+      if (r.outcome != MeasurementOutcome::kApplied &&
+          r.outcome != MeasurementOutcome::kDownweighted) {
+        continue;
+      }
+      const double dpsi = out.filter.pose().heading() - before.heading();
+      ++out.late;
+      out.cross_covariance += r.cross_covariance ? 1 : 0;
+      out.relinearisation_m += 0.5 * dpsi * dpsi * d;
+      out.largest_heading_correction = std::max(out.largest_heading_correction, std::abs(dpsi));
+      out.shortest_span_m = std::min(out.shortest_span_m, d);
+    }
+  }
+  return out;
+}
+
+::testing::AssertionResult symmetricPositiveSemiDefinite(const Eigen::Matrix3d& P) {
+  if (!(P == P.transpose())) {
+    return ::testing::AssertionFailure() << "not symmetric:\n" << P;
+  }
+  const double smallest = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(P).eigenvalues()(0);
+  if (smallest < -1e-15 * P.trace()) {
+    return ::testing::AssertionFailure() << "smallest eigenvalue " << smallest << ":\n" << P;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+/// Largest difference between two runs over every stored step: position [m], heading [rad] and
+/// covariance (relative to the replayed covariance's largest entry).
+struct RunDifference {
+  double position_m = 0.0;
+  double heading_rad = 0.0;
+  double covariance_relative = 0.0;
+};
+
+RunDifference difference(const AbsoluteFilter& a, const AbsoluteFilter& replay) {
+  RunDifference d;
+  for (std::size_t age = 0; age < replay.storedSteps(); ++age) {
+    const PoseEstimate x = a.recent(age);
+    const PoseEstimate y = replay.recent(age);
+    d.position_m = std::max(
+        d.position_m, (x.T_world_platform.translation() - y.T_world_platform.translation()).norm());
+    d.heading_rad = std::max(d.heading_rad,
+                             std::abs(x.T_world_platform.heading() - y.T_world_platform.heading()));
+    d.covariance_relative =
+        std::max(d.covariance_relative, (x.covariance - y.covariance).cwiseAbs().maxCoeff() /
+                                            y.covariance.cwiseAbs().maxCoeff());
+  }
+  return d;
+}
+
 }  // namespace
 
 TEST(AbsoluteFilter, LateFixGivesExactlyTheOnTimeResult) {
@@ -43,10 +183,13 @@ TEST(AbsoluteFilter, LateFixGivesExactlyTheOnTimeResult) {
     }
   }
   // b arrives first, then a: out of order, both late.
+  // b goes through the cross-covariance (nothing later is stored), a through replay (b is).
   const MeasurementResult rb = late.applyFix(b);
   const MeasurementResult ra = late.applyFix(a);
   EXPECT_EQ(rb.outcome, MeasurementOutcome::kApplied);
   EXPECT_EQ(ra.outcome, MeasurementOutcome::kApplied);
+  EXPECT_TRUE(rb.cross_covariance);
+  EXPECT_FALSE(ra.cross_covariance);
   EXPECT_EQ(ra.steps_repropagated, 30u);
   EXPECT_NEAR((late.pose().vector() - on_time.pose().vector()).norm(), 0.0, 1e-12);
   EXPECT_TRUE(testing::matricesNear(late.covariance(), on_time.covariance(), 1e-15));
@@ -137,7 +280,9 @@ TEST(AbsoluteFilter, LateFixEquivalenceHoldsWithTheBiasAndDriftStates) {
   late.setDriftErrorVariance(1e-6);
   AbsoluteFix a = fixAt(0.08, {1.14, 2.03});
   a.systematic_std_m = 0.003;
-  const AbsoluteFix b = fixAt(0.24, {1.3, 2.1});  // on time for both: re-applied by the late one
+  // On time for both, re-applied by the late one: a measurement at a later step makes the
+  // cross-covariance path fall back to replay, so the equivalence is exact by default too.
+  const AbsoluteFix b = fixAt(0.24, {1.19, 2.03});
   const auto step = [](int k) {
     OdometryIncrement inc = turnStep(k);
     inc.drift_jacobian_s = Eigen::Vector3d(1e-4, -2e-4, 0.008);  // EKF1's gain times dt / Kg
@@ -150,11 +295,14 @@ TEST(AbsoluteFilter, LateFixEquivalenceHoldsWithTheBiasAndDriftStates) {
       on_time.applyFix(a);
     }
     if (k == 30) {
-      on_time.applyFix(b);
-      late.applyFix(b);
+      ASSERT_EQ(on_time.applyFix(b).outcome, MeasurementOutcome::kApplied);
+      ASSERT_EQ(late.applyFix(b).outcome, MeasurementOutcome::kApplied);
     }
   }
-  ASSERT_EQ(late.applyFix(a).outcome, MeasurementOutcome::kApplied);
+  const MeasurementResult ra = late.applyFix(a);
+  ASSERT_EQ(ra.outcome, MeasurementOutcome::kApplied);
+  EXPECT_FALSE(ra.cross_covariance);
+  EXPECT_EQ(ra.steps_repropagated, 30u);
   EXPECT_NE(on_time.driftError(), 0.0);  // the fixes informed it
   EXPECT_NEAR((late.pose().vector() - on_time.pose().vector()).norm(), 0.0, 1e-12);
   EXPECT_NEAR((late.normalisedBias() - on_time.normalisedBias()).norm(), 0.0, 1e-12);
@@ -209,6 +357,130 @@ TEST(AbsoluteFilter, FixesEstimateTheDriftErrorAndCorrectTheIncrements) {
   }
   EXPECT_NEAR(filter.driftError(), eps, 0.1 * eps);
   EXPECT_NEAR(filter.pose().heading(), 0.0, 0.1 * eps * kDt * 500);
+}
+
+// The cross-covariance update is the Kalman update of the system linearised about the trajectory
+// as it was propagated; replay re-linearises about the corrected one. For the mean the first
+// difference is second order: a heading correction dpsi at the measurement's step turns the
+// track from there to the newest step (length d) by dpsi, which replay does exactly and the
+// linear transition to first order, leaving 0.5 dpsi^2 d. Later updates are computed at states
+// that differ by the earlier terms, and the filter forgets a difference only as fast as the
+// measurements pull both runs together, so the bound for a run is the sum of the terms over its
+// late measurements, with a factor 3 for the gains computed at the differing states (observed:
+// 0.2 to 1.2 times the sum). The heading differs only through those gains: by at most the sum
+// over the shortest span d. The covariance differs at first order: replay turns each step's
+// u = (-dy, dx) and increment covariance by the heading correction, so relatively by at most
+// the largest heading correction; so do the other states, in units of their std.
+namespace {
+
+void expectAgreement(const LateRunResult& x, const LateRunResult& replay) {
+  ASSERT_GT(x.late, 0);
+  const RunDifference d = difference(x.filter, replay.filter);
+  EXPECT_LE(d.position_m, 3.0 * x.relinearisation_m);
+  EXPECT_LE(d.heading_rad, x.relinearisation_m / x.shortest_span_m);
+  EXPECT_LE(d.covariance_relative, x.largest_heading_correction);
+  // The bias and the drift error are reached only through the gains: in units of their prior
+  // std (1, and 1e-3 rad/s from setDriftErrorVariance(1e-6)), like the covariance.
+  EXPECT_LE(std::abs(x.filter.driftError() - replay.filter.driftError()),
+            1e-3 * x.largest_heading_correction);
+  EXPECT_LE((x.filter.normalisedBias() - replay.filter.normalisedBias()).norm(),
+            x.largest_heading_correction);
+  for (std::size_t age = 0; age < x.filter.storedSteps(); ++age) {
+    ASSERT_TRUE(symmetricPositiveSemiDefinite(x.filter.recent(age).covariance)) << "age " << age;
+  }
+}
+
+}  // namespace
+
+TEST(AbsoluteFilter, CrossCovarianceAgreesWithReplayForLateFixes) {
+  const LateRun run;  // fixes 180 ms late every 4 steps, as the thesis's tracker
+  const LateRunResult x = runLate(run, LateUpdate::kCrossCovariance);
+  const LateRunResult replay = runLate(run, LateUpdate::kReplay);
+  EXPECT_EQ(x.cross_covariance, x.late);
+  EXPECT_EQ(replay.cross_covariance, 0);
+  expectAgreement(x, replay);
+  // What it amounts to here (0.003 m fixes): microns, against a position std of millimetres.
+  EXPECT_LT(difference(x.filter, replay.filter).position_m, 2e-5);
+}
+
+TEST(AbsoluteFilter, CrossCovarianceAgreesWithReplayForLateRangeBearing) {
+  LateRun run;
+  run.range_bearing = true;  // non-linear: h and H at the measurement's step, as replay has them
+  const LateRunResult x = runLate(run, LateUpdate::kCrossCovariance);
+  const LateRunResult replay = runLate(run, LateUpdate::kReplay);
+  EXPECT_EQ(x.cross_covariance, x.late);
+  expectAgreement(x, replay);
+}
+
+TEST(AbsoluteFilter, CrossCovarianceStaysConsistentWhenItsRecordOverflows) {
+  // Three landmarks every step, 8 steps late, 32 steps kept: about 100 corrections outlive the
+  // 32 the record holds, so the oldest are applied to their steps and dropped.
+  LateRun run;
+  run.range_bearing = true;
+  run.every = 1;
+  run.per_step = 3;
+  run.delay_steps = 8;
+  run.history_steps = 32;
+  const LateRunResult x = runLate(run, LateUpdate::kCrossCovariance);
+  const LateRunResult replay = runLate(run, LateUpdate::kReplay);
+  EXPECT_EQ(x.cross_covariance, x.late);
+  expectAgreement(x, replay);
+}
+
+TEST(AbsoluteFilter, LargeHeadingCorrectionsAreReplayed) {
+  // Worst case: the start heading off by 0.05 rad with a std to match, so the first fixes
+  // correct the heading by centimetres' worth over the 0.055 m of a 180 ms span.
+  LateRun run;
+  run.heading_error = 0.05;
+  run.heading_std = 0.05;
+  const LateRunResult replay = runLate(run, LateUpdate::kReplay);
+  const LateRunResult guarded = runLate(run, LateUpdate::kCrossCovariance);
+  EXPECT_LT(guarded.cross_covariance, guarded.late);  // the first ones were replayed
+  expectAgreement(guarded, replay);
+  run.tolerance_m = std::numeric_limits<double>::infinity();
+  const LateRunResult unguarded = runLate(run, LateUpdate::kCrossCovariance);
+  EXPECT_EQ(unguarded.cross_covariance, unguarded.late);
+  expectAgreement(unguarded, replay);
+  EXPECT_LT(difference(guarded.filter, replay.filter).position_m,
+            difference(unguarded.filter, replay.filter).position_m);
+}
+
+TEST(AbsoluteFilter, OneLateFixDiffersFromReplayByItsSecondOrderTerm) {
+  // One fix, 30 steps late, correcting the heading by about 0.02 rad: the predicted term
+  // 0.5 dpsi^2 d is the difference (to the first omitted order), and above the tolerance the
+  // filter replays it exactly.
+  const auto run = [](double tolerance_m, double& dpsi, double& d) {
+    AbsoluteFilterConfig config;
+    config.late_linearisation_tolerance_m = tolerance_m;
+    AbsoluteFilter filter(config, 0.0, Pose2(1.0, 2.0, 0.3),
+                          Eigen::Vector3d(1e-6, 1e-6, 1e-3).asDiagonal());
+    for (int k = 1; k <= 40; ++k) {
+      filter.predict(0.008 * k, turnStep(k));
+    }
+    const Pose2 at = filter.estimateAt(0.08)->T_world_platform;
+    const Pose2 before = filter.pose();
+    AbsoluteFix fix = fixAt(0.08, predictFix(Pose2(at.translation(), at.rotation().turnedBy(0.03)),
+                                             Eigen::Vector2d(0.1, -0.05)));
+    fix.lever_arm = Eigen::Vector2d(0.1, -0.05);
+    fix.covariance = Eigen::Matrix2d::Identity() * 1e-8;
+    const MeasurementResult r = filter.applyFix(fix);
+    EXPECT_EQ(r.outcome, MeasurementOutcome::kApplied);
+    dpsi = filter.pose().heading() - before.heading();
+    d = (before.translation() - at.translation()).norm();
+    return std::make_pair(filter, r);
+  };
+  double dpsi = 0.0;
+  double d = 0.0;
+  const auto [replayed, r_replayed] = run(0.0, dpsi, d);
+  const auto [linear, r_linear] = run(std::numeric_limits<double>::infinity(), dpsi, d);
+  EXPECT_FALSE(r_replayed.cross_covariance);
+  EXPECT_TRUE(r_linear.cross_covariance);
+  const double term = 0.5 * dpsi * dpsi * d;
+  EXPECT_GT(std::abs(dpsi), 0.01);
+  const double difference_m = (linear.pose().translation() - replayed.pose().translation()).norm();
+  EXPECT_GT(difference_m, 0.5 * term);
+  EXPECT_LT(difference_m, 2.0 * term);
+  EXPECT_TRUE(symmetricPositiveSemiDefinite(linear.covariance()));
 }
 
 }  // namespace omniloc

@@ -83,7 +83,8 @@ std::map<std::string, std::string> smallLitw() {
       {"litw_groundtruth.csv",
        "t_s,x_m,y_m,theta_rad,valid\n0,3.0,0.07,-2.9,1\n0.1,3.1,0.07,-2.9,0\n0.2,3.2,0.07,-2.9,"
        "1\n"},
-      {"litw_params.csv", "name,value\nd,0.2190162668\nr_var,0.0009\nb_var,0.0004\n"},
+      {"litw_params.csv",
+       "name,value\nd,0.2190162668\nr_var,0.0009\nb_var,0.0004\nv_var,0.0044\nom_var,0.0082\n"},
   };
 }
 
@@ -130,8 +131,9 @@ TEST(DatasetImport, MrclamRobot4MatchesTheReadme) {
   // One origin for the data set: robots 1, 2, 3 and 5 start their truth at .103, robot 4 at .118.
   EXPECT_EQ(r.time_origin_s, 1248444175.103);
   EXPECT_EQ(run.groundtruth.front().t_s, 0.015);
-  EXPECT_EQ(run.info.twist->latency_s, 0.22);
-  EXPECT_EQ(run.info.landmark_sensor->range_std_m, 0.15);
+  EXPECT_EQ(run.info.twist->latency_s, 0.2246);
+  EXPECT_EQ(run.info.landmark_sensor->range_std_m, 0.05146);
+  EXPECT_EQ(run.info.landmark_sensor->delay_s, 0.04);
   EXPECT_FALSE(run.info.initial_pose_known);  // the estimator finds it from the landmarks
 
   const fs::path out = freshDir("mrclam4");
@@ -168,6 +170,10 @@ TEST(DatasetImport, LostInTheWoodsMatchesTheReadme) {
   EXPECT_EQ(laser.range_std_m, std::sqrt(0.000900360036));
   EXPECT_EQ(laser.bearing_std_rad, std::sqrt(0.000671431744));
   EXPECT_EQ(run.info.twist->scale_angular, 0.953);
+  // The data set's own v_var and om_var per 10 Hz sample, per metre at the log's mean speed.
+  EXPECT_NEAR(run.info.twist->noise.variance_long_m2_per_m, 4.42e-3 * 0.1 / 0.2711, 2e-5);
+  EXPECT_NEAR(run.info.twist->noise.variance_heading_per_m, 8.2e-3 * 0.1 / 0.2711, 3e-5);
+  EXPECT_EQ(laser.delay_s, 0.065);
   EXPECT_FALSE(run.info.initial_pose_known);  // only the motion capture knows it
 
   const fs::path out = freshDir("litw");

@@ -75,4 +75,39 @@ TEST(NoAllocation, FusedEstimatorPerSampleIncludingLateFixes) {
   EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
+TEST(NoAllocation, TwistAndLandmarksPerSampleIncludingInitialisation) {
+  // A twist log 0.2 s ahead of the motion (so every sighting is late and replayed), the pose
+  // found from the first sightings, then sightings of four landmarks, one of them off the map.
+  FusionSettings settings;
+  settings.use_gyro = false;
+  settings.use_tracker = false;
+  settings.landmarks.use = true;
+  settings.landmarks.map = LandmarkMap({{1, {5.0, 0.0}}, {2, {0.0, 5.0}}, {3, {-5.0, 0.0}}});
+  TwistParameters twist;
+  twist.latency_s = 0.2;
+  twist.scale_angular_std = 0.01;
+  Estimator estimator(IncrementSource(twist), settings, std::nullopt, std::nullopt);
+  estimator.addTwist({0.0, 0.0, 0.0, 0.0});
+  const long before = g_allocations.load();
+  for (int k = 1; k <= 3000; ++k) {
+    const double t = 0.02 * k;
+    estimator.addTwist({t, 0.0, 0.0, 0.01});  // turning slowly on the spot at the origin
+    if (k % 10 == 0 && k > 20) {
+      const double psi = 0.01 * (t - 0.2);  // the heading at the sighting (the log leads)
+      for (int id : {1, 2, 3, 4}) {
+        const Eigen::Vector2d l = id == 1   ? Eigen::Vector2d(5, 0)
+                                  : id == 2 ? Eigen::Vector2d(0, 5)
+                                            : Eigen::Vector2d(-5, 0);
+        estimator.addLandmark({t, id, l.norm(), std::atan2(l.y(), l.x()) - psi});
+      }
+    }
+  }
+  const EstimatorCounters counters = estimator.counters();
+  const MeasurementCounters& c = counters.of(AbsoluteSensor::kLandmarks);
+  EXPECT_TRUE(estimator.initialised());
+  EXPECT_GT(c.applied, 500u);
+  EXPECT_GT(c.unknown_landmark, 200u);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
 }  // namespace omniloc

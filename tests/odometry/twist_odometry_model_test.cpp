@@ -14,7 +14,8 @@ TEST(TwistOdometry, IncrementIsTheScaledTwistTimesTheInterval) {
   EXPECT_NEAR(inc.increment.dx_m, 0.09, 1e-15);
   EXPECT_NEAR(inc.increment.dy_m, 0.018, 1e-15);
   EXPECT_NEAR(inc.increment.dpsi_rad, -0.04, 1e-15);
-  EXPECT_TRUE(inc.drift_jacobian_s.isZero());
+  // Per unit relative error of the angular scale, with the filter's sign.
+  EXPECT_TRUE(inc.drift_jacobian_s.isApprox(Eigen::Vector3d(0.0, 0.0, 0.04)));
 }
 
 TEST(TwistOdometry, VarianceGrowsWithDistanceAndAngleNotTime) {

@@ -34,7 +34,7 @@ struct LandmarkSettings {
   /// position std at most init_max_position_std_m per axis, heading std at most
   /// init_max_heading_std_rad. (Two landmarks a hand apart fix the heading poorly: such a pose
   /// waits for better geometry instead of starting the filter far off.)
-  double init_window_s = 5.0;
+  double init_window_s = 2.0;
   int init_min_landmarks = 2;
   double init_max_position_std_m = 0.25;
   double init_max_heading_std_rad = 0.05;
@@ -99,7 +99,10 @@ struct MeasurementCounters {
   std::uint64_t too_old = 0;
   std::uint64_t future = 0;
   std::uint64_t skipped_rate = 0;
-  std::uint64_t rejected_non_finite = 0;  ///< non-finite, or a range <= 0
+  std::uint64_t rejected_non_finite = 0;
+  std::uint64_t rejected_range = 0;  ///< landmarks: a range <= 0
+  std::uint64_t step_full = 0;       ///< more measurements at one step than it can keep
+  std::uint64_t queue_full = 0;      ///< measured ahead of the odometry, no room to wait
   std::uint64_t degenerate = 0;
   std::uint64_t ignored = 0;  ///< sensor disabled
   std::uint64_t pending = 0;  ///< waiting for odometry to reach their time (end of a replay)
@@ -138,6 +141,9 @@ enum class AbsoluteOutcome : std::uint8_t {
   kFuture,
   kSkippedRate,
   kRejectedNonFinite,
+  kRejectedRange,
+  kStepFull,
+  kQueueFull,
   kDegenerate,
   kIgnored,
 };
@@ -241,9 +247,10 @@ class Estimator {
   AbsoluteFilter filter_;
   double landmark_gate_nis_;
 
-  bool has_reference_ = false;  ///< the source has had its first sample
-  bool initialised_ = true;     ///< the pose is known (false: waiting for landmarks)
-  std::optional<double> last_queued_t_;
+  bool has_reference_ = false;           ///< the source has had its first sample
+  bool initialised_ = true;              ///< the pose is known (false: waiting for landmarks)
+  std::optional<double> last_queued_t_;  ///< the newest interval's end, on the motion's clock
+  double last_source_stamp_t_ = 0.0;     ///< the newest increment sample's own stamp
   std::array<PendingInterval, kIntervalQueue> interval_queue_{};
   std::size_t interval_head_ = 0;
   std::size_t interval_count_ = 0;

@@ -16,6 +16,9 @@ namespace omniloc {
 struct InitialSighting {
   Measurement measurement;  ///< kRangeBearing
   Pose2 T_now_then;
+  /// Covariance of T_now_then's error (the dead reckoning between the two times) over
+  /// (x, y, psi), in the frame of the platform now: it adds to the sighting's noise.
+  Eigen::Matrix3d relative_covariance = Eigen::Matrix3d::Zero();
 };
 
 struct InitialPose {
@@ -27,8 +30,10 @@ struct InitialPose {
 
 /// The least-squares pose X = T_world_now that explains every sighting (range and bearing of
 /// its landmark from X T_now_then), by Gauss-Newton from a closed-form start (the heading from
-/// the pair of landmarks farthest apart, the position from their mean). Its covariance is
-/// (J^T R^-1 J)^-1 at the solution. nullopt when fewer than two distinct landmarks are seen,
+/// the pair of landmarks farthest apart, the position from their mean). Each sighting's noise
+/// is its R plus its relative_covariance seen through the measurement's Jacobian. The
+/// covariance is (J^T W J)^-1 at the solution; nullopt also when Gauss-Newton does not
+/// converge. nullopt when fewer than two distinct landmarks are seen,
 /// when the geometry leaves the pose unobservable, or when the residuals fail the chi-square
 /// test at `probability` (a wrong association or an outlier among the sightings).
 std::optional<InitialPose> poseFromSightings(const InitialSighting* sightings, std::size_t count,

@@ -28,6 +28,11 @@ struct TwistNoise {
 struct TwistParameters {
   double scale_linear = 1.0;   ///< applied to vx and vy
   double scale_angular = 1.0;  ///< applied to omega
+  /// Relative std of scale_angular's own error (one robot's scale differs from its kind's by
+  /// this much): the filter carries it as a state, constant over the run, so the heading's
+  /// uncertainty grows with the angle turned squared, and landmarks estimate it. 0: exact.
+  /// (Without a gyro only: with one, that state is the gyro drift's error.)
+  double scale_angular_std = 0.0;
   double latency_s = 0.0;
   TwistNoise noise;
 };
@@ -36,7 +41,9 @@ struct TwistParameters {
 void validate(const TwistParameters& parameters);
 
 /// The increment of a twist held for dt_s [s] (the SE(2) exponential's tangent, as the wheel
-/// odometry's increment: (s_l vx dt, s_l vy dt, s_a omega dt)) with the covariance above.
+/// odometry's increment: (s_l vx dt, s_l vy dt, s_a omega dt)) with the covariance above, and
+/// as its drift_jacobian_s the increment's change per unit relative error of s_a, with the
+/// filter's sign (corrected = increment - J epsilon): (0, 0, -s_a omega dt).
 OdometryIncrement twistIncrement(const TwistParameters& parameters, const TwistSample& held,
                                  double dt_s);
 

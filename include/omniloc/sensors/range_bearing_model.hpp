@@ -11,15 +11,20 @@ namespace omniloc {
 /// it. T_platform_sensor is its mount pose on the platform [m, m, rad].
 struct RangeBearingSensor {
   Pose2 T_platform_sensor;
+  /// Range noise std sqrt(range_std_m^2 + (range_std_per_m r)^2) at range r: a fixed part,
+  /// and one that grows with the range (a camera judging range from the landmark's apparent
+  /// size; MRCLAM's grow from 0.05 m at 1 m to 0.2 m at 4-6 m).
   double range_std_m = 0.1;
+  double range_std_per_m = 0.0;  ///< [m/m]
   double bearing_std_rad = 0.02;
   /// A sighting stamped t was taken at t - delay_s [s] (its late arrival is replayed).
   double delay_s = 0.0;
-  /// Robust weighting (Huber on the Mahalanobis distance): a sighting whose NIS exceeds
-  /// huber_k^2 * 2 (2 dof) has its R inflated by NIS / (2 huber_k^2), so that its pull on the
-  /// state stays bounded; infinity turns it off. Heavy-tailed ranges and wrong associations
+  /// Robust weighting (Huber on the Mahalanobis distance d = sqrt(NIS)): beyond
+  /// NIS = 2 huber_k^2 (2 dof) a sighting's weight is sqrt(2 huber_k^2 / NIS), its innovation
+  /// covariance S / weight (docs/fusion.md), so that its pull on the state stays bounded;
+  /// infinity turns it off. Heavy-tailed ranges and wrong associations
   /// then cost little, while the chi-square gate still rejects the grossest ones.
-  double huber_k = 1.0;
+  double huber_k = 2.0;
   /// Sightings whose NIS exceeds the chi-square quantile (2 dof) at this probability are gated.
   double gate_probability = 0.9999;
 };
