@@ -25,6 +25,7 @@ add_executable(omniloc_tests
   estimator/landmark_initialisation_test.cpp
   estimator/twist_landmark_estimator_test.cpp
   calibration/calibration_test.cpp
+  calibration/twist_landmark_calibration_test.cpp
   sim/simulator_test.cpp
   sim/odometry_statistics_test.cpp
   eval/trajectory_metrics_test.cpp

@@ -335,7 +335,7 @@ Output calibrateLandmarkSensorRuns(const CalibrateOptions& o) {
     << readable(c.bearing_bias_rad) << " rad, not corrected)\n"
     << "- range std sqrt(" << readable(s.range_std_m) << "^2 + (" << readable(s.range_std_per_m)
     << " r)^2) m (median residual " << readable(c.range_bias_m) << " m, not corrected)\n\n"
-    << "| range bin centre [m] | std [m] | sightings |\n|---|---|---|\n";
+    << "| range (RMS in the bin) [m] | std [m] | sightings |\n|---|---|---|\n";
   for (const LandmarkSensorCalibration::RangeBin& b : c.range_bins) {
     r << "| " << readable(b.range_m) << " | " << readable(b.std_m) << " | " << b.count << " |\n";
   }

@@ -124,10 +124,13 @@ LandmarkSensorCalibration calibrateLandmarkSensor(const std::vector<LandmarkRun>
   std::vector<double> range_errors;
   std::vector<double> bearing_errors;
   std::map<long, std::vector<double>> bins;
+  std::map<long, double> bin_range2;  // sum of r^2 in the bin: its mean is the fit's abscissa
   for (const Residual& r : residuals) {
     range_errors.push_back(r.range_error_m);
     bearing_errors.push_back(r.bearing_error_rad);
-    bins[std::lround(std::floor(r.range_m / o.range_bin_m))].push_back(r.range_error_m);
+    const long bin = std::lround(std::floor(r.range_m / o.range_bin_m));
+    bins[bin].push_back(r.range_error_m);
+    bin_range2[bin] += r.range_m * r.range_m;
   }
   out.range_bias_m = median(range_errors);
   out.bearing_bias_rad = median(bearing_errors);
@@ -137,11 +140,10 @@ LandmarkSensorCalibration calibrateLandmarkSensor(const std::vector<LandmarkRun>
     if (errors.size() < 10) {
       continue;
     }
-    const double centre = (static_cast<double>(bin) + 0.5) * o.range_bin_m;
-    const double std_m = trimmedStd(errors);
-    out.range_bins.push_back({centre, std_m, static_cast<int>(errors.size())});
     const double w = static_cast<double>(errors.size());
-    const double r2 = centre * centre;
+    const double r2 = bin_range2[bin] / w;
+    const double std_m = trimmedStd(errors);
+    out.range_bins.push_back({std::sqrt(r2), std_m, static_cast<int>(errors.size())});
     s_w += w;
     s_r2 += w * r2;
     s_r4 += w * r2 * r2;

@@ -49,8 +49,8 @@ constexpr double kLitwScaleAngular = 0.953;
 /// included, the rest left to the gate and the Huber weight.
 RangeBearingSensor mrclamCamera() {
   RangeBearingSensor sensor;
-  sensor.range_std_m = 0.05146;
-  sensor.range_std_per_m = 0.04062;
+  sensor.range_std_m = 0.0421;
+  sensor.range_std_per_m = 0.04146;
   sensor.bearing_std_rad = 0.01038;
   sensor.delay_s = 0.04;
   return sensor;

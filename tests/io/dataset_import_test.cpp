@@ -132,7 +132,7 @@ TEST(DatasetImport, MrclamRobot4MatchesTheReadme) {
   EXPECT_EQ(r.time_origin_s, 1248444175.103);
   EXPECT_EQ(run.groundtruth.front().t_s, 0.015);
   EXPECT_EQ(run.info.twist->latency_s, 0.2246);
-  EXPECT_EQ(run.info.landmark_sensor->range_std_m, 0.05146);
+  EXPECT_EQ(run.info.landmark_sensor->range_std_m, 0.0421);
   EXPECT_EQ(run.info.landmark_sensor->delay_s, 0.04);
   EXPECT_FALSE(run.info.initial_pose_known);  // the estimator finds it from the landmarks
 

@@ -25,7 +25,7 @@ struct LandmarkSensorCalibration {
   int sightings = 0;              ///< used (within the truth, on the map)
   double bearing_bias_rad = 0.0;  ///< median bearing residual (not corrected: reported)
   double range_bias_m = 0.0;      ///< median range residual (reported)
-  /// The robust range std of each bin (centre [m], std [m], sightings), the fit's data.
+  /// The range std of each bin (RMS range in it [m], std [m], sightings), the fit's data.
   struct RangeBin {
     double range_m;
     double std_m;
