@@ -11,8 +11,6 @@
 
 namespace omniloc::io {
 
-namespace {
-
 std::string trim(std::string_view text) {
   const auto first = text.find_first_not_of(" \t\r");
   if (first == std::string_view::npos) {
@@ -21,6 +19,8 @@ std::string trim(std::string_view text) {
   const auto last = text.find_last_not_of(" \t\r");
   return std::string(text.substr(first, last - first + 1));
 }
+
+namespace {
 
 std::vector<std::string> splitFields(const std::string& line) {
   std::vector<std::string> fields;

@@ -70,15 +70,6 @@ InputError errorAt(const Table& table, std::size_t r, int column, const std::str
   return InputError(table.path, table.lines[r], column + 1, table.columns[column], what);
 }
 
-std::string trim(std::string_view text) {
-  const auto first = text.find_first_not_of(" \t\r");
-  if (first == std::string_view::npos) {
-    return {};
-  }
-  const auto last = text.find_last_not_of(" \t\r");
-  return std::string(text.substr(first, last - first + 1));
-}
-
 bool skippable(const std::string& line) {
   const std::string t = trim(line);
   return t.empty() || t.front() == '#';

@@ -2,6 +2,7 @@
 // Plain numeric CSV: a header line of column names, then rows of numbers.
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace omniloc::io {
@@ -20,6 +21,9 @@ struct CsvTable {
 /// for a missing file, a missing header, a row with too few or too many fields, or a field that
 /// is not a number.
 CsvTable readCsv(const std::string& path);
+
+/// The text without leading and trailing blanks (spaces, tabs, carriage returns).
+std::string trim(std::string_view text);
 
 /// Throws InputError (at the header's line) unless the header is exactly `expected`.
 void requireHeader(const CsvTable& table, const std::vector<std::string>& expected);
