@@ -295,6 +295,12 @@ int runEstimate(const EstimateCliOptions& o) {
         }() + ")");
       }
     }
+    if (o.landmarks != "map") {
+      throw std::invalid_argument(
+          "--landmarks " + o.landmarks +
+          ": only 'map' (landmarks on the known map, landmarks.csv) is built; 'augmented' "
+          "(landmarks as filter states) comes with the stereo camera");
+    }
     const bool twist_run = run.odometry == "twist";
     const char* increments = twist_run ? "twist" : "odometry";
     if (!contains(sensors, increments)) {

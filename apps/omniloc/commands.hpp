@@ -31,6 +31,7 @@ struct EstimateCliOptions {
   std::string initial_pose;
   std::optional<double> tracker_rate;
   bool no_delay_compensation = false;
+  std::string landmarks = "map";  ///< map (known map) | augmented (not built yet)
   bool strict = false;
   std::string format = "csv";
   std::string out;

@@ -49,11 +49,17 @@ void addEstimate(CLI::App& app, EstimateCliOptions& o) {
                   "lsq | averaging (default: averaging on the 4-module rectangle, else lsq)");
   cmd->add_option("--config", o.config,
                   "estimator YAML (docs/configuration.md); repeatable, merged in order");
-  cmd->add_option("--initial-pose", o.initial_pose, "X,Y,PSI [m, m, rad] (default: run.yaml)");
+  cmd->add_option("--initial-pose", o.initial_pose,
+                  "X,Y,PSI [m, m, rad] (default: run.yaml's, else from the first landmark "
+                  "sightings, else 0,0,0)");
   cmd->add_option("--tracker-rate", o.tracker_rate,
                   "use at most this many tracker fixes per second");
   cmd->add_flag("--no-delay-compensation", o.no_delay_compensation,
                 "use tracker fixes as if measured on arrival (as the thesis did)");
+  cmd->add_option("--landmarks", o.landmarks,
+                  "map: landmarks on the known map (landmarks.csv); augmented (landmarks as "
+                  "filter states) is not built yet")
+      ->capture_default_str();
   cmd->add_flag("--strict", o.strict, "treat a non-finite reading as an error");
   cmd->add_option("--format", o.format, "csv | tum")->capture_default_str();
   cmd->add_option("--out", o.out, "estimate file to write")->required();

@@ -87,4 +87,37 @@ TEST(RecordedData, MrclamDataset6EveryRobot) {
   EXPECT_LT(sum / 5.0, 0.18);  // recorded 0.169; the dead reckoning's is 2.67 m
 }
 
+TEST(RecordedData, CalibrationsOfLostInTheWoods) {
+  if (!fs::exists(kData / "utias-lost-in-the-woods")) {
+    GTEST_SKIP() << "no " << kData << "/utias-lost-in-the-woods";
+  }
+  const fs::path run = test::scratchFolder("recorded_litw_calibration");
+  ASSERT_EQ(runCli("import litw " + (kData / "utias-lost-in-the-woods").string() + " --out " +
+                   run.string())
+                .status,
+            0);
+  // The README: omega about 5 % too large, v right, no lag; docs/accuracy.md: the scans 65 ms
+  // after the poses they saw.
+  const test::CliResult twist =
+      runCli("calibrate twist " + run.string() + " --out " + (run / "t.yaml").string() + " --json");
+  ASSERT_EQ(twist.status, 0) << twist.output;
+  EXPECT_NEAR(jsonValue(twist.output, "scale_angular"), 0.953, 0.005);
+  EXPECT_NEAR(jsonValue(twist.output, "scale_linear"), 0.996, 0.01);
+  EXPECT_NEAR(jsonValue(twist.output, "latency"), 0.0, 0.02);
+  const test::CliResult sensor = runCli("calibrate landmark-sensor " + run.string() + " --out " +
+                                        (run / "l.yaml").string() + " --json");
+  ASSERT_EQ(sensor.status, 0) << sensor.output;
+  EXPECT_NEAR(jsonValue(sensor.output, "delay"), 0.065, 0.01);
+  EXPECT_NEAR(jsonValue(sensor.output, "bearing_std"), 0.0166, 0.003);
+  // The config they write is an estimator config.
+  const test::CliResult estimated =
+      runCli("estimate " + run.string() + " --config " + (run / "l.yaml").string() + " --out " +
+             (run / "e.csv").string());
+  EXPECT_EQ(estimated.status, 0) << estimated.output;
+  EXPECT_NE(runCli("estimate " + run.string() + " --landmarks augmented --out " +
+                   (run / "a.csv").string())
+                .status,
+            0);
+}
+
 }  // namespace omniloc
