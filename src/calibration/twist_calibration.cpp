@@ -110,44 +110,63 @@ ScaleFit fitScales(const std::vector<Window>& windows) {
   return fit;
 }
 
-/// Least squares of y on one non-negative basis through the origin: sum(x y) / sum(x^2).
-double basisOf(const std::vector<double>& x, const std::vector<double>& y) {
-  double xx = 0.0, xy = 0.0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    xx += x[i] * x[i];
-    xy += x[i] * y[i];
-  }
-  return xx > 0.0 ? std::max(0.0, xy / xx) : 0.0;
-}
-
-/// Non-negative least squares of y on two bases (the 2 x 2 normal equations, or one basis
-/// when the joint solution has a negative coefficient).
-std::pair<double, double> basesOf(const std::vector<double>& a, const std::vector<double>& b,
-                                  const std::vector<double>& y) {
+/// Weighted non-negative least squares of y on two bases a and b (b may be all zero): the
+/// 2 x 2 normal equations, or the better single basis when the joint solution has a negative
+/// coefficient.
+std::pair<double, double> weightedBases(const std::vector<double>& a, const std::vector<double>& b,
+                                        const std::vector<double>& y,
+                                        const std::vector<double>& w) {
   double aa = 0.0, ab = 0.0, bb = 0.0, ay = 0.0, by = 0.0;
   for (std::size_t i = 0; i < y.size(); ++i) {
-    aa += a[i] * a[i];
-    ab += a[i] * b[i];
-    bb += b[i] * b[i];
-    ay += a[i] * y[i];
-    by += b[i] * y[i];
+    aa += w[i] * a[i] * a[i];
+    ab += w[i] * a[i] * b[i];
+    bb += w[i] * b[i] * b[i];
+    ay += w[i] * a[i] * y[i];
+    by += w[i] * b[i] * y[i];
   }
   const double det = aa * bb - ab * ab;
-  if (det > 1e-12 * aa * bb) {
+  if (det > 1e-12 * aa * bb && bb > 0.0) {
     const double ca = (bb * ay - ab * by) / det;
     const double cb = (aa * by - ab * ay) / det;
     if (ca >= 0.0 && cb >= 0.0) {
       return {ca, cb};
     }
   }
-  const double only_a = basisOf(a, y);
-  const double only_b = basisOf(b, y);
+  const double only_a = aa > 0.0 ? std::max(0.0, ay / aa) : 0.0;
+  const double only_b = bb > 0.0 ? std::max(0.0, by / bb) : 0.0;
   double residual_a = 0.0, residual_b = 0.0;
   for (std::size_t i = 0; i < y.size(); ++i) {
-    residual_a += std::pow(y[i] - only_a * a[i], 2);
-    residual_b += std::pow(y[i] - only_b * b[i], 2);
+    residual_a += w[i] * std::pow(y[i] - only_a * a[i], 2);
+    residual_b += w[i] * std::pow(y[i] - only_b * b[i], 2);
   }
-  return residual_a <= residual_b ? std::pair{only_a, 0.0} : std::pair{0.0, only_b};
+  return residual_a <= residual_b || bb == 0.0 ? std::pair{only_a, 0.0} : std::pair{0.0, only_b};
+}
+
+/// The variance bases of squared window errors y on a and b. A Gaussian window's squared error
+/// has variance 2 v^2, v its expected value, so the efficient fit weighs each window by 1 / v^2:
+/// iterated from the unweighted fit (without the weights the few largest windows decide, and
+/// the basis of the quiet windows comes out zero).
+std::pair<double, double> basesOf(const std::vector<double>& a, const std::vector<double>& b,
+                                  const std::vector<double>& y) {
+  std::vector<double> w(y.size(), 1.0);
+  std::pair<double, double> fit = weightedBases(a, b, y, w);
+  double mean_y = 0.0;
+  for (double v : y) {
+    mean_y += v / static_cast<double>(y.size());
+  }
+  const double floor = 1e-3 * mean_y;  // a window the fit calls noiseless still counts a little
+  for (int iteration = 0; iteration < 8; ++iteration) {
+    for (std::size_t i = 0; i < y.size(); ++i) {
+      const double expected = std::max(fit.first * a[i] + fit.second * b[i], floor);
+      w[i] = 1.0 / (expected * expected);
+    }
+    fit = weightedBases(a, b, y, w);
+  }
+  return fit;
+}
+
+double basisOf(const std::vector<double>& x, const std::vector<double>& y) {
+  return basesOf(x, std::vector<double>(x.size(), 0.0), y).first;
 }
 
 }  // namespace

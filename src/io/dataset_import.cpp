@@ -32,10 +32,10 @@ const TwistParameters kMrclamCreateTwist{.scale_linear = 0.9322,
                                          .scale_angular = 0.9302,
                                          .scale_angular_std = 0.0098,
                                          .latency_s = 0.2246,
-                                         .noise = {.variance_long_m2_per_m = 1.953e-3,
-                                                   .variance_lat_m2_per_m = 1.286e-4,
-                                                   .variance_heading_per_rad = 6.716e-3,
-                                                   .variance_heading_per_m = 0.0}};
+                                         .noise = {.variance_long_m2_per_m = 1.929e-3,
+                                                   .variance_lat_m2_per_m = 9.746e-5,
+                                                   .variance_heading_per_rad = 7.559e-3,
+                                                   .variance_heading_per_m = 1.73e-3}};
 
 // The LITW robot's wheel odometry: `omniloc calibrate twist` against the truth (omega 4.7 %
 // too large, v right, latency 5 ms, i.e. none at the log's 0.1 s); its noise from the data

@@ -41,7 +41,8 @@ struct TwistCalibration {
 ///   the pooled one (one robot of the kind against the kind);
 /// - the variances, in the error model's own form (var = basis x |ds| or |dpsi| per window),
 ///   by least squares of the squared window errors on |ds| and |dpsi| (non-negative), as the
-///   thesis estimated Vo. The windows' errors also hold what is correlated over the window
+///   thesis estimated Vo, each window weighted by its expected squared error's inverse square
+///   (iterated), the efficient weights for squared Gaussian errors. The windows' errors also hold what is correlated over the window
 ///   (a scale error of one run), so the bases are what the filter needs at that time scale.
 /// Throws std::invalid_argument when no window lies within a run's truth.
 TwistCalibration calibrateTwist(const std::vector<TwistRun>& runs,
