@@ -38,8 +38,8 @@ GyroSegment regress(const std::vector<GyroSample>& samples, std::size_t begin, s
   seg.alpha_radps = mean_rate - seg.beta_radps2 * mean_tau;
   double ss = 0.0;
   for (std::size_t k = begin; k < end; ++k) {
-    const double r = samples[k].rate_radps - seg.alpha_radps -
-                     seg.beta_radps2 * (samples[k].t_s - t_start);
+    const double r =
+        samples[k].rate_radps - seg.alpha_radps - seg.beta_radps2 * (samples[k].t_s - t_start);
     ss += r * r;
   }
   seg.sigma2 = ss / (n - 2.0);
@@ -88,10 +88,10 @@ GyroStaticCalibration calibrateGyroStatic(const std::vector<GyroSample>& samples
     }
   }
   if (out.segments.empty()) {
-    throw std::invalid_argument(
-        "gyro-static: the standstill (" + std::to_string(t_last - samples.front().t_s) +
-        " s) holds no whole segment of " + std::to_string(segment_s) + " s after a warm-up of " +
-        std::to_string(warmup_s) + " s");
+    throw std::invalid_argument("gyro-static: the standstill (" +
+                                std::to_string(t_last - samples.front().t_s) +
+                                " s) holds no whole segment of " + std::to_string(segment_s) +
+                                " s after a warm-up of " + std::to_string(warmup_s) + " s");
   }
   double drift = 0.0;
   double sigma2 = 0.0;

@@ -56,21 +56,42 @@ double trimmedStd(const std::vector<double>& v) {
   return std::sqrt(std::max(0.0, (sum2 - n * mean * mean) / (n - 1)));
 }
 
-std::vector<Residual> residualsAt(const std::vector<LandmarkRun>& runs, const LandmarkMap& map,
-                                  const Pose2& T_platform_sensor, double delay_s) {
-  std::vector<Residual> out;
+/// A usable sighting (finite, of a mapped landmark) with what the delay scan needs of its run.
+struct Usable {
+  const LandmarkObservation* sighting;
+  Eigen::Vector2d p_landmark_world;
+  const std::vector<TimedPose>* truth;
+  double truth_gap_s;
+};
+
+/// The sightings worth scoring, found once for the whole delay scan.
+std::vector<Usable> usableSightings(const std::vector<LandmarkRun>& runs, const LandmarkMap& map) {
+  std::vector<Usable> out;
   for (const LandmarkRun& run : runs) {
     const double gap = typicalTruthGap(run.truth);
     for (const LandmarkObservation& s : run.sightings) {
       const std::optional<Eigen::Vector2d> landmark = map.find(s.id);
-      Pose2 truth;
-      if (!landmark || !std::isfinite(s.range_m) || !std::isfinite(s.bearing_rad) ||
-          !interpolatePose(run.truth, s.t_s - delay_s, truth, gap)) {
-        continue;
+      if (landmark && std::isfinite(s.t_s) && std::isfinite(s.range_m) &&
+          std::isfinite(s.bearing_rad)) {
+        out.push_back({&s, *landmark, &run.truth, gap});
       }
-      const Eigen::Vector2d z = predictRangeBearing(truth, T_platform_sensor, *landmark);
-      out.push_back({z.x(), s.range_m - z.x(), angleDifference(s.bearing_rad, z.y())});
     }
+  }
+  return out;
+}
+
+std::vector<Residual> residualsAt(const std::vector<Usable>& usable, const Pose2& T_platform_sensor,
+                                  double delay_s) {
+  std::vector<Residual> out;
+  out.reserve(usable.size());
+  for (const Usable& u : usable) {
+    Pose2 truth;
+    if (!interpolatePose(*u.truth, u.sighting->t_s - delay_s, truth, u.truth_gap_s)) {
+      continue;
+    }
+    const Eigen::Vector2d z = predictRangeBearing(truth, T_platform_sensor, u.p_landmark_world);
+    out.push_back(
+        {z.x(), u.sighting->range_m - z.x(), angleDifference(u.sighting->bearing_rad, z.y())});
   }
   return out;
 }
@@ -93,10 +114,12 @@ LandmarkSensorCalibration calibrateLandmarkSensor(const std::vector<LandmarkRun>
   if (!(o.delay_step_s > 0.0) || !(o.delay_max_s >= 0.0) || !(o.range_bin_m > 0.0)) {
     throw std::invalid_argument("landmark sensor calibration: steps must be > 0");
   }
+  const std::vector<Usable> usable = usableSightings(runs, map);
   double best_delay = 0.0;
   double best_spread = std::numeric_limits<double>::infinity();
+  std::vector<Residual> residuals;
   for (double delay = 0.0; delay <= o.delay_max_s + 1e-9; delay += o.delay_step_s) {
-    const std::vector<Residual> r = residualsAt(runs, map, T_platform_sensor, delay);
+    std::vector<Residual> r = residualsAt(usable, T_platform_sensor, delay);
     if (r.size() < 10) {
       continue;
     }
@@ -104,9 +127,9 @@ LandmarkSensorCalibration calibrateLandmarkSensor(const std::vector<LandmarkRun>
     if (spread < best_spread) {
       best_spread = spread;
       best_delay = delay;
+      residuals = std::move(r);
     }
   }
-  const std::vector<Residual> residuals = residualsAt(runs, map, T_platform_sensor, best_delay);
   if (residuals.size() < 10) {
     throw std::invalid_argument(
         "landmark sensor calibration: fewer than 10 sightings of mapped landmarks within the "
@@ -116,11 +139,6 @@ LandmarkSensorCalibration calibrateLandmarkSensor(const std::vector<LandmarkRun>
   out.sightings = static_cast<int>(residuals.size());
   out.sensor.T_platform_sensor = T_platform_sensor;
   out.sensor.delay_s = best_delay;
-  std::vector<double> bearings;
-  for (const Residual& r : residuals) {
-    bearings.push_back(r.bearing_error_rad);
-  }
-  out.sensor.bearing_std_rad = trimmedStd(bearings);
   std::vector<double> range_errors;
   std::vector<double> bearing_errors;
   std::map<long, std::vector<double>> bins;
@@ -132,6 +150,7 @@ LandmarkSensorCalibration calibrateLandmarkSensor(const std::vector<LandmarkRun>
     bins[bin].push_back(r.range_error_m);
     bin_range2[bin] += r.range_m * r.range_m;
   }
+  out.sensor.bearing_std_rad = trimmedStd(bearing_errors);
   out.range_bias_m = median(range_errors);
   out.bearing_bias_rad = median(bearing_errors);
   // std^2 = a + b r^2 over the bins (a = range_std^2, b = range_std_per_m^2), count-weighted.

@@ -28,7 +28,8 @@ Eigen::Vector2d positionAt(const std::vector<TimedPoint>& track, double t) {
 }
 
 /// Residual sum of squares of b ~ s R a + t at the optimum (Umeyama 1991).
-double similarityResidual(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b) {
+double similarityResidual(const std::vector<Eigen::Vector2d>& a,
+                          const std::vector<Eigen::Vector2d>& b) {
   const double n = static_cast<double>(a.size());
   Eigen::Vector2d ma = Eigen::Vector2d::Zero();
   Eigen::Vector2d mb = Eigen::Vector2d::Zero();

@@ -52,26 +52,36 @@ struct Window {
   LoggedMotion logged;
 };
 
-std::vector<Window> windowsAt(const std::vector<TwistRun>& runs, double latency,
-                              const TwistCalibrationOptions& o) {
-  std::vector<Window> out;
-  for (const TwistRun& run : runs) {
+/// Each run's windows at `latency` (gaps[i]: run i's typicalTruthGap, computed once).
+std::vector<std::vector<Window>> windowsAt(const std::vector<TwistRun>& runs,
+                                           const std::vector<double>& gaps, double latency,
+                                           const TwistCalibrationOptions& o) {
+  std::vector<std::vector<Window>> out(runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const TwistRun& run = runs[i];
     if (run.twist.size() < 2 || run.truth.size() < 2) {
       continue;
     }
-    const double gap = typicalTruthGap(run.truth);
     const double start =
         std::max(run.twist.front().t_s + std::max(latency, 0.0) + 1.0, run.truth.front().t_s);
     const double stop = std::min(run.twist.back().t_s, run.truth.back().t_s);
     for (double t0 = start; t0 + o.window_s <= stop; t0 += o.window_s) {
       Pose2 a;
       Pose2 b;
-      if (!interpolatePose(run.truth, t0, a, gap) ||
-          !interpolatePose(run.truth, t0 + o.window_s, b, gap)) {
+      if (!interpolatePose(run.truth, t0, a, gaps[i]) ||
+          !interpolatePose(run.truth, t0 + o.window_s, b, gaps[i])) {
         continue;
       }
-      out.push_back({a.between(b), integrateLog(run.twist, t0, t0 + o.window_s, latency)});
+      out[i].push_back({a.between(b), integrateLog(run.twist, t0, t0 + o.window_s, latency)});
     }
+  }
+  return out;
+}
+
+std::vector<Window> joined(const std::vector<std::vector<Window>>& per_run) {
+  std::vector<Window> out;
+  for (const std::vector<Window>& w : per_run) {
+    out.insert(out.end(), w.begin(), w.end());
   }
   return out;
 }
@@ -176,12 +186,16 @@ TwistCalibration calibrateTwist(const std::vector<TwistRun>& runs,
   if (!(o.window_s > 0.0) || !(o.latency_step_s > 0.0) || !(o.latency_max_s >= o.latency_min_s)) {
     throw std::invalid_argument("twist calibration: window and latency step must be > 0");
   }
+  std::vector<double> gaps;
+  for (const TwistRun& run : runs) {
+    gaps.push_back(typicalTruthGap(run.truth));
+  }
   TwistCalibration result;
   double best_latency = o.latency_min_s;
   double best_cost = std::numeric_limits<double>::infinity();
   for (double latency = o.latency_min_s; latency <= o.latency_max_s + 1e-9;
        latency += o.latency_step_s) {
-    const std::vector<Window> windows = windowsAt(runs, latency, o);
+    const std::vector<Window> windows = joined(windowsAt(runs, gaps, latency, o));
     if (windows.empty()) {
       continue;
     }
@@ -205,7 +219,8 @@ TwistCalibration calibrateTwist(const std::vector<TwistRun>& runs,
       best_latency += 0.5 * o.latency_step_s * (c0 - c2) / curvature;
     }
   }
-  const std::vector<Window> windows = windowsAt(runs, best_latency, o);
+  const std::vector<std::vector<Window>> per_run = windowsAt(runs, gaps, best_latency, o);
+  const std::vector<Window> windows = joined(per_run);
   const ScaleFit fit = fitScales(windows);
   TwistParameters& p = result.parameters;
   p.latency_s = best_latency;
@@ -228,8 +243,7 @@ TwistCalibration calibrateTwist(const std::vector<TwistRun>& runs,
   if (runs.size() >= 2) {
     double sum = 0.0, sum2 = 0.0;
     int fitted = 0;
-    for (const TwistRun& run : runs) {
-      const std::vector<Window> own = windowsAt({run}, best_latency, o);
+    for (const std::vector<Window>& own : per_run) {
       if (own.empty()) {
         continue;
       }

@@ -371,29 +371,25 @@ AbsoluteOutcome Estimator::addTracker(const TrackerSample& sample) {
     const bool behind = !next_fix_due_t_ || t_measured - *next_fix_due_t_ > interval;
     next_fix_due_t_ = behind ? t_measured + interval : *next_fix_due_t_ + interval;
   }
-  Measurement fix;
-  fix.t_s = t_measured;
-  fix.kind = MeasurementKind::kPositionFix;
-  fix.sensor = static_cast<std::uint8_t>(kSensor);
-  fix.T_platform_sensor = Pose2(settings_.tracker_lever_arm, Rotation2());
-  fix.gate_nis = filter_.gateNis();
+  AbsoluteFix fix;
+  fix.t_s = settings_.delay_compensation ? t_measured : time();  // thesis: the newest state
+  fix.lever_arm = settings_.tracker_lever_arm;
   if (calibration_) {
     const std::optional<CorrectedFix> corrected = calibration_->correct(sample.p_raw);
     if (!corrected) {
       return count(kSensor, offMeshOutcome(sample.p_raw, t_measured));
     }
-    fix.z = corrected->p_world;
-    fix.R = corrected->covariance;
+    fix.z_world = corrected->p_world;
+    fix.covariance = corrected->covariance;
     fix.systematic_std_m = corrected->systematic_std_m;
   } else {
-    fix.z = sample.p_raw;
-    fix.R =
+    fix.z_world = sample.p_raw;
+    fix.covariance =
         Eigen::Matrix2d::Identity() * settings_.uncalibrated_std_m * settings_.uncalibrated_std_m;
   }
-  if (!settings_.delay_compensation) {
-    fix.t_s = time();  // applied to the newest state, as the thesis did
-  }
-  return submit(fix);
+  Measurement m = positionFixMeasurement(fix, filter_.gateNis());
+  m.sensor = static_cast<std::uint8_t>(kSensor);
+  return submit(m);
 }
 
 AbsoluteOutcome Estimator::addLandmark(const LandmarkObservation& sighting) {

@@ -271,7 +271,7 @@ EkfUpdate<6, 2> AbsoluteFilter::update(Step& step, Measurement& m, bool robust) 
   return result;
 }
 
-MeasurementResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
+Measurement positionFixMeasurement(const AbsoluteFix& fix, double gate_nis) {
   Measurement m;
   m.t_s = fix.t_s;
   m.kind = MeasurementKind::kPositionFix;
@@ -279,8 +279,12 @@ MeasurementResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
   m.R = fix.covariance;
   m.T_platform_sensor = Pose2(fix.lever_arm, Rotation2());
   m.systematic_std_m = fix.systematic_std_m;
-  m.gate_nis = gate_nis_;
-  return applyMeasurement(m);
+  m.gate_nis = gate_nis;
+  return m;
+}
+
+MeasurementResult AbsoluteFilter::applyFix(const AbsoluteFix& fix) {
+  return applyMeasurement(positionFixMeasurement(fix, gate_nis_));
 }
 
 void AbsoluteFilter::extendSums(std::size_t i) {

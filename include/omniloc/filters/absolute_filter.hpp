@@ -67,6 +67,9 @@ struct AbsoluteFix {
   double systematic_std_m = 0.0;  ///< the residual systematic error at this fix, per axis
 };
 
+/// The fix as the kPositionFix Measurement the filter applies, gated at gate_nis.
+Measurement positionFixMeasurement(const AbsoluteFix& fix, double gate_nis);
+
 enum class MeasurementOutcome : std::uint8_t {
   kApplied,       ///< used
   kDownweighted,  ///< used, with R inflated by the Huber weight
