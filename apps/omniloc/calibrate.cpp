@@ -281,7 +281,8 @@ Output calibrateTwistRuns(const CalibrateOptions& o) {
     << "- latency " << readable(p.latency_s)
     << " s (the log's stamp plus this is the motion's time; scanned over ["
     << readable(o.latency_min_s) << ", " << readable(o.latency_max_s)
-    << "] s for the smallest heading residual)\n"
+    << "] s for the smallest heading residual); one run's against the pooled, std "
+    << readable(p.latency_std_s) << " s (0 with one run)\n"
     << "- scale: linear " << readable(p.scale_linear) << ", angular " << readable(p.scale_angular)
     << " (true = scale x logged); one run's angular scale against the pooled, std "
     << readable(p.scale_angular_std) << " (relative; 0 with one run)\n"

@@ -193,9 +193,13 @@ TwistCalibration calibrateTwist(const std::vector<TwistRun>& runs,
   TwistCalibration result;
   double best_latency = o.latency_min_s;
   double best_cost = std::numeric_limits<double>::infinity();
+  // Each run's own best latency too, on the grid: their spread is one robot's against the kind.
+  std::vector<double> run_best_latency(runs.size(), 0.0);
+  std::vector<double> run_best_cost(runs.size(), std::numeric_limits<double>::infinity());
   for (double latency = o.latency_min_s; latency <= o.latency_max_s + 1e-9;
        latency += o.latency_step_s) {
-    const std::vector<Window> windows = joined(windowsAt(runs, gaps, latency, o));
+    const std::vector<std::vector<Window>> per_run = windowsAt(runs, gaps, latency, o);
+    const std::vector<Window> windows = joined(per_run);
     if (windows.empty()) {
       continue;
     }
@@ -204,6 +208,16 @@ TwistCalibration calibrateTwist(const std::vector<TwistRun>& runs,
     if (cost < best_cost) {
       best_cost = cost;
       best_latency = latency;
+    }
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      if (per_run[i].empty()) {
+        continue;
+      }
+      const double own = fitScales(per_run[i]).rms_heading;
+      if (own < run_best_cost[i]) {
+        run_best_cost[i] = own;
+        run_best_latency[i] = latency;
+      }
     }
   }
   if (result.latency_curve.empty()) {
@@ -255,6 +269,19 @@ TwistCalibration calibrateTwist(const std::vector<TwistRun>& runs,
     if (fitted >= 2) {
       const double n = fitted;
       p.scale_angular_std = std::sqrt(std::max(0.0, (sum2 - sum * sum / n) / (n - 1.0)));
+    }
+    double lsum = 0.0, lsum2 = 0.0;
+    int timed = 0;
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      if (std::isfinite(run_best_cost[i])) {
+        lsum += run_best_latency[i];
+        lsum2 += run_best_latency[i] * run_best_latency[i];
+        ++timed;
+      }
+    }
+    if (timed >= 2) {
+      const double n = timed;
+      p.latency_std_s = std::sqrt(std::max(0.0, (lsum2 - lsum * lsum / n) / (n - 1.0)));
     }
   }
   p.noise.variance_long_m2_per_m = basisOf(distance, e_long);

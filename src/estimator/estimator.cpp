@@ -169,6 +169,7 @@ SampleOutcome Estimator::addTwist(const TwistSample& sample) {
   interval.t0_s = twist->reference.t_s;
   interval.t1_s = t_motion;
   interval.step = twistIncrement(twist->parameters, twist->reference, t_motion - interval.t0_s);
+  addLatencyUncertainty(twist->parameters, twist->reference, held, interval.step);
   twist->reference = held;
   enqueue(interval);
   return SampleOutcome::kPropagated;

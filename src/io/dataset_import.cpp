@@ -26,12 +26,13 @@ namespace fs = std::filesystem;
 // The iRobot Create's commanded-velocity log, as every MRCLAM robot records it, not one run:
 // `omniloc calibrate twist` over dataset 6's five robots pooled (docs/accuracy.md). The
 // commands are larger than the motion (true = scale x logged: per robot 0.908-0.953 linear,
-// 0.920-0.943 angular) and lead it by 0.22 s (per robot 0.21-0.27 s); one robot's angular
-// scale differs from the pooled one by 1 % (std), a filter state.
+// 0.920-0.943 angular) and lead it by 0.22 s (per robot 0.21-0.27 s, std 0.026 s); one
+// robot's angular scale differs from the pooled one by 1 % (std), a filter state.
 const TwistParameters kMrclamCreateTwist{.scale_linear = 0.9322,
                                          .scale_angular = 0.9302,
                                          .scale_angular_std = 0.0098,
                                          .latency_s = 0.2246,
+                                         .latency_std_s = 0.026,
                                          .noise = {.variance_long_m2_per_m = 1.929e-3,
                                                    .variance_lat_m2_per_m = 9.746e-5,
                                                    .variance_heading_per_rad = 7.559e-3,

@@ -244,8 +244,8 @@ YAML::Node yamlNumber(double value) {
 void twistParametersFromYaml(const YAML::Node& node, const std::string& source,
                              TwistParameters& into, const std::string& key) {
   const MapReader r(node, source, key);
-  r.requireOnly({"scale", "scale_angular_std", "latency", "variance_long", "variance_lat",
-                 "variance_heading_per_rad", "variance_heading_per_m"});
+  r.requireOnly({"scale", "scale_angular_std", "latency", "latency_std", "variance_long",
+                 "variance_lat", "variance_heading_per_rad", "variance_heading_per_m"});
   TwistParameters p = into;
   if (r.has("scale")) {
     const std::vector<double> scale = r.numbers("scale", 2);  // [linear, angular]
@@ -254,6 +254,7 @@ void twistParametersFromYaml(const YAML::Node& node, const std::string& source,
   }
   r.read("scale_angular_std", p.scale_angular_std);
   r.read("latency", p.latency_s);
+  r.read("latency_std", p.latency_std_s);
   r.read("variance_long", p.noise.variance_long_m2_per_m);
   r.read("variance_lat", p.noise.variance_lat_m2_per_m);
   r.read("variance_heading_per_rad", p.noise.variance_heading_per_rad);
@@ -271,6 +272,7 @@ YAML::Node twistParametersToYaml(const TwistParameters& p) {
   node["scale"] = flowNumbers({p.scale_linear, p.scale_angular});
   node["scale_angular_std"] = yamlNumber(p.scale_angular_std);
   node["latency"] = yamlNumber(p.latency_s);
+  node["latency_std"] = yamlNumber(p.latency_std_s);
   node["variance_long"] = yamlNumber(p.noise.variance_long_m2_per_m);
   node["variance_lat"] = yamlNumber(p.noise.variance_lat_m2_per_m);
   node["variance_heading_per_rad"] = yamlNumber(p.noise.variance_heading_per_rad);

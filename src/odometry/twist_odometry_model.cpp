@@ -28,6 +28,7 @@ void validate(const TwistParameters& p) {
     throw std::invalid_argument("twist odometry: latency must be finite, within +-10 s");
   }
   requireNonNegative(p.scale_angular_std, "scale_angular_std");
+  requireNonNegative(p.latency_std_s, "latency_std");
   requireNonNegative(p.noise.variance_long_m2_per_m, "variance_long");
   requireNonNegative(p.noise.variance_lat_m2_per_m, "variance_lat");
   requireNonNegative(p.noise.variance_heading_per_rad, "variance_heading_per_rad");
@@ -47,6 +48,18 @@ OdometryIncrement twistIncrement(const TwistParameters& p, const TwistSample& he
       p.noise.variance_lat_m2_per_m * ds,
       p.noise.variance_heading_per_rad * turned + p.noise.variance_heading_per_m * ds;
   return out;
+}
+
+void addLatencyUncertainty(const TwistParameters& p, const TwistSample& held,
+                           const TwistSample& next, OdometryIncrement& increment) {
+  const double var = p.latency_std_s * p.latency_std_s;
+  if (var == 0.0) {
+    return;
+  }
+  const Eigen::Vector3d change(p.scale_linear * (next.vx_mps - held.vx_mps),
+                               p.scale_linear * (next.vy_mps - held.vy_mps),
+                               p.scale_angular * (next.omega_radps - held.omega_radps));
+  increment.covariance.diagonal() += var * change.cwiseAbs2();
 }
 
 }  // namespace omniloc

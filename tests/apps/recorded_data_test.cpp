@@ -70,15 +70,15 @@ TEST(RecordedData, MrclamDataset6EveryRobot) {
   if (!fs::exists(dataset)) {
     GTEST_SKIP() << "no " << dataset;
   }
-  // Recorded per robot (docs/accuracy.md): RMSE 0.129, 0.179, 0.148, 0.227, 0.161 m.
-  const double recorded[] = {0.129, 0.179, 0.148, 0.227, 0.161};
+  // Recorded per robot (docs/accuracy.md): RMSE 0.129, 0.179, 0.149, 0.227, 0.160 m.
+  const double recorded[] = {0.129, 0.179, 0.149, 0.227, 0.160};
   double sum = 0.0;
   for (int robot = 1; robot <= 5; ++robot) {
     const Scores s =
         importEstimateEvaluate("mrclam " + dataset.string() + " --robot " + std::to_string(robot),
                                "mrclam" + std::to_string(robot));
     EXPECT_LT(s.rmse_position, 1.1 * recorded[robot - 1]) << "robot " << robot;
-    // Above the [1, 6] band on every robot (12-35, docs/accuracy.md): bounded here so that it
+    // Above the [1, 6] band on every robot (12-34, docs/accuracy.md): bounded here so that it
     // does not get worse unnoticed.
     EXPECT_LT(s.nees_mean, 42.0) << "robot " << robot;
     EXPECT_GE(s.nees_mean, 1.0) << "robot " << robot;

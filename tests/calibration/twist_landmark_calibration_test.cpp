@@ -15,8 +15,8 @@ namespace {
 
 /// A robot driving a wandering path for `duration_s` at 50 Hz: its truth, and a twist log that
 /// is `1 / scale` too large, `latency_s` ahead of the motion, with white noise on each sample.
-TwistRun wanderingRobot(unsigned seed, double scale_linear, double scale_angular,
-                        double latency_s, double duration_s = 600.0) {
+TwistRun wanderingRobot(unsigned seed, double scale_linear, double scale_angular, double latency_s,
+                        double duration_s = 600.0) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0.0, 1.0);
   TwistRun run;
@@ -42,8 +42,9 @@ TEST(TwistCalibration, RecoversLatencyAndScales) {
   EXPECT_NEAR(c.parameters.latency_s, 0.2, 0.01);
   EXPECT_NEAR(c.parameters.scale_linear, 0.93, 0.005);
   EXPECT_NEAR(c.parameters.scale_angular, 0.95, 0.005);
-  // The two robots have the same scale: the spread between runs is small.
+  // The two robots have the same scale and latency: the spreads between runs are small.
   EXPECT_LT(c.parameters.scale_angular_std, 0.005);
+  EXPECT_LT(c.parameters.latency_std_s, 0.015);
   EXPECT_GT(c.windows, 1000);
   // White noise of 0.01 per 50 Hz sample: over a window of 1 s the heading's error variance is
   // 0.01^2 * 0.02 = 2e-6 rad^2 per second, which the model states per radian and metre: small
@@ -65,6 +66,14 @@ TEST(TwistCalibration, RobotsOfOneKindWithDifferentScalesGiveTheSpread) {
   EXPECT_NEAR(c.parameters.scale_angular, 0.94, 0.01);
   // Two runs at 0.92 and 0.96 about 0.94: relative std sqrt(2) * 0.02 / 0.94 = 0.030.
   EXPECT_NEAR(c.parameters.scale_angular_std, 0.030, 0.005);
+}
+
+TEST(TwistCalibration, RobotsWithDifferentLatenciesGiveTheirSpread) {
+  const TwistCalibration c =
+      calibrateTwist({wanderingRobot(8, 1.0, 1.0, 0.1), wanderingRobot(9, 1.0, 1.0, 0.3)});
+  EXPECT_NEAR(c.parameters.latency_s, 0.2, 0.05);  // pooled: between the two
+  // Two runs at 0.1 and 0.3 s: std sqrt(2) * 0.1 = 0.141 s.
+  EXPECT_NEAR(c.parameters.latency_std_s, 0.141, 0.015);
 }
 
 TEST(TwistCalibration, NoTruthIsAnError) {

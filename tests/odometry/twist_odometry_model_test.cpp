@@ -47,4 +47,21 @@ TEST(TwistOdometry, ValidationRejectsNonsense) {
   EXPECT_NO_THROW(validate(TwistParameters{}));
 }
 
+TEST(TwistOdometry, LatencyUncertaintyCostsTheChangeTimesItsStd) {
+  TwistParameters p;
+  p.scale_angular = 0.5;
+  p.latency_std_s = 0.1;
+  OdometryIncrement inc = twistIncrement(p, TwistSample{0.0, 0.0, 0.0, 0.0}, 1.0);
+  addLatencyUncertainty(p, TwistSample{0.0, 0.2, 0.0, 0.4}, TwistSample{1.0, 0.5, 0.0, -0.4}, inc);
+  // (0.1 * 0.3)^2, 0, (0.1 * 0.5 * 0.8)^2.
+  EXPECT_NEAR(inc.covariance(0, 0), 9e-4, 1e-15);
+  EXPECT_EQ(inc.covariance(1, 1), 0.0);
+  EXPECT_NEAR(inc.covariance(2, 2), 1.6e-3, 1e-15);
+  p.latency_std_s = 0.0;  // exact latency: nothing added
+  OdometryIncrement exact = twistIncrement(p, TwistSample{0.0, 0.0, 0.0, 0.0}, 1.0);
+  addLatencyUncertainty(p, TwistSample{0.0, 0.2, 0.0, 0.4}, TwistSample{1.0, 0.5, 0.0, -0.4},
+                        exact);
+  EXPECT_TRUE(exact.covariance.isZero());
+}
+
 }  // namespace omniloc

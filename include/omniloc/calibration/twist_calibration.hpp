@@ -35,7 +35,8 @@ struct TwistCalibration {
 /// over the same windows, pooled over every run (one model for one kind of robot):
 /// - the latency: the shift of the log's stamps (scanned over [latency_min_s, latency_max_s])
 ///   that minimises the heading increments' residual after the scale fit, refined by a
-///   parabola through the best three;
+///   parabola through the best three; with two runs or more, latency_std_s is the spread of
+///   the runs' own best latencies (on the scan's grid);
 /// - the scales: least squares of the true on the logged forward and heading increments; with
 ///   two runs or more, scale_angular_std is the spread of the runs' own angular scales about
 ///   the pooled one (one robot of the kind against the kind);

@@ -34,6 +34,10 @@ struct TwistParameters {
   /// (Without a gyro only: with one, that state is the gyro drift's error.)
   double scale_angular_std = 0.0;
   double latency_s = 0.0;
+  /// Std of the latency's own error [s] (one robot's against its kind's, or its jitter): each
+  /// change of the logged twist is then placed in time to within this, an increment error of
+  /// (change x latency error) on the interval that ends with it. 0: exact.
+  double latency_std_s = 0.0;
   TwistNoise noise;
 };
 
@@ -46,5 +50,11 @@ void validate(const TwistParameters& parameters);
 /// filter's sign (corrected = increment - J epsilon): (0, 0, -s_a omega dt).
 OdometryIncrement twistIncrement(const TwistParameters& parameters, const TwistSample& held,
                                  double dt_s);
+
+/// Adds to an increment's covariance the latency error's share (latency_std_s) for a twist that
+/// changes from `held` to `next` at the interval's end: sigma^2 (s_l dvx, s_l dvy, s_a domega)^2
+/// on the diagonal.
+void addLatencyUncertainty(const TwistParameters& parameters, const TwistSample& held,
+                           const TwistSample& next, OdometryIncrement& increment);
 
 }  // namespace omniloc
