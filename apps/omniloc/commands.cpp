@@ -308,10 +308,10 @@ int runEstimate(const EstimateCliOptions& o) {
                                   " is required (it drives the filter)");
     }
     io::EstimatorConfig config;
-    YAML::Node merged(YAML::NodeType::Map);
-    std::string source;
     if (!o.config.empty()) {
       // Several files merge in order (later keys win): e.g. one per calibration.
+      YAML::Node merged(YAML::NodeType::Map);
+      std::string source;
       for (const std::string& file : o.config) {
         const YAML::Node tree = io::loadYamlFile(file);
         if (!tree.IsNull()) {
@@ -344,17 +344,13 @@ int runEstimate(const EstimateCliOptions& o) {
     if (twist_run) {
       // run.yaml's figures (the recording's), then the config's keys over them.
       TwistParameters twist = run.twist.value_or(TwistParameters{});
-      if (merged["twist"]) {
-        io::twistParametersFromYaml(merged["twist"], source, twist);
-      }
+      io::applyTwistSection(config, twist);
       options.twist = twist;
     }
     if (options.fusion.landmarks.use) {
       RangeBearingSensor& sensor = options.fusion.landmarks.sensor;
       sensor = run.landmark_sensor.value_or(RangeBearingSensor{});
-      if (merged["landmark_sensor"]) {
-        io::rangeBearingSensorFromYaml(merged["landmark_sensor"], source, sensor);
-      }
+      io::applyLandmarkSensorSection(config, sensor);
     }
     if (o.tracker_rate) {
       if (!(*o.tracker_rate > 0.0)) {

@@ -510,20 +510,33 @@ YAML::Node simulatorConfigToYaml(const SimulatorConfig& config) {
   return node;
 }
 
+void applyTwistSection(const EstimatorConfig& config, TwistParameters& into) {
+  if (config.twist_section.IsMap()) {
+    twistParametersFromYaml(config.twist_section, config.source, into);
+  }
+}
+
+void applyLandmarkSensorSection(const EstimatorConfig& config, RangeBearingSensor& into) {
+  if (config.landmark_sensor_section.IsMap()) {
+    rangeBearingSensorFromYaml(config.landmark_sensor_section, config.source, into);
+  }
+}
+
 EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::string& source) {
   const MapReader r(root, source, "");
   r.requireOnly({"platform", "kinematics", "odometry", "initial_pose", "initial_covariance", "gyro",
                  "tracker", "absolute", "twist", "landmark_sensor"});
   EstimatorConfig config;
+  config.source = source;
   if (r.has("twist")) {
-    TwistParameters twist;
-    twistParametersFromYaml(r.child("twist"), source, twist);
-    config.twist = twist;
+    TwistParameters checked;  // its errors now, when the file is read
+    twistParametersFromYaml(r.child("twist"), source, checked);
+    config.twist_section = YAML::Clone(r.child("twist"));
   }
   if (r.has("landmark_sensor")) {
-    RangeBearingSensor sensor;
-    rangeBearingSensorFromYaml(r.child("landmark_sensor"), source, sensor);
-    config.landmark_sensor = sensor;
+    RangeBearingSensor checked;
+    rangeBearingSensorFromYaml(r.child("landmark_sensor"), source, checked);
+    config.landmark_sensor_section = YAML::Clone(r.child("landmark_sensor"));
   }
   FusionSettings& f = config.fusion;
   const MapReader gyro = r.map("gyro");

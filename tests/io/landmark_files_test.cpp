@@ -222,13 +222,16 @@ TEST(EstimatorConfigTwist, SectionsOverrideOnlyTheKeysGiven) {
   const EstimatorConfig config = estimatorConfigFromYaml(
       YAML::Load("twist: {latency: 0.1}\nlandmark_sensor: {bearing_std: 0.01, huber_k: .inf}\n"),
       "config.yaml");
-  ASSERT_TRUE(config.twist && config.landmark_sensor);
-  EXPECT_EQ(config.twist->latency_s, 0.1);
-  EXPECT_EQ(config.twist->scale_linear, 1.0);
-  EXPECT_EQ(config.landmark_sensor->bearing_std_rad, 0.01);
-  EXPECT_EQ(config.landmark_sensor->range_std_m, RangeBearingSensor{}.range_std_m);
-  EXPECT_TRUE(std::isinf(config.landmark_sensor->huber_k));
-  EXPECT_FALSE(estimatorConfigFromYaml(YAML::Load("kinematics: lsq"), "c").twist);
+  TwistParameters twist;
+  applyTwistSection(config, twist);
+  EXPECT_EQ(twist.latency_s, 0.1);
+  EXPECT_EQ(twist.scale_linear, 1.0);
+  RangeBearingSensor sensor;
+  applyLandmarkSensorSection(config, sensor);
+  EXPECT_EQ(sensor.bearing_std_rad, 0.01);
+  EXPECT_EQ(sensor.range_std_m, RangeBearingSensor{}.range_std_m);
+  EXPECT_TRUE(std::isinf(sensor.huber_k));
+  EXPECT_FALSE(estimatorConfigFromYaml(YAML::Load("kinematics: lsq"), "c").twist_section.IsMap());
 
   // Over run.yaml's values, only the config's keys win.
   TwistParameters from_run;
@@ -236,6 +239,10 @@ TEST(EstimatorConfigTwist, SectionsOverrideOnlyTheKeysGiven) {
   twistParametersFromYaml(YAML::Load("{latency: 0.3}"), "config.yaml", from_run);
   EXPECT_EQ(from_run.scale_angular, 0.95);
   EXPECT_EQ(from_run.latency_s, 0.3);
+  TwistParameters refined = from_run;
+  applyTwistSection(config, refined);  // the config's latency over it, the scale kept
+  EXPECT_EQ(refined.latency_s, 0.1);
+  EXPECT_EQ(refined.scale_angular, 0.95);
   // An invalid value leaves the target as it was.
   EXPECT_THROW(twistParametersFromYaml(YAML::Load("{latency: 11}"), "c", from_run), ConfigError);
   EXPECT_EQ(from_run.latency_s, 0.3);

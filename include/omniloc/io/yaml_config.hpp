@@ -68,14 +68,20 @@ struct EstimatorConfig {
   /// tracker.calibration: a table (as in tracker_calibration.yaml) or the path of one; it
   /// replaces the run's own table.
   std::optional<TrackerCalibrationFile> tracker_calibration;
-  /// twist: the section's keys over TwistParameters' defaults; none: no such section. The
-  /// section itself is root["twist"]: apply it with twistParametersFromYaml over run.yaml's
-  /// values where only the keys the config gives should win.
-  std::optional<TwistParameters> twist;
-  /// landmark_sensor: as twist, over RangeBearingSensor's defaults.
-  std::optional<RangeBearingSensor> landmark_sensor;
+  /// twist: and landmark_sensor: as written (checked when the config was read; null when
+  /// absent). They refine a run's own figures key by key, so they stay sections: apply them
+  /// with applyTwistSection / applyLandmarkSensorSection.
+  YAML::Node twist_section;
+  YAML::Node landmark_sensor_section;
+  std::string source;  ///< the config's file(s), for messages
 };
 EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::string& source);
+
+/// The config's twist: keys over `into` (a run's own figures, or the defaults); only the keys
+/// it gives change. Nothing without the section.
+void applyTwistSection(const EstimatorConfig& config, TwistParameters& into);
+/// The same for landmark_sensor:.
+void applyLandmarkSensorSection(const EstimatorConfig& config, RangeBearingSensor& into);
 
 /// Applies one "--set a.b.c=VALUE" to a YAML tree (VALUE parsed as YAML: a number, a word, or
 /// a flow sequence like [1, 2]). Throws ConfigError for a malformed assignment.
