@@ -100,9 +100,20 @@ void Estimator::noteTime(double t_s) {
 }
 
 void Estimator::start(double t_s) {
-  has_reference_ = true;
   filter_.setInitialTime(t_s);
   standstill_end_t_ = t_s;
+}
+
+bool Estimator::acceptIncrementSample(SampleCounters& c, double t_motion_s, double t_stamp_s) {
+  const bool first = !last_queued_t_.has_value();
+  ++c.accepted;
+  last_queued_t_ = t_motion_s;
+  last_source_stamp_t_ = t_stamp_s;
+  noteTime(t_stamp_s);
+  if (first) {
+    start(t_motion_s);
+  }
+  return first;
 }
 
 SampleOutcome Estimator::addOdometry(const OdometrySample& sample) {
@@ -116,13 +127,8 @@ SampleOutcome Estimator::addOdometry(const OdometrySample& sample) {
           screenOdometrySample(sample, wheels->model.platform().moduleCount(), last_queued_t_, c)) {
     return *rejected;
   }
-  ++c.accepted;
-  last_queued_t_ = sample.t_s;
-  last_source_stamp_t_ = sample.t_s;
-  noteTime(sample.t_s);
-  if (!has_reference_) {
+  if (acceptIncrementSample(c, sample.t_s, sample.t_s)) {
     wheels->reference = sample;
-    start(sample.t_s);
     return SampleOutcome::kInitialised;
   }
   PendingInterval interval;
@@ -154,15 +160,10 @@ SampleOutcome Estimator::addTwist(const TwistSample& sample) {
     ++c.rejected_time;
     return SampleOutcome::kRejectedTime;
   }
-  ++c.accepted;
-  last_queued_t_ = t_motion;
-  last_source_stamp_t_ = sample.t_s;
-  noteTime(sample.t_s);
   TwistSample held = sample;
   held.t_s = t_motion;
-  if (!has_reference_) {
+  if (acceptIncrementSample(c, t_motion, sample.t_s)) {
     twist->reference = held;
-    start(t_motion);
     return SampleOutcome::kInitialised;
   }
   PendingInterval interval;
@@ -412,7 +413,7 @@ AbsoluteOutcome Estimator::addLandmark(const LandmarkObservation& sighting) {
   if (!p_landmark) {
     return count(kSensor, AbsoluteOutcome::kUnknownLandmark);
   }
-  if (!has_reference_) {
+  if (!last_queued_t_) {
     return count(kSensor, AbsoluteOutcome::kTooOld);  // nothing to update yet
   }
   const RangeBearingSensor& sensor = landmarks.sensor;

@@ -188,7 +188,7 @@ class Estimator {
   std::uint64_t stepCount() const { return filter_.stepCount(); }
   PoseEstimate recentStep(std::size_t age) const { return filter_.recent(age); }
   /// The increment source has had its first sample and the pose is known.
-  bool started() const { return has_reference_ && initialised_; }
+  bool started() const { return last_queued_t_.has_value() && initialised_; }
   bool initialised() const { return initialised_; }
 
   /// Counters, with pending fixes counted as pending.
@@ -227,6 +227,10 @@ class Estimator {
   void updateStandstill(const OdometryIncrement& step, double t_s);
   bool wheelsFighting(const WheelSource& wheels, const OdometryIncrement& step) const;
   void start(double t_s);
+  /// Counts an accepted wheel or twist sample and moves the clocks (the interval's end on the
+  /// motion's clock, the sample's own stamp); true for the source's first sample, which starts
+  /// the filter there.
+  bool acceptIncrementSample(SampleCounters& counters, double t_motion_s, double t_stamp_s);
   void applyPendingMeasurements();
   AbsoluteOutcome apply(const Measurement& m);
   AbsoluteOutcome submit(const Measurement& m);
@@ -247,7 +251,6 @@ class Estimator {
   AbsoluteFilter filter_;
   double landmark_gate_nis_;
 
-  bool has_reference_ = false;           ///< the source has had its first sample
   bool initialised_ = true;              ///< the pose is known (false: waiting for landmarks)
   std::optional<double> last_queued_t_;  ///< the newest interval's end, on the motion's clock
   double last_source_stamp_t_ = 0.0;     ///< the newest increment sample's own stamp
