@@ -20,6 +20,17 @@ std::string trim(std::string_view text) {
   return std::string(text.substr(first, last - first + 1));
 }
 
+bool blankOrComment(const std::string& line) {
+  const std::string t = trim(line);
+  return t.empty() || t.front() == '#';
+}
+
+void keepLines(const CsvTable& table, std::vector<int>* line_numbers) {
+  if (line_numbers != nullptr) {
+    *line_numbers = table.line_numbers;
+  }
+}
+
 namespace {
 
 std::vector<std::string> splitFields(const std::string& line) {
@@ -56,11 +67,6 @@ double parseField(const std::string& text, const CsvTable& table, int line, int 
   return value;
 }
 
-bool skippable(const std::string& line) {
-  const std::string t = trim(line);
-  return t.empty() || t.front() == '#';
-}
-
 }  // namespace
 
 CsvTable readCsv(const std::string& path) {
@@ -75,7 +81,7 @@ CsvTable readCsv(const std::string& path) {
   int line_number = 0;
   while (std::getline(in, line)) {
     ++line_number;
-    if (skippable(line)) {
+    if (blankOrComment(line)) {
       continue;
     }
     if (table.header.empty()) {

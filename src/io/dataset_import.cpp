@@ -71,11 +71,6 @@ InputError errorAt(const Table& table, std::size_t r, int column, const std::str
   return InputError(table.path, table.lines[r], column + 1, table.columns[column], what);
 }
 
-bool skippable(const std::string& line) {
-  const std::string t = trim(line);
-  return t.empty() || t.front() == '#';
-}
-
 std::ifstream openInput(const std::string& path) {
   std::ifstream in(path);
   if (!in) {
@@ -174,7 +169,7 @@ Table readDat(const std::string& path, std::vector<std::string> columns,
   int line_number = 0;
   while (std::getline(in, line)) {
     ++line_number;
-    if (skippable(line)) {
+    if (blankOrComment(line)) {
       continue;
     }
     const std::vector<std::string> fields = splitWhitespace(line);
@@ -208,7 +203,7 @@ std::optional<std::int64_t> firstTimeNs(const std::string& path) {
   int line_number = 0;
   while (std::getline(in, line)) {
     ++line_number;
-    if (skippable(line)) {
+    if (blankOrComment(line)) {
       continue;
     }
     const std::vector<std::string> fields = splitWhitespace(line);
@@ -453,7 +448,7 @@ LitwParams readLitwParams(const std::string& path) {
   bool header_seen = false;
   while (std::getline(in, line)) {
     ++line_number;
-    if (skippable(line)) {
+    if (blankOrComment(line)) {
       continue;
     }
     const std::string text = trim(line);

@@ -10,12 +10,6 @@ namespace omniloc::io {
 
 namespace {
 
-void keepLines(const CsvTable& table, std::vector<int>* line_numbers) {
-  if (line_numbers != nullptr) {
-    *line_numbers = table.line_numbers;
-  }
-}
-
 /// Ids are read as numbers (readCsv's rules), so "7.5", "nan" or 1e300 must be refused here.
 /// Beyond 2^53 a double no longer holds every integer, so two ids could read as one.
 std::int64_t integerId(const CsvTable& table, std::size_t r, int column) {

@@ -9,16 +9,6 @@
 
 namespace omniloc::io {
 
-namespace {
-
-void keepLines(const CsvTable& table, std::vector<int>* line_numbers) {
-  if (line_numbers != nullptr) {
-    *line_numbers = table.line_numbers;
-  }
-}
-
-}  // namespace
-
 std::vector<GyroSample> readGyro(const std::string& path, std::vector<int>* line_numbers) {
   const CsvTable table = readCsv(path);
   requireHeader(table, {"t", "rate"});
@@ -74,16 +64,17 @@ SurveyFile readSurvey(const std::string& path) {
       }
     }
     if (row[0] < 0 || row[0] != std::floor(row[0]) || (row[1] != 0.0 && row[1] != 1.0)) {
-      throw InputError(path, table.line_numbers[r], row[0] < 0 || row[0] != std::floor(row[0]) ? 1 : 2,
+      throw InputError(path, table.line_numbers[r],
+                       row[0] < 0 || row[0] != std::floor(row[0]) ? 1 : 2,
                        row[0] < 0 || row[0] != std::floor(row[0]) ? "point" : "check",
                        "point must be an index >= 0 and check 0 or 1");
     }
     SurveyReadings& point = (row[1] == 1.0 ? check : grid)[static_cast<int>(row[0])];
     const Eigen::Vector2d p_true(row[2], row[3]);
     if (!point.readings.empty() && (point.p_true - p_true).norm() > 1e-9) {
-      throw InputError(path, table.line_numbers[r], 3, "x_true",
-                       "point " + std::to_string(static_cast<int>(row[0])) +
-                           " changes its true position");
+      throw InputError(
+          path, table.line_numbers[r], 3, "x_true",
+          "point " + std::to_string(static_cast<int>(row[0])) + " changes its true position");
     }
     point.p_true = p_true;
     point.readings.emplace_back(row[4], row[5]);
@@ -95,8 +86,9 @@ SurveyFile readSurvey(const std::string& path) {
   }
   auto distinct = [](std::vector<double>& v) {
     std::sort(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
-            v.end());
+    v.erase(
+        std::unique(v.begin(), v.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+        v.end());
   };
   distinct(survey.xs);
   distinct(survey.ys);

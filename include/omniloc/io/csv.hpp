@@ -25,6 +25,12 @@ CsvTable readCsv(const std::string& path);
 /// The text without leading and trailing blanks (spaces, tabs, carriage returns).
 std::string trim(std::string_view text);
 
+/// A line that holds no data: blank, or a '#' comment.
+bool blankOrComment(const std::string& line);
+
+/// Hands the table's row line numbers to a reader's optional `line_numbers` output.
+void keepLines(const CsvTable& table, std::vector<int>* line_numbers);
+
 /// Throws InputError (at the header's line) unless the header is exactly `expected`.
 void requireHeader(const CsvTable& table, const std::vector<std::string>& expected);
 
