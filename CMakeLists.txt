@@ -27,6 +27,7 @@ endif()
 # Core: pure functions and value types. Depends on Eigen only; no file or console I/O.
 add_library(omniloc_core
   src/geometry/increment2.cpp
+  src/geometry/timed_pose.cpp
   src/platform/platform.cpp
   src/kinematics/wheel_displacement.cpp
   src/kinematics/steering_direction_cache.cpp
@@ -34,13 +35,20 @@ add_library(omniloc_core
   src/filters/chi_square.cpp
   src/filters/dead_reckoning_filter.cpp
   src/filters/absolute_filter.cpp
+  src/filters/augmented_filter.cpp
   src/sensors/gyro_integrator.cpp
   src/sensors/tracker_calibration.cpp
   src/sensors/landmark_map.cpp
   src/sensors/range_bearing_model.cpp
+  src/camera/stereo_camera.cpp
+  src/camera/stereo_pose.cpp
+  src/geometry/point_registration.cpp
+  src/calibration/camera_calibration.cpp
+  src/sim/camera_pattern.cpp
   src/odometry/twist_odometry_model.cpp
   src/filters/measurement_model.cpp
   src/estimator/landmark_initialisation.cpp
+  src/estimator/stereo_settings.cpp
   src/estimator/estimator.cpp
   src/calibration/tracker_survey_calibration.cpp
   src/calibration/error_moments.cpp
@@ -59,6 +67,9 @@ add_library(omniloc_core
   src/sim/simulator_config.cpp
   src/sim/simulator.cpp
   src/sim/sensor_simulation.cpp
+  src/sim/stereo_renderer.cpp
+  src/sim/stereo_scene.cpp
+  src/sim/stereo_simulation.cpp
   src/eval/trajectory_metrics.cpp
 )
 add_library(omniloc::core ALIAS omniloc_core)
@@ -74,10 +85,15 @@ add_library(omniloc_io
   src/io/sensor_files.cpp
   src/io/tracker_calibration_file.cpp
   src/io/landmark_files.cpp
+  src/io/camera_pattern_file.cpp
   src/io/dataset_import.cpp
+  src/io/stereo_files.cpp
 )
 add_library(omniloc::io ALIAS omniloc_io)
 target_link_libraries(omniloc_io PUBLIC omniloc_core yaml-cpp PRIVATE omniloc_warnings)
+
+# Vision: landmark extraction from grey images (OpenCV) and image files. See src/vision.
+add_subdirectory(src/vision)
 
 # Experiments: the thesis's experiments reproduced on the simulator (used by the report).
 add_library(omniloc_experiments
@@ -89,7 +105,7 @@ add_library(omniloc_experiments
   src/experiments/chapter_3.cpp
 )
 add_library(omniloc::experiments ALIAS omniloc_experiments)
-target_link_libraries(omniloc_experiments PUBLIC omniloc_io PRIVATE omniloc_warnings)
+target_link_libraries(omniloc_experiments PUBLIC omniloc_io omniloc_vision PRIVATE omniloc_warnings)
 
 add_library(omniloc_all INTERFACE)
 add_library(omniloc::omniloc ALIAS omniloc_all)
@@ -102,9 +118,10 @@ add_executable(omniloc
   apps/omniloc/report.cpp
   apps/omniloc/calibrate.cpp
   apps/omniloc/import.cpp
+  apps/omniloc/extract.cpp
 )
 target_include_directories(omniloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
-target_link_libraries(omniloc PRIVATE omniloc_experiments omniloc_warnings)
+target_link_libraries(omniloc PRIVATE omniloc_experiments omniloc_vision omniloc_warnings)
 if(TARGET CLI11::CLI11)
   target_link_libraries(omniloc PRIVATE CLI11::CLI11)
 endif()

@@ -3,7 +3,8 @@
 # Idempotent; safe to run as root on a fresh Debian 12 machine.
 set -euo pipefail
 packages=(build-essential cmake libeigen3-dev libyaml-cpp-dev libcli11-dev
-          libgtest-dev libgmock-dev googletest libbenchmark-dev)
+          libgtest-dev libgmock-dev googletest libbenchmark-dev
+          libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -21,9 +21,11 @@ add_executable(omniloc_tests
   sensors/tracker_calibration_test.cpp
   sensors/yaw_rate_magnitude_test.cpp
   sensors/range_bearing_model_test.cpp
+  filters/point_in_sensor_test.cpp
   estimator/estimator_test.cpp
   estimator/landmark_initialisation_test.cpp
   estimator/twist_landmark_estimator_test.cpp
+  estimator/stereo_estimator_test.cpp
   calibration/calibration_test.cpp
   calibration/twist_landmark_calibration_test.cpp
   sim/simulator_test.cpp
@@ -57,3 +59,8 @@ target_compile_definitions(omniloc_cli_tests PRIVATE OMNILOC_CLI="$<TARGET_FILE:
                            OMNILOC_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
 add_dependencies(omniloc_cli_tests omniloc)
 gtest_discover_tests(omniloc_cli_tests DISCOVERY_TIMEOUT 60)
+
+# Chapter 5: the camera model and motion solving, image extraction, the augmented filter.
+add_subdirectory(camera)
+add_subdirectory(vision)
+add_subdirectory(augmented)

@@ -9,12 +9,14 @@
 #include <iostream>
 #include <sstream>
 
+#include "omniloc/calibration/camera_calibration.hpp"
 #include "omniloc/calibration/landmark_sensor_calibration.hpp"
 #include "omniloc/calibration/tracker_delay.hpp"
 #include "omniloc/calibration/twist_calibration.hpp"
 #include "omniloc/commands.hpp"
 #include "omniloc/experiments/calibration_runs.hpp"
 #include "omniloc/geometry/angle.hpp"
+#include "omniloc/io/camera_pattern_file.hpp"
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/landmark_files.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
@@ -356,6 +358,77 @@ Output calibrateLandmarkSensorRuns(const CalibrateOptions& o) {
   return out;
 }
 
+/// A YAML flow list of numbers, as the estimator's config writes corrections.
+YAML::Node flowList(std::initializer_list<double> values) {
+  YAML::Node node(YAML::NodeType::Sequence);
+  for (double v : values) {
+    node.push_back(v);
+  }
+  node.SetStyle(YAML::EmitterStyle::Flow);
+  return node;
+}
+
+std::string jsonCorrection(const PixelCorrection& c) {
+  // Appended piecewise: GCC 12 warns (-Wrestrict, a false positive) on "[" + std::string.
+  std::string text = "[";
+  text += num(c.a2) + ", " + num(c.a1) + ", " + num(c.a0) + "]";
+  return text;
+}
+
+Output calibrateCameraPatterns(const CalibrateOptions& o, const io::EstimatorConfig& config) {
+  requireInputs(o, 1, "run directories with camera_pattern.csv (or the csv files)");
+  std::vector<CameraPatternRecording> recordings;
+  for (const std::string& input : o.inputs) {
+    const fs::path path =
+        fs::is_directory(input) ? fs::path(input) / io::kCameraPatternFile : fs::path(input);
+    recordings.push_back(io::readCameraPattern(path.string()));
+  }
+  // The head's nominal geometry gives each marker's pinhole column: the config's stereo
+  // section (image_size, pixel_size, focal_length, baseline, principal_point), else defaults.
+  StereoCamera nominal;
+  io::applyStereoSection(config, nominal);
+  const CameraCalibration c = calibrateCamera(recordings, nominal.intrinsics);
+  Output out;
+  std::ostringstream r;
+  r << "# Camera calibration (thesis 5.6.1)\n\n"
+    << c.markers << " markers (" << recordings.size() << " recordings), at least " << c.min_frames
+    << " frames each. Per camera, the mean reading u of each marker fitted on its pinhole column "
+       "u_p by least squares, u = a2 u_p^2 + a1 u_p + a0; its inverse corrects every raw reading."
+       "\n\n| camera | a2 [1/px] | a1 | a0 [px] | max residual [px] | rms residual [px] | "
+       "image noise V [px^2] | largest marker's V [px^2] |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [name, fit] :
+       {std::pair<const char*, const PixelCorrectionFit*>{"left", &c.left}, {"right", &c.right}}) {
+    r << line("| %s | %.5g | %.6g | %.5g | %.4f | %.4f | %.4g | %.4g |\n", name, fit->correction.a2,
+              fit->correction.a1, fit->correction.a0, fit->max_residual_px, fit->rms_residual_px,
+              fit->pixel_variance_px2, fit->max_marker_variance_px2);
+  }
+  r << "\nLargest relative depth error of a marker triangulated from its mean readings: "
+    << readable(100.0 * c.max_depth_error_raw) << " % uncorrected, "
+    << readable(100.0 * c.max_depth_error_corrected)
+    << " % corrected.\n\npixel_variance in the YAML is the measured image noise; the thesis "
+       "used 1 px^2 in (5.4) to cover the systematic error a quadratic leaves.\n";
+  out.report = r.str();
+  out.yaml["stereo"]["left_correction"] =
+      flowList({c.left.correction.a2, c.left.correction.a1, c.left.correction.a0});
+  out.yaml["stereo"]["right_correction"] =
+      flowList({c.right.correction.a2, c.right.correction.a1, c.right.correction.a0});
+  out.yaml["stereo"]["pixel_variance"] =
+      flowList({c.left.pixel_variance_px2, c.right.pixel_variance_px2});
+  out.json = "{\"left\": " + jsonCorrection(c.left.correction) +
+             ", \"right\": " + jsonCorrection(c.right.correction) +
+             ", \"max_residual_px\": " + num(c.max_residual_px) +
+             ", \"max_residual_left_px\": " + num(c.left.max_residual_px) +
+             ", \"max_residual_right_px\": " + num(c.right.max_residual_px) +
+             ", \"pixel_variance\": [" + num(c.left.pixel_variance_px2) + ", " +
+             num(c.right.pixel_variance_px2) + "]" +
+             ", \"max_depth_error_raw\": " + num(c.max_depth_error_raw) +
+             ", \"max_depth_error_corrected\": " + num(c.max_depth_error_corrected) +
+             ", \"markers\": " + std::to_string(c.markers) +
+             ", \"frames\": " + std::to_string(c.min_frames) +
+             ", \"readings\": " + std::to_string(c.readings) + "}";
+  return out;
+}
+
 }  // namespace
 
 int runCalibrate(const CalibrateOptions& o) {
@@ -381,10 +454,12 @@ int runCalibrate(const CalibrateOptions& o) {
       out = calibrateTwistRuns(o);
     } else if (o.what == "landmark-sensor") {
       out = calibrateLandmarkSensorRuns(o);
+    } else if (o.what == "camera") {
+      out = calibrateCameraPatterns(o, config);
     } else {
       throw std::invalid_argument("unknown calibration '" + o.what +
                                   "' (odometry, gyro-static, gyro-scale, gyro-noise, tracker, "
-                                  "tracker-delay, twist, landmark-sensor)");
+                                  "tracker-delay, twist, landmark-sensor, camera)");
     }
     YAML::Emitter emitter;
     emitter << YAML::Comment("omniloc calibrate " + o.what + ": read by omniloc estimate --config")

@@ -13,6 +13,7 @@
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
 #include "omniloc/io/landmark_files.hpp"
+#include "omniloc/io/stereo_files.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
 
 namespace omniloc::cli {
@@ -67,11 +68,14 @@ SimulatorConfig simulatorConfig(const SimulateOptions& o) {
   };
   if (has("twist") || has("landmarks")) {
     throw std::invalid_argument(
-        "--sensors: the simulator has the thesis's sensors only (odometry, gyro, tracker)");
+        "--sensors: the simulator has the thesis's sensors only (odometry, gyro, tracker, stereo, "
+        "images)");
   }
   config.simulate_odometry = has("odometry");
   config.simulate_gyro = has("gyro");
   config.simulate_tracker = has("tracker");
+  config.simulate_stereo = has("stereo") || has("images");
+  config.simulate_images = has("images");
   config.wheels = parseWheelMode(o.wheels);
   config.noise = parseNoiseLevel(o.noise);
   config.seed = o.seed;
@@ -250,7 +254,8 @@ void printCounters(const EstimateResult& result, const std::string& out) {
   for (std::size_t k = 0; k < kAbsoluteSensorCount; ++k) {
     const auto sensor = static_cast<AbsoluteSensor>(k);
     const MeasurementCounters& t = c.of(sensor);
-    if (t.applied + t.gated + t.outside_calibration + t.unknown_landmark + t.initialisation +
+    if (t.applied + t.gated + t.outside_calibration + t.unknown_landmark + t.ambiguous +
+            t.initialisation +
             t.too_old + t.future + t.skipped_rate + t.rejected_non_finite + t.rejected_range +
             t.step_full + t.queue_full + t.degenerate + t.pending ==
         0) {
@@ -263,11 +268,17 @@ void printCounters(const EstimateResult& result, const std::string& out) {
       std::cerr << t.downweighted << " of them downweighted, " << t.gated << " gated, "
                 << t.unknown_landmark << " not on the map, " << t.initialisation
                 << " for the initial pose, ";
+      if (sensor == AbsoluteSensor::kStereo) {
+        std::cerr << t.ambiguous << " ambiguous, ";
+      }
     }
     std::cerr << t.too_old << " too old, " << t.future << " future, " << t.skipped_rate
               << " skipped (rate), " << t.rejected_non_finite << " rejected (non-finite), ";
     if (sensor == AbsoluteSensor::kLandmarks) {
       std::cerr << t.rejected_range << " rejected (range <= 0), ";
+    }
+    if (sensor == AbsoluteSensor::kStereo) {
+      std::cerr << t.rejected_range << " rejected (disparity or range), ";
     }
     if (t.step_full + t.queue_full > 0) {
       std::cerr << t.step_full << " dropped (step full), " << t.queue_full
@@ -294,12 +305,6 @@ int runEstimate(const EstimateCliOptions& o) {
           return list;
         }() + ")");
       }
-    }
-    if (o.landmarks != "map") {
-      throw std::invalid_argument(
-          "--landmarks " + o.landmarks +
-          ": only 'map' (landmarks on the known map, landmarks.csv) is built; 'augmented' "
-          "(landmarks as filter states) comes with the stereo camera");
     }
     const bool twist_run = run.odometry == "twist";
     const char* increments = twist_run ? "twist" : "odometry";
@@ -340,7 +345,27 @@ int runEstimate(const EstimateCliOptions& o) {
     options.fusion.use_gyro = contains(sensors, "gyro");
     options.fusion.use_tracker = contains(sensors, "tracker");
     options.fusion.landmarks.use = contains(sensors, "landmarks");
-    options.initial_pose_from_landmarks = options.fusion.landmarks.use && !pose_given;
+    StereoSettings& stereo = options.fusion.stereo;
+    stereo.use = contains(sensors, "stereo");
+    if (stereo.use && config.stereo_section["landmarks"].IsNull() && o.landmarks.empty() &&
+        (options.fusion.use_tracker || options.fusion.landmarks.use)) {
+      stereo.filter = StereoLandmarkFilter::kMap;  // the augmented filter takes no other sensor
+    }
+    if (!o.landmarks.empty()) {
+      stereo.filter = parseStereoLandmarkFilter(o.landmarks);
+      if (!stereo.use) {
+        throw std::invalid_argument("--landmarks " + o.landmarks +
+                                    " chooses the filter of the stereo landmarks, and the "
+                                    "sensors used have no stereo camera");
+      }
+    }
+    options.initial_pose_from_landmarks =
+        (options.fusion.landmarks.use || (stereo.use && stereo.initialise_from_landmarks)) &&
+        !pose_given;
+    if (stereo.use) {
+      stereo.camera = run.stereo_camera.value_or(StereoCamera{});
+      io::applyStereoSection(config, stereo.camera);
+    }
     if (twist_run) {
       // run.yaml's figures (the recording's), then the config's keys over them.
       TwistParameters twist = run.twist.value_or(TwistParameters{});
@@ -393,6 +418,19 @@ int runEstimate(const EstimateCliOptions& o) {
                             });
       }
     }
+    if (stereo.use) {
+      stereo.map = LandmarkMap(io::readLandmarkMap((dir / "landmarks.csv").string()));
+      const std::string path = (dir / "stereo.csv").string();
+      samples.stereo = io::readStereoReadings(path, &lines);
+      if (o.strict) {
+        rejectNonFiniteRows(path, samples.stereo, lines,
+                            {"t", "frame", "landmark_id", "u_left", "v_left", "u_right", "v_right"},
+                            [](const StereoReading& r) {
+                              return std::vector{r.t_s, 0.0, 0.0, r.pixels.u_left, r.pixels.v_left,
+                                                 r.pixels.u_right, r.pixels.v_right};
+                            });
+      }
+    }
     if (options.fusion.use_gyro) {
       const std::string path = (dir / "gyro.csv").string();
       samples.gyro = io::readGyro(path, &lines);
@@ -416,6 +454,11 @@ int runEstimate(const EstimateCliOptions& o) {
     }
     const EstimateResult result = estimateRun(platform, samples, std::move(calibration), options);
     if (result.rows.empty()) {
+      if (options.initial_pose_from_landmarks && stereo.use) {
+        return fail(o.run_dir + ": the initial pose was never found: no stereo frame saw " +
+                    std::to_string(stereo.init_min_landmarks) +
+                    " identified landmarks of the map (give --initial-pose X,Y,PSI)");
+      }
       if (options.initial_pose_from_landmarks) {
         return fail(o.run_dir + ": the initial pose was never found: no " +
                     std::to_string(options.fusion.landmarks.init_min_landmarks) +

@@ -31,7 +31,8 @@ struct EstimateCliOptions {
   std::string initial_pose;
   std::optional<double> tracker_rate;
   bool no_delay_compensation = false;
-  std::string landmarks = "map";  ///< map (known map) | augmented (not built yet)
+  /// map (the known-map update) | augmented (the augmented EKF); empty: the config's, else map
+  std::string landmarks;
   bool strict = false;
   std::string format = "csv";
   std::string out;

@@ -6,6 +6,11 @@
 
 #include "omniloc/commands.hpp"
 
+namespace omniloc::cli {
+/// `extract RUN_DIR` (apps/omniloc/extract.cpp); sets `status` when it runs.
+void addExtract(CLI::App& app, int& status);
+}  // namespace omniloc::cli
+
 namespace {
 
 using namespace omniloc::cli;
@@ -57,9 +62,9 @@ void addEstimate(CLI::App& app, EstimateCliOptions& o) {
   cmd->add_flag("--no-delay-compensation", o.no_delay_compensation,
                 "use tracker fixes as if measured on arrival (as the thesis did)");
   cmd->add_option("--landmarks", o.landmarks,
-                  "map: landmarks on the known map (landmarks.csv); augmented (landmarks as "
-                  "filter states) is not built yet")
-      ->capture_default_str();
+                  "which filter takes the stereo landmarks: augmented (the thesis's augmented "
+                  "EKF, 5.9; the default) or map (the known-map update; the default with a "
+                  "tracker)");
   cmd->add_flag("--strict", o.strict, "treat a non-finite reading as an error");
   cmd->add_option("--format", o.format, "csv | tum")->capture_default_str();
   cmd->add_option("--out", o.out, "estimate file to write")->required();
@@ -169,6 +174,7 @@ int main(int argc, char** argv) {
   addExport(app, export_tum);
   addCalibrate(app, calibrate);
   addImport(app, import_options);
+  addExtract(app, g_status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

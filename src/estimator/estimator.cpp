@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "omniloc/camera/stereo_pose.hpp"
 #include "omniloc/filters/chi_square.hpp"
 #include "omniloc/filters/dead_reckoning_filter.hpp"
 #include "omniloc/filters/small_ldlt.hpp"
@@ -16,8 +17,11 @@ namespace {
 AbsoluteFilterConfig absoluteConfig(const FusionSettings& settings,
                                     const std::optional<TrackerCalibration>& calibration) {
   AbsoluteFilterConfig config = settings.absolute;
-  // Without absolute fixes the filter is the thesis's dead reckoning (3.8): no a_max term.
-  config.acceleration_noise = config.acceleration_noise && settings.use_tracker;
+  // Without absolute fixes the filter is the thesis's dead reckoning (3.8): no a_max term. The
+  // stereo camera's frames, like the tracker's fixes, correct the pose at instants between
+  // which the constant-velocity assumption holds only to a_max (4.16-4.17).
+  config.acceleration_noise =
+      config.acceleration_noise && (settings.use_tracker || settings.stereo.use);
   // With a zero residual the state is inert (each fix scales it by its std, 0).
   config.bias_state = settings.use_tracker && calibration && settings.tracker_residual_correlated;
   config.bias_length_m = settings.tracker_residual_length_m;
@@ -31,6 +35,19 @@ PoseEstimate initialState(const std::optional<PoseEstimate>& initial) {
 /// Below this every wheel rolled less than a micrometre: the platform is standing.
 constexpr double kStandstillDistance = 1e-6;
 
+AbsoluteOutcome outcomeOf(const AugmentedUpdate& update) {
+  switch (update.outcome) {
+    case MeasurementOutcome::kApplied:
+      return AbsoluteOutcome::kApplied;
+    case MeasurementOutcome::kDownweighted:
+      return AbsoluteOutcome::kDownweighted;
+    case MeasurementOutcome::kGated:
+      return AbsoluteOutcome::kGated;
+    default:
+      return AbsoluteOutcome::kDegenerate;
+  }
+}
+
 bool standing(const OdometryIncrement& step) {
   return step.increment.vector().cwiseAbs().maxCoeff() < kStandstillDistance;
 }
@@ -43,6 +60,8 @@ const char* toString(AbsoluteSensor sensor) {
       return "tracker";
     case AbsoluteSensor::kLandmarks:
       return "landmarks";
+    case AbsoluteSensor::kStereo:
+      return "stereo";
   }
   return "?";
 }
@@ -81,9 +100,30 @@ Estimator::Estimator(const IncrementSource& source, const FusionSettings& settin
   if (settings.landmarks.use) {
     validate(settings.landmarks.sensor);
   }
-  if (!initial && !settings.landmarks.use) {
+  if (settings.stereo.use && settings.stereo.filter == StereoLandmarkFilter::kAugmented) {
+    if (settings.use_tracker || settings.landmarks.use) {
+      throw std::invalid_argument(
+          "estimator: the augmented stereo filter takes odometry, gyro and stereo only (use the "
+          "map filter with a tracker or range-bearing landmarks)");
+    }
+    AugmentedFilterConfig config;
+    config.max_landmarks = static_cast<std::size_t>(settings.stereo.max_landmarks);
+    config.gate_probability = settings.stereo.camera.gate_probability;
+    config.huber_k = settings.stereo.camera.huber_k;
+    config.max_acceleration = settings.absolute.max_acceleration;
+    config.acceleration_noise = settings.absolute.acceleration_noise;
+    augmented_.emplace(config);
+  }
+  if (settings.stereo.use) {
+    validate(settings.stereo.camera);
+    stereo_gate_nis_ = chiSquareQuantile(2, settings.stereo.camera.gate_probability);
+    stereo_association_nis_ = chiSquareQuantile(2, settings.stereo.association_gate_probability);
+  }
+  const bool stereo_initialises = settings.stereo.use && settings.stereo.initialise_from_landmarks;
+  if (!initial && !settings.landmarks.use && !stereo_initialises) {
     throw std::invalid_argument(
-        "estimator: without an initial pose, landmarks must be in use to find it");
+        "estimator: without an initial pose, landmarks or the stereo camera must be in use to "
+        "find it");
   }
   // The configured drift's error, until (and unless) a standstill measures the drift. Without a
   // gyro, a twist source's angular scale error takes that state (twistIncrement's Jacobian).
@@ -102,6 +142,22 @@ void Estimator::noteTime(double t_s) {
 void Estimator::start(double t_s) {
   filter_.setInitialTime(t_s);
   standstill_end_t_ = t_s;
+  if (augmented_ && initialised_) {
+    augmented_->initialise(t_s, filter_.pose(), filter_.covariance());
+    recordAugmentedOutput();
+  }
+}
+
+PoseEstimate Estimator::recentStep(std::size_t age) const {
+  if (!augmented_ || age >= kAugmentedOutputs || age > filter_.stepCount()) {
+    return filter_.recent(age);
+  }
+  return augmented_outputs_[(filter_.stepCount() - age) % kAugmentedOutputs];
+}
+
+void Estimator::recordAugmentedOutput() {
+  augmented_outputs_[filter_.stepCount() % kAugmentedOutputs] =
+      PoseEstimate{filter_.time(), augmented_->pose(), augmented_->poseCovariance()};
 }
 
 bool Estimator::acceptIncrementSample(SampleCounters& c, double t_motion_s, double t_stamp_s) {
@@ -137,6 +193,7 @@ SampleOutcome Estimator::addOdometry(const OdometrySample& sample) {
   interval.step =
       wheels->model.increment(wheels->reference, sample, wheels->directions, wheels->distances);
   interval.wheels_fighting = wheelsFighting(*wheels, interval.step);
+  interval.misalignment_rad = wheels->admissibility.misalignmentRad(wheels->directions.latest());
   wheels->reference = sample;
   enqueue(interval);
   return SampleOutcome::kPropagated;
@@ -260,6 +317,13 @@ bool Estimator::wheelsFighting(const WheelSource& wheels, const OdometryIncremen
 
 void Estimator::processInterval(const PendingInterval& interval) {
   OdometryIncrement step = interval.step;
+  if (interval.wheels_fighting) {
+    // Misaligned wheels slip against each other and the floor settles the fight: the way the
+    // platform went is uncertain by about the misalignment, over the distance it rolled.
+    const double k = settings_.fighting_slip_factor * interval.misalignment_rad *
+                     step.increment.vector().head<2>().norm();
+    step.covariance.topLeftCorner<2, 2>() += Eigen::Matrix2d::Identity() * k * k;
+  }
   updateStandstill(step, interval.t1_s);
   if (settings_.use_gyro) {
     // The angle at the interval's start is the last one's end, unless that went without gyro.
@@ -289,6 +353,10 @@ void Estimator::processInterval(const PendingInterval& interval) {
     }
   }
   filter_.predict(interval.t1_s, step);
+  if (augmented_ && initialised_) {
+    augmented_->predict(interval.t1_s, step);
+    recordAugmentedOutput();
+  }
   applyPendingMeasurements();
 }
 
@@ -312,6 +380,9 @@ AbsoluteOutcome Estimator::count(AbsoluteSensor sensor, AbsoluteOutcome outcome)
       break;
     case AbsoluteOutcome::kUnknownLandmark:
       ++c.unknown_landmark;
+      break;
+    case AbsoluteOutcome::kAmbiguous:
+      ++c.ambiguous;
       break;
     case AbsoluteOutcome::kInitialisation:
       ++c.initialisation;
@@ -434,6 +505,306 @@ AbsoluteOutcome Estimator::addLandmark(const LandmarkObservation& sighting) {
     return count(kSensor, holdForInitialisation(m));
   }
   return submit(m);
+}
+
+std::size_t Estimator::addStereoFrame(const StereoReading* readings, std::size_t count) {
+  constexpr AbsoluteSensor kSensor = AbsoluteSensor::kStereo;
+  const StereoSettings& stereo = settings_.stereo;
+  if (!stereo.use) {
+    for (std::size_t i = 0; i < count; ++i) {
+      this->count(kSensor, AbsoluteOutcome::kIgnored);
+    }
+    return 0;
+  }
+  if (!last_queued_t_) {
+    for (std::size_t i = 0; i < count; ++i) {
+      this->count(kSensor, AbsoluteOutcome::kTooOld);  // nothing to update yet
+    }
+    return 0;
+  }
+  if (stereo.initialise_from_landmarks && !stereo_initialisation_done_) {
+    const StereoStart start = initialiseFromStereo(readings, count);
+    stereo_initialisation_done_ = start != StereoStart::kNotYet;
+    if (start == StereoStart::kRestarted || !initialised_) {
+      // The frame that gave P0 is not applied again; one that gave nothing waits for the next.
+      for (std::size_t i = 0; i < count; ++i) {
+        this->count(kSensor, AbsoluteOutcome::kInitialisation);
+      }
+      return 0;
+    }
+  }
+  if (augmented_) {
+    return augmentedStereoFrame(readings, count);
+  }
+  std::size_t used = 0;
+  std::array<std::int64_t, 64> seen{};  // the landmarks this frame has read, once each
+  std::size_t seen_count = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::variant<StereoMeasurement, AbsoluteOutcome> made = stereoMeasurement(readings[i]);
+    if (const auto* outcome = std::get_if<AbsoluteOutcome>(&made)) {
+      this->count(kSensor, *outcome);
+      continue;
+    }
+    const Measurement& m = std::get<StereoMeasurement>(made).measurement;
+    const std::int64_t id = std::get<StereoMeasurement>(made).landmark_id;
+    if (std::find(seen.begin(), seen.begin() + seen_count, id) != seen.begin() + seen_count) {
+      this->count(kSensor, AbsoluteOutcome::kAmbiguous);  // one landmark read twice
+      continue;
+    }
+    if (seen_count < seen.size()) {
+      seen[seen_count++] = id;
+    }
+    const AbsoluteOutcome outcome = submit(m);
+    used += outcome == AbsoluteOutcome::kApplied || outcome == AbsoluteOutcome::kDownweighted ||
+                    outcome == AbsoluteOutcome::kPending
+                ? 1
+                : 0;
+  }
+  return used;
+}
+
+std::variant<Estimator::StereoMeasurement, AbsoluteOutcome> Estimator::stereoMeasurement(
+    const StereoReading& reading) const {
+  const StereoSettings& stereo = settings_.stereo;
+  const StereoPixels& px = reading.pixels;
+  if (!std::isfinite(reading.t_s) || !std::isfinite(px.u_left) || !std::isfinite(px.u_right) ||
+      !std::isfinite(px.v_left) || !std::isfinite(px.v_right)) {
+    return AbsoluteOutcome::kRejectedNonFinite;
+  }
+  const std::optional<TriangulatedPoint> point = triangulate(stereo.camera, px);
+  if (!point) {
+    return AbsoluteOutcome::kRejectedRange;  // too far, or behind the camera
+  }
+  const double t_exposure = reading.t_s - stereo.camera.delay_s;
+  std::int64_t id = reading.landmark_id;
+  if (id < 0) {
+    const std::optional<PoseEstimate> at = filter_.estimateAt(std::min(t_exposure, time()));
+    if (!at) {
+      return AbsoluteOutcome::kTooOld;
+    }
+    const std::variant<std::int64_t, AbsoluteOutcome> associated = associateStereo(*point, *at);
+    if (const auto* outcome = std::get_if<AbsoluteOutcome>(&associated)) {
+      return *outcome;
+    }
+    id = std::get<std::int64_t>(associated);
+  }
+  const std::optional<Eigen::Vector2d> p_landmark = stereo.map.find(id);
+  if (!p_landmark) {
+    return AbsoluteOutcome::kUnknownLandmark;
+  }
+  Measurement m;
+  m.t_s = t_exposure;
+  m.kind = MeasurementKind::kPointInSensor;
+  m.sensor = static_cast<std::uint8_t>(AbsoluteSensor::kStereo);
+  m.z = point->p_camera;
+  // The map's error is isotropic, so it is the same in the camera frame.
+  m.R = point->C_camera + Eigen::Matrix2d::Identity() * stereo.map_std_m * stereo.map_std_m;
+  m.T_platform_sensor = stereo.camera.T_platform_camera;
+  m.p_target_world = *p_landmark;
+  m.gate_nis = stereo_gate_nis_;
+  m.huber_nis = 2.0 * stereo.camera.huber_k * stereo.camera.huber_k;
+  return StereoMeasurement{m, id};
+}
+
+std::variant<std::int64_t, AbsoluteOutcome> Estimator::associateStereo(
+    const TriangulatedPoint& point, const PoseEstimate& at) const {
+  const StereoSettings& stereo = settings_.stereo;
+  const Eigen::Matrix2d R =
+      point.C_camera + Eigen::Matrix2d::Identity() * stereo.map_std_m * stereo.map_std_m;
+  double best = std::numeric_limits<double>::infinity();
+  double second = best;
+  std::int64_t best_id = -1;
+  for (const Landmark& landmark : stereo.map.landmarks()) {
+    Eigen::Matrix<double, 2, 3> H;
+    const Eigen::Vector2d h = predictPointInSensor(
+        at.T_world_platform, stereo.camera.T_platform_camera, landmark.p_world, &H);
+    const SmallLdlt<2> S(H * at.covariance * H.transpose() + R);
+    if (!S.positive()) {
+      continue;
+    }
+    const Eigen::Vector2d nu = point.p_camera - h;
+    const double d2 = nu.dot(S.solve(Eigen::Matrix<double, 2, 1>(nu)));
+    if (d2 < best) {
+      second = best;
+      best = d2;
+      best_id = landmark.id;
+    } else if (d2 < second) {
+      second = d2;
+    }
+  }
+  if (!(best <= stereo_association_nis_)) {
+    return AbsoluteOutcome::kUnknownLandmark;  // near no mapped landmark
+  }
+  if (second <= stereo_association_nis_) {
+    return AbsoluteOutcome::kAmbiguous;
+  }
+  return best_id;
+}
+
+Estimator::StereoStart Estimator::initialiseFromStereo(const StereoReading* readings,
+                                                       std::size_t count) {
+  const StereoSettings& stereo = settings_.stereo;
+  StereoPoseOptions options;
+  options.map_std_m = stereo.map_std_m;
+  const StereoPose solved =
+      poseFromStereoFrame(stereo.camera, stereo.map, readings, count, options);
+  if (!solved.ok() || solved.landmarks_used < stereo.init_min_landmarks) {
+    return StereoStart::kNotYet;  // wait for a frame that sees enough of the map
+  }
+  const double t_exposure = readings[0].t_s - stereo.camera.delay_s;
+  const std::optional<PoseEstimate> then = filter_.estimateAt(std::min(t_exposure, time()));
+  if (!then) {
+    return StereoStart::kNotYet;
+  }
+  if (initialised_) {
+    // A given start that the landmarks agree with is kept (3 dof, 99.9 %).
+    Eigen::Vector3d nu = solved.T_world_platform.vector() - then->T_world_platform.vector();
+    nu.z() = wrapAngle(nu.z());
+    const SmallLdlt<3> S(then->covariance + solved.covariance);
+    if (S.positive() &&
+        nu.dot(S.solve(Eigen::Matrix<double, 3, 1>(nu))) <= chiSquareQuantile(3, 0.999)) {
+      return StereoStart::kKept;
+    }
+  }
+  // The landmarks' pose at the exposure, carried to the newest step by the dead reckoning since.
+  const PoseEstimate now = filter_.recent(0);
+  const Pose2 motion = then->T_world_platform.between(now.T_world_platform);
+  const Pose2 T_now = solved.T_world_platform * motion;
+  const Eigen::Vector2d lever = solved.T_world_platform.rotation() * motion.translation();
+  Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
+  J(0, 2) = -lever.y();
+  J(1, 2) = lever.x();
+  Eigen::Matrix3d G = Eigen::Matrix3d::Identity();
+  G.topLeftCorner<2, 2>() = T_now.rotation().matrix();
+  const Eigen::Matrix3d relative =
+      filter_.relativeCovariance(then->t_s).value_or(Eigen::Matrix3d::Zero());
+  Eigen::Matrix3d P = J * solved.covariance * J.transpose() + G * relative * G.transpose();
+  P = 0.5 * (P + P.transpose()).eval();
+  filter_.rebase(T_now * now.T_world_platform.inverse(), P);
+  initialised_ = true;
+  measurement_count_ = 0;  // none queued in the old frame applies to the new one
+  if (augmented_) {
+    augmented_->initialise(time(), T_now, P);
+    recordAugmentedOutput();
+  }
+  return StereoStart::kRestarted;
+}
+
+std::size_t Estimator::augmentedStereoFrame(const StereoReading* readings, std::size_t count) {
+  constexpr AbsoluteSensor kSensor = AbsoluteSensor::kStereo;
+  const StereoSettings& stereo = settings_.stereo;
+  AugmentedFilter& filter = *augmented_;
+  // The frame's time is its exposure; the increments after it stay pending (fixed lag).
+  filter.flushTo(readings[0].t_s - stereo.camera.delay_s);
+  const auto frame = static_cast<std::uint64_t>(++stereo_frames_);
+  filter.setFrameIndex(frame);
+  std::size_t used = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const StereoReading& reading = readings[i];
+    const StereoPixels& px = reading.pixels;
+    if (!std::isfinite(reading.t_s) || !std::isfinite(px.u_left) || !std::isfinite(px.u_right) ||
+        !std::isfinite(px.v_left) || !std::isfinite(px.v_right)) {
+      this->count(kSensor, AbsoluteOutcome::kRejectedNonFinite);
+      continue;
+    }
+    const std::optional<TriangulatedPoint> point = triangulate(stereo.camera, px);
+    if (!point) {
+      this->count(kSensor, AbsoluteOutcome::kRejectedRange);
+      continue;
+    }
+    const PlatformPoint p = toPlatform(stereo.camera, *point);
+    std::int64_t id = reading.landmark_id;
+    if (id < 0) {
+      std::variant<std::int64_t, AbsoluteOutcome> tracked = associateTracked(p);
+      if (std::holds_alternative<std::int64_t>(tracked) && std::get<std::int64_t>(tracked) < 0 &&
+          !stereo.map.empty()) {
+        // Not a tracked landmark: perhaps one of the map's, seen from the filter's pose then.
+        const PoseEstimate at{filter.stateTime(), filter.flushedPose(),
+                              filter.covariance().topLeftCorner<3, 3>()};
+        tracked = associateStereo(*point, at);
+        if (const auto* outcome = std::get_if<AbsoluteOutcome>(&tracked);
+            outcome != nullptr && *outcome == AbsoluteOutcome::kUnknownLandmark) {
+          tracked = std::int64_t{-1};  // near none of the map's: a new, unmapped landmark
+        }
+      }
+      if (const auto* outcome = std::get_if<AbsoluteOutcome>(&tracked)) {
+        this->count(kSensor, *outcome);
+        continue;
+      }
+      id = std::get<std::int64_t>(tracked);
+    }
+    if (id > std::numeric_limits<int>::max()) {
+      this->count(kSensor, AbsoluteOutcome::kUnknownLandmark);
+      continue;
+    }
+    const int landmark = id >= 0 ? static_cast<int>(id) : next_unmapped_id_;
+    if (const std::optional<std::size_t> slot = filter.findLandmark(landmark)) {
+      if (filter.landmark(*slot).last_seen_frame == frame) {
+        this->count(kSensor, AbsoluteOutcome::kAmbiguous);  // one landmark read twice
+        continue;
+      }
+      const AbsoluteOutcome outcome =
+          outcomeOf(filter.updateLandmark(*slot, p.p_platform, p.C_platform));
+      this->count(kSensor, outcome);
+      used += outcome == AbsoluteOutcome::kApplied || outcome == AbsoluteOutcome::kDownweighted;
+    } else if (const std::optional<Eigen::Vector2d> p_world =
+                   stereo.augmented_map_entry && id >= 0 ? stereo.map.find(id) : std::nullopt) {
+      // A mapped landmark enters from the map, and its reading corrects the pose against it.
+      const Eigen::Matrix2d C_map =
+          Eigen::Matrix2d::Identity() * stereo.map_std_m * stereo.map_std_m;
+      const std::optional<std::size_t> entered =
+          filter.addMappedLandmark(landmark, *p_world, C_map);
+      if (!entered) {
+        this->count(kSensor, AbsoluteOutcome::kStepFull);
+        continue;
+      }
+      ++counters_.of(kSensor).entered;
+      const AugmentedUpdate update = filter.updateLandmark(*entered, p.p_platform, p.C_platform);
+      if (update.outcome == MeasurementOutcome::kGated ||
+          update.outcome == MeasurementOutcome::kDegenerate) {
+        filter.removeLandmark(*entered);  // a reading the map disagrees with is not tracked
+      }
+      this->count(kSensor, outcomeOf(update));
+      used += update.outcome == MeasurementOutcome::kApplied ||
+              update.outcome == MeasurementOutcome::kDownweighted;
+    } else if (filter.addLandmark(landmark, p.p_platform, p.C_platform)) {
+      ++counters_.of(kSensor).entered;
+      next_unmapped_id_ += id < 0 ? 1 : 0;
+    } else {
+      this->count(kSensor, AbsoluteOutcome::kStepFull);  // the state holds no more landmarks
+    }
+  }
+  filter.removeStale(frame, static_cast<std::uint64_t>(stereo.max_missed_frames));
+  recordAugmentedOutput();
+  return used;
+}
+
+std::variant<std::int64_t, AbsoluteOutcome> Estimator::associateTracked(
+    const PlatformPoint& point) const {
+  const AugmentedFilter& filter = *augmented_;
+  double best = std::numeric_limits<double>::infinity();
+  double second = best;
+  std::int64_t best_id = -1;
+  for (std::size_t slot = 0; slot < filter.landmarkCount(); ++slot) {
+    const AugmentedLandmark l = filter.landmark(slot);
+    const SmallLdlt<2> S(l.C_platform + point.C_platform);
+    if (!S.positive()) {
+      continue;
+    }
+    const Eigen::Vector2d nu = point.p_platform - l.p_platform;
+    const double d2 = nu.dot(S.solve(Eigen::Matrix<double, 2, 1>(nu)));
+    if (d2 < best) {
+      second = best;
+      best = d2;
+      best_id = l.id;
+    } else if (d2 < second) {
+      second = d2;
+    }
+  }
+  if (second <= stereo_association_nis_) {
+    return AbsoluteOutcome::kAmbiguous;
+  }
+  return best <= stereo_association_nis_ ? best_id : std::int64_t{-1};  // -1: a new landmark
 }
 
 AbsoluteOutcome Estimator::submit(const Measurement& m) {

@@ -41,34 +41,6 @@ double nees(const Pose2& T_world_true, const EstimateRow& estimate) {
   return e.dot(llt.solve(e));
 }
 
-bool interpolatePose(const std::vector<TimedPose>& truth, double t_s, Pose2& out,
-                     double max_gap_s) {
-  if (truth.empty() || t_s < truth.front().t_s - 1e-9 || t_s > truth.back().t_s + 1e-9) {
-    return false;
-  }
-  const auto it = std::lower_bound(truth.begin(), truth.end(), t_s,
-                                   [](const TimedPose& p, double t) { return p.t_s < t; });
-  if (it == truth.end()) {
-    out = truth.back().T_world_platform;
-    return true;
-  }
-  if (it == truth.begin() || std::abs(it->t_s - t_s) < 1e-12) {
-    out = it->T_world_platform;
-    return true;
-  }
-  const TimedPose& a = *(it - 1);
-  const TimedPose& b = *it;
-  if (b.t_s - a.t_s > max_gap_s) {
-    return false;  // across a gap in the truth: nothing to compare with
-  }
-  const double f = (t_s - a.t_s) / (b.t_s - a.t_s);
-  const Pose2& pa = a.T_world_platform;
-  const Pose2& pb = b.T_world_platform;
-  out = Pose2(pa.translation() + f * (pb.translation() - pa.translation()),
-              Rotation2(pa.heading() + f * angleDifference(pb.heading(), pa.heading())));
-  return true;
-}
-
 double typicalTruthGap(const std::vector<TimedPose>& truth) {
   if (truth.size() < 2) {
     return std::numeric_limits<double>::infinity();

@@ -48,7 +48,7 @@ EstimateResult estimateWith(const SimulatedRunFiles& files, bool gyro, bool trac
     options.fusion.tracker_min_interval_s = 1.0 / tracker_rate_hz;
   }
   const TrackerSurveyCalibration& cal = *files.tracker_calibration;
-  const RunSamples samples{files.run.odometry, files.gyro, files.tracker, {}, {}};
+  const RunSamples samples{files.run.odometry, files.gyro, files.tracker, {}, {}, {}};
   return estimateRun(files.info.platform, samples, tableFromSurvey(cal), options);
 }
 

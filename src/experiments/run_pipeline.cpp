@@ -3,9 +3,17 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <sstream>
+
+#include "omniloc/io/landmark_files.hpp"
+#include "omniloc/io/camera_pattern_file.hpp"
+#include "omniloc/io/stereo_files.hpp"
+#include "omniloc/sim/camera_pattern.hpp"
+#include "omniloc/sim/stereo_renderer.hpp"
+#include "omniloc/vision/image_files.hpp"
 
 namespace omniloc {
 
@@ -18,10 +26,10 @@ std::vector<std::string> parseSensorList(const std::string& text, const char* op
       continue;
     }
     if (item != "odometry" && item != "gyro" && item != "tracker" && item != "twist" &&
-        item != "landmarks") {
-      throw std::invalid_argument(
-          std::string(option) + ": sensor '" + item +
-          "' is not supported (supported: odometry, gyro, tracker, twist, landmarks)");
+            item != "landmarks" && item != "stereo" && item != "images") {
+      throw std::invalid_argument(std::string(option) + ": sensor '" + item +
+                                  "' is not supported (supported: odometry, gyro, tracker, "
+                                  "twist, landmarks, stereo, images)");
     }
     if (std::find(sensors.begin(), sensors.end(), item) == sensors.end()) {
       sensors.push_back(item);
@@ -33,6 +41,8 @@ std::vector<std::string> parseSensorList(const std::string& text, const char* op
 namespace {
 
 constexpr double kDriftStandstill_s = 20.0;
+/// The camera's calibration session: the pattern held still for 100 frames (50 s at 2 Hz).
+constexpr int kCameraPatternFrames = 100;
 
 io::SurveyFile surveyFile(const TrackerSurvey& survey) {
   io::SurveyFile file;
@@ -106,6 +116,19 @@ SimulatedRunFiles simulateScenario(const ScenarioSpec& spec, const SimulatorConf
     files.gyro = simulateGyro(placed, files.run.groundtruth);
     files.info.sensors.push_back("gyro");
   }
+  if (placed.simulate_stereo) {
+    files.stereo = simulateStereo(placed.stereo, placed.stereo_scene, files.run.groundtruth,
+                                  placed.seed, placed.noise != NoiseLevel::kNone);
+    files.info.sensors.push_back("stereo");
+    const double pattern_noise =
+        placed.noise == NoiseLevel::kNone ? 0.0 : placed.stereo.pixel_noise_std_px;
+    files.camera_pattern = simulateCameraPattern(placed.stereo.camera, defaultCameraPattern(),
+                                                 kCameraPatternFrames, pattern_noise, placed.seed);
+    files.info.stereo_camera = runCamera(placed.stereo, *files.camera_pattern);
+    if (placed.simulate_images) {
+      files.info.sensors.push_back("images");
+    }
+  }
   if (placed.simulate_tracker) {
     files.tracker = simulateTracker(placed, files.run.groundtruth);
     files.survey = surveyFile(simulateTrackerSurvey(placed));
@@ -127,9 +150,57 @@ SimulatedRunFiles simulateScenario(const ScenarioSpec& spec, const SimulatorConf
     extra["mounts"]["tracker"] = std::vector<double>{0.0, 0.0};
     extra["mounts"]["tracker"].SetStyle(YAML::EmitterStyle::Flow);
   }
+  if (placed.simulate_stereo) {
+    extra["rates"]["stereo"] = placed.stereo.frame_rate_hz;
+  }
   extra["truth"] = io::simulatorConfigToYaml(placed);
   files.info.extra = extra;
+  files.config = placed;
   return files;
+}
+
+namespace {
+
+/// images/left_NNNNNN.png and right_ (the frame's index), and stereo_frames.csv.
+void writeStereoImages(const std::string& run_dir, const SimulatedRunFiles& files) {
+  const std::filesystem::path dir(run_dir);
+  std::filesystem::create_directories(dir / "images");
+  const SimulatorConfig& config = files.config;
+  std::vector<io::StereoFrameFiles> frames;
+  for (const StereoFrameTruth& frame : files.stereo->frames) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06lld.png", static_cast<long long>(frame.frame));
+    io::StereoFrameFiles entry{frame.t_arrival_s, frame.frame, std::string("images/left_") + name,
+                               std::string("images/right_") + name};
+    for (const StereoSide side : {StereoSide::kLeft, StereoSide::kRight}) {
+      const GreyImage image =
+          renderStereoView(files.stereo->true_scene, config.stereo.camera, frame.T_world_platform,
+                           side, config.stereo.effects, config.seed, frame.frame);
+      const std::string& file = side == StereoSide::kLeft ? entry.left_file : entry.right_file;
+      vision::writeGreyImage((dir / file).string(), image);
+    }
+    frames.push_back(entry);
+  }
+  io::writeStereoFrames((dir / "stereo_frames.csv").string(), frames);
+}
+
+}  // namespace
+
+StereoCamera runCamera(const StereoTruth& truth, const CameraPatternRecording& pattern) {
+  StereoCamera camera;
+  camera.intrinsics = truth.camera.intrinsics;
+  camera.T_platform_camera = truth.camera.T_platform_camera;
+  camera.height_m = truth.camera.height_m;
+  camera.delay_s = truth.camera.delay_s;
+  const CameraCalibration fit = calibrateCamera({pattern}, camera.intrinsics);
+  camera.left_correction = fit.left.correction;
+  camera.right_correction = fit.right.correction;
+  // A noiseless pattern measures no noise; the floor keeps the triangulation's covariance
+  // positive definite.
+  constexpr double kMinPixelVariance = 1e-4;  // (0.01 px)^2
+  camera.pixel_variance_left_px2 = std::max(fit.left.pixel_variance_px2, kMinPixelVariance);
+  camera.pixel_variance_right_px2 = std::max(fit.right.pixel_variance_px2, kMinPixelVariance);
+  return camera;
 }
 
 void writeRunDirectory(const std::string& run_dir, const SimulatedRunFiles& files) {
@@ -155,6 +226,17 @@ void writeRunDirectory(const std::string& run_dir, const SimulatedRunFiles& file
   }
   if (files.survey) {
     io::writeSurvey((dir / "survey.csv").string(), *files.survey);
+  }
+  if (files.stereo) {
+    io::writeLandmarkMap((dir / "landmarks.csv").string(), files.stereo->surveyed_map);
+    io::writeStereoReadings((dir / "stereo.csv").string(), files.stereo->readings);
+    io::writeStereoReadings((dir / "stereo_truth.csv").string(), files.stereo->truth);
+    if (files.camera_pattern) {
+      io::writeCameraPattern((dir / io::kCameraPatternFile).string(), *files.camera_pattern);
+    }
+    if (has("images")) {
+      writeStereoImages(run_dir, files);
+    }
   }
   io::writeRunInfo(run_dir, files.info);
 }
@@ -202,6 +284,9 @@ void emitRows(const Estimator& estimator, std::uint64_t& emitted, std::vector<Es
     rows.push_back({first.t_s, first.T_world_platform, first.covariance});
   }
   const std::uint64_t steps = estimator.stepCount();
+  if (steps < emitted) {
+    emitted = steps;  // the filter restarted (rebased) at its newest step, already written
+  }
   for (std::uint64_t k = emitted + 1; k <= steps; ++k) {
     const PoseEstimate e = estimator.recentStep(steps - k);
     rows.push_back({e.t_s, e.T_world_platform, e.covariance});
@@ -229,16 +314,17 @@ EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
   Stream<TwistSample> twist{&samples.twist};
   Stream<TrackerSample> tracker{&samples.tracker};
   Stream<LandmarkObservation> landmarks{&samples.landmarks};
+  Stream<StereoReading> stereo{&samples.stereo};
   result.rows.reserve(samples.odometry.size() + samples.twist.size() + 1);
   std::uint64_t emitted = 0;
   const double never = std::numeric_limits<double>::infinity();
   const auto keyOf = [never](const auto& stream) { return stream.done() ? never : stream.key(); };
   while (!gyro.done() || !odometry.done() || !twist.done() || !tracker.done() ||
-         !landmarks.done()) {
+         !landmarks.done() || !stereo.done()) {
     // At equal times: gyro, then odometry (so the interval is covered), then the absolute
     // sensors. The first stream with the smallest key goes.
-    const std::array<double, 5> keys{keyOf(gyro), keyOf(odometry), keyOf(twist), keyOf(tracker),
-                                     keyOf(landmarks)};
+    const std::array<double, 6> keys{keyOf(gyro),    keyOf(odometry),  keyOf(twist),
+                                     keyOf(tracker), keyOf(landmarks), keyOf(stereo)};
     std::size_t next = 0;
     for (std::size_t i = 1; i < keys.size(); ++i) {
       if (keys[i] < keys[next]) {
@@ -258,9 +344,19 @@ EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
       case 3:
         estimator.addTracker(tracker.take());
         break;
-      default:
+      case 4:
         estimator.addLandmark(landmarks.take());
         break;
+      default: {
+        // A frame's rows are consecutive: they go in together.
+        const std::size_t first = stereo.next;
+        const std::int64_t frame = stereo.take().frame;
+        while (!stereo.done() && samples.stereo[stereo.next].frame == frame) {
+          stereo.take();
+        }
+        estimator.addStereoFrame(&samples.stereo[first], stereo.next - first);
+        break;
+      }
     }
     emitRows(estimator, emitted, result.rows);
   }

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "omniloc/geometry/angle.hpp"
+
 namespace omniloc {
 
 namespace {
@@ -15,6 +17,10 @@ Pose2 scenarioStart(const ScenarioSpec& spec) {
   }
   if (spec.kind == "straight") {
     return {0.5, kLabCentre.y(), 0.0};
+  }
+  if (spec.kind == "stereo-demo") {
+    // Facing the corner (5, 5) where the landmark walls meet, 3-4 m from the landmarks.
+    return {2.0, 2.0, 0.25 * kPi};
   }
   return {kLabCentre.x(), kLabCentre.y(), 0.0};
 }
@@ -34,11 +40,15 @@ MotionPlan scenarioPlan(const ScenarioSpec& spec) {
       throw std::invalid_argument("scenario waypoints: no waypoints given");
     }
     legs = waypointLegs(scenarioStart(spec), spec.waypoints, v, a, 0.5, 1.0);
+  } else if (spec.kind == "stereo-demo") {
+    legs = stereoDemoLegs();
   } else if (spec.kind != "standstill") {
     throw std::invalid_argument("unknown scenario '" + spec.kind +
-                                "' (straight, circle, figure8, waypoints, standstill)");
+                                "' (straight, circle, figure8, waypoints, standstill, stereo-demo)");
   }
-  return MotionPlan(std::move(legs), spec.standstill_s);
+  // The stereo demo ends at rest for a few frames: the final pose from the landmarks (5.8.3).
+  const double after_s = spec.kind == "stereo-demo" ? 4.0 : 0.0;
+  return MotionPlan(std::move(legs), spec.standstill_s, after_s);
 }
 
 YAML::Node scenarioToYaml(const ScenarioSpec& spec) {

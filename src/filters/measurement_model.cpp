@@ -15,6 +15,22 @@ Eigen::Vector2d predictFix(const Pose2& T_world_platform, const Eigen::Vector2d&
   return T_world_platform.translation() + lever_world;
 }
 
+Eigen::Vector2d predictPointInSensor(const Pose2& T_world_platform, const Pose2& T_platform_sensor,
+                                     const Eigen::Vector2d& p_target_world,
+                                     Eigen::Matrix<double, 2, 3>* J_h_pose) {
+  // q = R_wp^T (m - p), the landmark in the platform frame; h = R_ps^T (q - t_ps).
+  const Rotation2 R_platform_world = T_world_platform.rotation().inverse();
+  const Eigen::Vector2d q = R_platform_world * (p_target_world - T_world_platform.translation());
+  const Rotation2 R_sensor_platform = T_platform_sensor.rotation().inverse();
+  if (J_h_pose != nullptr) {
+    // dh/dp = -R_ps^T R_wp^T; dh/dpsi = R_ps^T dq/dpsi with dq/dpsi = (q_y, -q_x).
+    const Eigen::Matrix2d R_sw = (R_sensor_platform * R_platform_world).matrix();
+    J_h_pose->leftCols<2>() = -R_sw;
+    J_h_pose->col(2) = R_sensor_platform * Eigen::Vector2d(q.y(), -q.x());
+  }
+  return R_sensor_platform * (q - T_platform_sensor.translation());
+}
+
 Eigen::Vector2d predictMeasurement(const Measurement& m, const Pose2& T_world_platform,
                                    Eigen::Matrix<double, 2, 3>* J_h_pose) {
   switch (m.kind) {
@@ -22,6 +38,9 @@ Eigen::Vector2d predictMeasurement(const Measurement& m, const Pose2& T_world_pl
       return predictFix(T_world_platform, m.T_platform_sensor.translation(), J_h_pose);
     case MeasurementKind::kRangeBearing:
       return predictRangeBearing(T_world_platform, m.T_platform_sensor, m.p_target_world, J_h_pose);
+    case MeasurementKind::kPointInSensor:
+      return predictPointInSensor(T_world_platform, m.T_platform_sensor, m.p_target_world,
+                                  J_h_pose);
   }
   return Eigen::Vector2d::Zero();
 }

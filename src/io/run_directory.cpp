@@ -114,6 +114,10 @@ RunInfo readRunInfo(const std::string& run_dir) {
     info.twist.emplace();
     twistParametersFromYaml(root["twist"], path, *info.twist);
   }
+  if (root["stereo"]) {
+    info.stereo_camera.emplace();
+    stereoCameraFromYaml(root["stereo"], path, *info.stereo_camera);
+  }
   if (root["landmark_sensor"]) {
     info.landmark_sensor.emplace();
     rangeBearingSensorFromYaml(root["landmark_sensor"], path, *info.landmark_sensor);
@@ -159,6 +163,7 @@ void writeRunInfo(const std::string& run_dir, const RunInfo& info) {
   root["sensors"].SetStyle(YAML::EmitterStyle::Flow);
   setOrRemove(root, "twist", info.twist, twistParametersToYaml);
   setOrRemove(root, "landmark_sensor", info.landmark_sensor, rangeBearingSensorToYaml);
+  setOrRemove(root, "stereo", info.stereo_camera, stereoCameraToYaml);
   YAML::Emitter out;
   out.SetDoublePrecision(15);
   out << root;

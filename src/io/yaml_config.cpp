@@ -47,6 +47,7 @@ class MapReader {
   YAML::Node child(const char* key) const { return has(key) ? node_[key] : YAML::Node(); }
   MapReader map(const char* key) const { return {child(key), source_, join(path_, key)}; }
   std::string keyPath(const char* key) const { return join(path_, key); }
+  const std::string& path() const { return path_; }
   const std::string& source() const { return source_; }
 
   template <typename T>
@@ -317,6 +318,138 @@ YAML::Node rangeBearingSensorToYaml(const RangeBearingSensor& s) {
   return node;
 }
 
+namespace {
+
+PixelCorrection correctionFromNumbers(const std::vector<double>& c) {
+  return {c[0], c[1], c[2]};  // [a2, a1, a0]
+}
+
+void stereoFusionFromYaml(const MapReader& r, StereoSettings& s) {
+  if (r.has("landmarks")) {
+    std::string text;
+    r.read("landmarks", text);
+    try {
+      s.filter = parseStereoLandmarkFilter(text);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(r.source(), r.keyPath("landmarks"), e.what());
+    }
+  }
+  r.read("map_std", s.map_std_m);
+  r.read("initialise_from_landmarks", s.initialise_from_landmarks);
+  r.read("init_min_landmarks", s.init_min_landmarks);
+  r.read("association_gate_probability", s.association_gate_probability);
+  r.read("max_landmarks", s.max_landmarks);
+  r.read("max_missed_frames", s.max_missed_frames);
+  r.read("augmented_map_entry", s.augmented_map_entry);
+  if (!(s.map_std_m >= 0.0)) {
+    throw ConfigError(r.source(), r.keyPath("map_std"), "must be >= 0 [m]");
+  }
+  if (s.init_min_landmarks < 2) {
+    throw ConfigError(r.source(), r.keyPath("init_min_landmarks"), "must be >= 2");
+  }
+  if (!(s.association_gate_probability > 0.0 && s.association_gate_probability < 1.0)) {
+    throw ConfigError(r.source(), r.keyPath("association_gate_probability"), "must be in (0, 1)");
+  }
+  if (s.max_landmarks < 1 || s.max_landmarks > 64) {
+    throw ConfigError(r.source(), r.keyPath("max_landmarks"), "must be in [1, 64]");
+  }
+  if (s.max_missed_frames < 0) {
+    throw ConfigError(r.source(), r.keyPath("max_missed_frames"), "must be >= 0");
+  }
+}
+
+}  // namespace
+
+void stereoCameraFromYaml(const YAML::Node& node, const std::string& source, StereoCamera& into,
+                          StereoSettings* fusion, const std::string& key) {
+  const MapReader r(node, source, key);
+  if (fusion != nullptr) {
+    r.requireOnly({"mount", "height", "image_size", "pixel_size", "focal_length", "baseline",
+                   "principal_point", "left_correction", "right_correction", "pixel_variance",
+                   "delay", "min_disparity", "max_range", "row_band", "gate_probability",
+                   "huber_k", "landmarks", "map_std", "initialise_from_landmarks",
+                   "init_min_landmarks", "association_gate_probability", "max_landmarks",
+                   "max_missed_frames", "augmented_map_entry"});
+    stereoFusionFromYaml(r, *fusion);
+  } else {
+    r.requireOnly({"mount", "height", "image_size", "pixel_size", "focal_length", "baseline",
+                   "principal_point", "left_correction", "right_correction", "pixel_variance",
+                   "delay", "min_disparity", "max_range", "row_band", "gate_probability",
+                   "huber_k"});
+  }
+  StereoCamera c = into;
+  if (r.has("mount")) {
+    const std::vector<double> mount = r.numbers("mount", 3);  // x, y [m], psi [rad]
+    c.T_platform_camera = Pose2(mount[0], mount[1], mount[2]);
+  }
+  r.read("height", c.height_m);
+  if (r.has("image_size")) {
+    const std::vector<double> size = r.numbers("image_size", 2);
+    if (size[0] != std::floor(size[0]) || size[1] != std::floor(size[1]) || size[0] < 1 ||
+        size[1] < 1 || size[0] > 1e5 || size[1] > 1e5) {
+      throw ConfigError(source, r.keyPath("image_size"), "expected two whole numbers of pixels");
+    }
+    c.intrinsics.width_px = static_cast<int>(size[0]);
+    c.intrinsics.height_px = static_cast<int>(size[1]);
+  }
+  r.read("pixel_size", c.intrinsics.pixel_size_m);
+  r.read("focal_length", c.intrinsics.focal_length_m);
+  r.read("baseline", c.intrinsics.baseline_m);
+  if (r.has("principal_point")) {
+    const std::vector<double> pp = r.numbers("principal_point", 2);
+    c.intrinsics.u0_px = pp[0];
+    c.intrinsics.v0_px = pp[1];
+  }
+  if (r.has("left_correction")) {
+    c.left_correction = correctionFromNumbers(r.numbers("left_correction", 3));
+  }
+  if (r.has("right_correction")) {
+    c.right_correction = correctionFromNumbers(r.numbers("right_correction", 3));
+  }
+  if (r.has("pixel_variance")) {
+    const std::vector<double> v = r.numbers("pixel_variance", 2);
+    c.pixel_variance_left_px2 = v[0];
+    c.pixel_variance_right_px2 = v[1];
+  }
+  r.read("delay", c.delay_s);
+  r.read("min_disparity", c.min_disparity_px);
+  r.read("max_range", c.max_range_m);
+  r.read("row_band", c.row_band_px);
+  r.read("gate_probability", c.gate_probability);
+  readNumberOrInfinity(r, "huber_k", c.huber_k);
+  try {
+    validate(c);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, key, e.what());
+  }
+  into = c;
+}
+
+YAML::Node stereoCameraToYaml(const StereoCamera& c) {
+  YAML::Node node;
+  const Pose2& T = c.T_platform_camera;
+  const StereoIntrinsics& in = c.intrinsics;
+  node["mount"] = flowNumbers({T.x(), T.y(), T.heading()});
+  node["height"] = yamlNumber(c.height_m);
+  node["image_size"] = flowNumbers({static_cast<double>(in.width_px),
+                                    static_cast<double>(in.height_px)});
+  node["pixel_size"] = yamlNumber(in.pixel_size_m);
+  node["focal_length"] = yamlNumber(in.focal_length_m);
+  node["baseline"] = yamlNumber(in.baseline_m);
+  node["principal_point"] = flowNumbers({in.u0_px, in.v0_px});
+  const auto correction = [](const PixelCorrection& p) { return flowNumbers({p.a2, p.a1, p.a0}); };
+  node["left_correction"] = correction(c.left_correction);
+  node["right_correction"] = correction(c.right_correction);
+  node["pixel_variance"] = flowNumbers({c.pixel_variance_left_px2, c.pixel_variance_right_px2});
+  node["delay"] = yamlNumber(c.delay_s);
+  node["min_disparity"] = yamlNumber(c.min_disparity_px);
+  node["max_range"] = yamlNumber(c.max_range_m);
+  node["row_band"] = yamlNumber(c.row_band_px);
+  node["gate_probability"] = yamlNumber(c.gate_probability);
+  node["huber_k"] = yamlNumber(c.huber_k);
+  return node;
+}
+
 YAML::Node loadYamlFile(const std::string& path) {
   if (!std::filesystem::exists(path)) {
     throw InputError(path, 0, 0, "", "no such file");
@@ -378,11 +511,59 @@ YAML::Node platformToYaml(const Platform& platform) {
   return node;
 }
 
+namespace {
+
+/// The simulator's `stereo:` (the true camera under `camera:`, in the estimator's keys).
+void readStereoTruth(const MapReader& r, StereoTruth& truth) {
+  r.requireOnly({"camera", "rate", "pixel_noise_std", "survey_std", "images"});
+  if (r.has("camera")) {
+    stereoCameraFromYaml(r.child("camera"), r.source(), truth.camera, nullptr,
+                         r.keyPath("camera"));
+  }
+  r.read("rate", truth.frame_rate_hz);
+  r.read("pixel_noise_std", truth.pixel_noise_std_px);
+  r.read("survey_std", truth.landmark_survey_std_m);
+  const MapReader images = r.map("images");
+  images.requireOnly({"blur", "noise", "lighting", "supersampling"});
+  images.read("blur", truth.effects.blur_sigma_px);
+  images.read("noise", truth.effects.noise_std_grey);
+  images.read("lighting", truth.effects.lighting_gradient);
+  images.read("supersampling", truth.effects.supersampling);
+  if (!(truth.frame_rate_hz > 0.0)) {
+    throw ConfigError(r.source(), r.keyPath("rate"), "must be > 0 [Hz]");
+  }
+  if (!(truth.pixel_noise_std_px >= 0.0) || !(truth.landmark_survey_std_m >= 0.0)) {
+    throw ConfigError(r.source(), r.path(), "pixel_noise_std and survey_std must be >= 0");
+  }
+  if (!(truth.effects.blur_sigma_px >= 0.0) || !(truth.effects.noise_std_grey >= 0.0) ||
+      !(truth.effects.lighting_gradient >= 0.0 && truth.effects.lighting_gradient < 1.0) ||
+      truth.effects.supersampling < 1 || truth.effects.supersampling > 16) {
+    throw ConfigError(r.source(), r.keyPath("images"),
+                      "blur and noise must be >= 0, lighting in [0, 1), supersampling in [1, 16]");
+  }
+}
+
+YAML::Node stereoTruthToYaml(const StereoTruth& truth) {
+  YAML::Node node;
+  node["camera"] = stereoCameraToYaml(truth.camera);
+  node["rate"] = yamlNumber(truth.frame_rate_hz);
+  node["pixel_noise_std"] = yamlNumber(truth.pixel_noise_std_px);
+  node["survey_std"] = yamlNumber(truth.landmark_survey_std_m);
+  node["images"]["blur"] = yamlNumber(truth.effects.blur_sigma_px);
+  node["images"]["noise"] = yamlNumber(truth.effects.noise_std_grey);
+  node["images"]["lighting"] = yamlNumber(truth.effects.lighting_gradient);
+  node["images"]["supersampling"] = truth.effects.supersampling;
+  return node;
+}
+
+}  // namespace
+
 SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::string& source,
                                         SimulatorConfig config) {
   const MapReader r(root, source, "");
   r.requireOnly(
-      {"platform", "rate", "substeps", "odometry", "steering", "floor", "gyro", "tracker"});
+      {"platform", "rate", "substeps", "odometry", "steering", "floor", "gyro", "tracker",
+       "stereo"});
   if (r.has("platform")) {
     config.platform = platformFromYaml(r.child("platform"), source);
     // The default systematic errors describe the four-module reference platform; another
@@ -434,6 +615,7 @@ SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::strin
   if (tracker.has("grid_y")) {
     config.tracker.grid_ys = tracker.numbers("grid_y");
   }
+  readStereoTruth(r.map("stereo"), config.stereo);
   const MapReader distortion = tracker.map("distortion");
   distortion.requireOnly({"scale_error", "rotation", "source_scale", "sources"});
   distortion.read("scale_error", config.tracker.distortion.scale_error);
@@ -492,6 +674,9 @@ YAML::Node simulatorConfigToYaml(const SimulatorConfig& config) {
     node["gyro"]["rate_variance"] = config.gyro.rate_variance_rad2_per_rad;
     node["gyro"]["scale_asymmetry"] = config.gyro.scale_asymmetry;
   }
+  if (config.simulate_stereo) {
+    node["stereo"] = stereoTruthToYaml(config.stereo);
+  }
   if (config.simulate_tracker) {
     node["tracker"]["rate"] = config.tracker.rate_hz;
     node["tracker"]["delay"] = config.tracker.delay_s;
@@ -516,6 +701,13 @@ void applyTwistSection(const EstimatorConfig& config, TwistParameters& into) {
   }
 }
 
+void applyStereoSection(const EstimatorConfig& config, StereoCamera& into) {
+  if (config.stereo_section.IsMap()) {
+    StereoSettings ignored;  // read when the config was
+    stereoCameraFromYaml(config.stereo_section, config.source, into, &ignored);
+  }
+}
+
 void applyLandmarkSensorSection(const EstimatorConfig& config, RangeBearingSensor& into) {
   if (config.landmark_sensor_section.IsMap()) {
     rangeBearingSensorFromYaml(config.landmark_sensor_section, config.source, into);
@@ -525,9 +717,14 @@ void applyLandmarkSensorSection(const EstimatorConfig& config, RangeBearingSenso
 EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::string& source) {
   const MapReader r(root, source, "");
   r.requireOnly({"platform", "kinematics", "odometry", "initial_pose", "initial_covariance", "gyro",
-                 "tracker", "absolute", "twist", "landmark_sensor"});
+                 "tracker", "absolute", "twist", "landmark_sensor", "stereo"});
   EstimatorConfig config;
   config.source = source;
+  if (r.has("stereo")) {
+    StereoCamera checked;
+    stereoCameraFromYaml(r.child("stereo"), source, checked, &config.fusion.stereo);
+    config.stereo_section = YAML::Clone(r.child("stereo"));
+  }
   if (r.has("twist")) {
     TwistParameters checked;  // its errors now, when the file is read
     twistParametersFromYaml(r.child("twist"), source, checked);
@@ -634,11 +831,15 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
     }
   }
   const MapReader odo = r.map("odometry");
-  odo.requireOnly({"variance_basis", "wheel_correlation", "max_misalignment"});
+  odo.requireOnly({"variance_basis", "wheel_correlation", "max_misalignment", "fighting_slip"});
   odo.read("wheel_correlation", config.odometry.wheel_correlation);
   odo.read("max_misalignment", f.max_wheel_misalignment_rad);
   if (!(f.max_wheel_misalignment_rad >= 0.0)) {
     throw ConfigError(source, "odometry.max_misalignment", "must be >= 0 [rad]");
+  }
+  odo.read("fighting_slip", f.fighting_slip_factor);
+  if (!(f.fighting_slip_factor >= 0.0)) {
+    throw ConfigError(source, "odometry.fighting_slip", "must be >= 0");
   }
   odo.read("variance_basis", config.odometry.variance_basis_m2_per_m);
   if (config.odometry.variance_basis_m2_per_m < 0.0) {

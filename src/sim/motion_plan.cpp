@@ -35,9 +35,10 @@ void validateLeg(const MotionLeg& leg) {
 
 }  // namespace
 
-MotionPlan::MotionPlan(std::vector<MotionLeg> legs, double standstill_before_s)
+MotionPlan::MotionPlan(std::vector<MotionLeg> legs, double standstill_before_s,
+                       double standstill_after_s)
     : legs_(std::move(legs)) {
-  if (!(standstill_before_s >= 0.0)) {
+  if (!(standstill_before_s >= 0.0) || !(standstill_after_s >= 0.0)) {
     throw std::invalid_argument("motion plan: standstill must be >= 0 s");
   }
   double t = standstill_before_s;
@@ -51,7 +52,7 @@ MotionPlan::MotionPlan(std::vector<MotionLeg> legs, double standstill_before_s)
     timing_.push_back({t, accel_s, std::max(0.0, cruise_s), peak, length});
     t += 2.0 * accel_s + std::max(0.0, cruise_s);
   }
-  duration_ = t;
+  duration_ = t + standstill_after_s;
 }
 
 Twist2 MotionPlan::twistAt(double t_s) const {
@@ -83,7 +84,9 @@ Twist2 MotionPlan::twistAt(double t_s) const {
     double start = 0.0;
     for (const PathSegment& seg : leg.path) {
       if (travelled < start + seg.length_m || &seg == &leg.path.back()) {
-        return {speed, 0.0, speed * seg.curvature_per_m};
+        const double c = std::cos(leg.travel_direction_rad);
+        const double sn = std::sin(leg.travel_direction_rad);
+        return {speed * c, speed * sn, speed * seg.curvature_per_m};
       }
       start += seg.length_m;
     }
@@ -93,6 +96,27 @@ Twist2 MotionPlan::twistAt(double t_s) const {
 
 MotionLeg straightLeg(double length_m, double speed_mps, double acceleration_mps2) {
   return {{{length_m, 0.0}}, 0.0, speed_mps, acceleration_mps2};
+}
+
+MotionLeg crabLeg(double length_m, double direction_rad, double speed_mps,
+                  double acceleration_mps2) {
+  MotionLeg leg = straightLeg(length_m, speed_mps, acceleration_mps2);
+  leg.travel_direction_rad = direction_rad;
+  return leg;
+}
+
+std::vector<MotionLeg> stereoDemoLegs() {
+  constexpr double kSpeed = 0.25;        // m/s
+  constexpr double kAcceleration = 0.4;  // m/s^2
+  std::vector<MotionLeg> legs;
+  for (int lap = 0; lap < 2; ++lap) {
+    legs.push_back(crabLeg(1.0, 0.0, kSpeed, kAcceleration));        // towards the corner
+    legs.push_back(crabLeg(0.8, 0.5 * kPi, kSpeed, kAcceleration));  // left
+    legs.push_back({{}, 2.0 * kPi, 0.6, 0.8});                       // a full turn on the spot
+    legs.push_back(crabLeg(1.0, kPi, kSpeed, kAcceleration));         // back
+    legs.push_back(crabLeg(0.8, -0.5 * kPi, kSpeed, kAcceleration));  // right
+  }
+  return legs;
 }
 
 MotionLeg circleLeg(double radius_m, double turns, bool ccw, double speed_mps,

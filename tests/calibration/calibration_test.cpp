@@ -162,7 +162,7 @@ TEST(TrackerDelay, RecoveredFromOneCircleWithinTenMilliseconds) {
   circle.kind = "circle";
   circle.radius_m = 1.75;
   const SimulatedRunFiles f = simulateRun(circle, config, 31);
-  const RunSamples samples{f.run.odometry, f.gyro, f.tracker, {}, {}};
+  const RunSamples samples{f.run.odometry, f.gyro, f.tracker, {}, {}, {}};
   const TrackerCalibration table(f.tracker_calibration->grid,
                                  f.tracker_calibration->residual_std_m);
   const TrackerDelayEstimate d = trackerDelayFromRun(f.info, samples, table, 0.0, 0.5);

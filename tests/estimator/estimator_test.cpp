@@ -34,7 +34,7 @@ FusedRun simulateCircle(std::uint64_t seed, NoiseLevel noise,
   config.simulate_gyro = true;
   config.simulate_tracker = true;
   FusedRun run{simulateScenario(spec, config), {}};
-  run.samples = {run.files.run.odometry, run.files.gyro, run.files.tracker, {}, {}};
+  run.samples = {run.files.run.odometry, run.files.gyro, run.files.tracker, {}, {}, {}};
   return run;
 }
 
@@ -73,7 +73,7 @@ FusedRun simulateGyroStraight(std::uint64_t seed, double standstill_s) {
   config.noise = NoiseLevel::kRandom;
   config.simulate_gyro = true;
   FusedRun run{simulateScenario(spec, config), {}};
-  run.samples = {run.files.run.odometry, run.files.gyro, {}, {}, {}};
+  run.samples = {run.files.run.odometry, run.files.gyro, {}, {}, {}, {}};
   return run;
 }
 

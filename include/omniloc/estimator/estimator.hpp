@@ -9,7 +9,10 @@
 #include <variant>
 
 #include "omniloc/estimator/landmark_initialisation.hpp"
+#include "omniloc/camera/stereo_reading.hpp"
+#include "omniloc/estimator/stereo_settings.hpp"
 #include "omniloc/filters/absolute_filter.hpp"
+#include "omniloc/filters/augmented_filter.hpp"
 #include "omniloc/kinematics/wheel_admissibility.hpp"
 #include "omniloc/odometry/dead_reckoning.hpp"
 #include "omniloc/odometry/twist_odometry_model.hpp"
@@ -55,6 +58,10 @@ struct FusionSettings {
   /// odometry's heading then carries a systematic error the model (3.4) does not describe, and
   /// EKF1 takes the heading of such an interval from the gyro alone. Infinity: always fuse.
   double max_wheel_misalignment_rad = 3e-4;
+  /// While they fight, each axis of the interval's translation gets the variance
+  /// (factor * misalignment * distance)^2: the direction the floor lets the platform go is
+  /// uncertain by about the misalignment. 0 turns it off.
+  double fighting_slip_factor = 1.0;
 
   double tracker_delay_s = 0.18;        ///< tau: a fix arriving at t was measured at t - tau
   bool delay_compensation = true;       ///< false: fixes are used as if measured on arrival
@@ -73,6 +80,7 @@ struct FusionSettings {
   AbsoluteFilterConfig absolute;  ///< a_max applies only when the tracker is used
 
   LandmarkSettings landmarks;
+  StereoSettings stereo;
 };
 
 struct GyroCounters {
@@ -84,8 +92,8 @@ struct GyroCounters {
 
 /// The sensors that measure the pose (each a MeasurementKind with its settings); they index
 /// EstimatorCounters::absolute.
-enum class AbsoluteSensor : std::uint8_t { kTracker, kLandmarks };
-inline constexpr std::size_t kAbsoluteSensorCount = 2;
+enum class AbsoluteSensor : std::uint8_t { kTracker, kLandmarks, kStereo };
+inline constexpr std::size_t kAbsoluteSensorCount = 3;
 const char* toString(AbsoluteSensor sensor);
 
 /// What became of each absolute measurement of one sensor (docs/run-format.md).
@@ -95,6 +103,11 @@ struct MeasurementCounters {
   std::uint64_t gated = 0;
   std::uint64_t outside_calibration = 0;  ///< tracker: off the calibration table's mesh
   std::uint64_t unknown_landmark = 0;     ///< landmarks: id not on the map, dropped
+  /// stereo: an unidentified reading near more than one landmark (or a landmark read twice in
+  /// one frame), dropped rather than guessed
+  std::uint64_t ambiguous = 0;
+  /// stereo, augmented filter: readings that entered the state as a newly tracked landmark
+  std::uint64_t entered = 0;
   std::uint64_t initialisation = 0;       ///< used to find the initial pose
   std::uint64_t too_old = 0;
   std::uint64_t future = 0;
@@ -136,6 +149,7 @@ enum class AbsoluteOutcome : std::uint8_t {
   kGated,
   kOutsideCalibration,
   kUnknownLandmark,
+  kAmbiguous,
   kInitialisation,  ///< held for (or used by) the initial pose from landmarks
   kTooOld,
   kFuture,
@@ -177,16 +191,27 @@ class Estimator {
   SampleOutcome addGyro(const GyroSample& sample);
   AbsoluteOutcome addTracker(const TrackerSample& sample);
   AbsoluteOutcome addLandmark(const LandmarkObservation& sighting);
+  /// The `count` readings of one stereo frame (one t_s, its arrival; settings.stereo). Each is
+  /// triangulated, identified (its id, or the nearest mapped landmark for id -1) and applied as
+  /// a kPointInSensor measurement at its exposure time; the first frame that sees
+  /// init_min_landmarks mapped landmarks may give the initial pose (StereoSettings). Returns
+  /// how many readings were used; each reading's outcome is counted under kStereo.
+  std::size_t addStereoFrame(const StereoReading* readings, std::size_t count);
 
-  /// Current estimate (at the newest processed odometry time).
-  const Pose2& pose() const { return filter_.pose(); }
-  Eigen::Matrix3d covariance() const { return filter_.covariance(); }
+  /// Current estimate (at the newest processed odometry time): EKF2's, or with the augmented
+  /// stereo filter (StereoLandmarkFilter::kAugmented) that filter's.
+  Pose2 pose() const { return recentStep(0).T_world_platform; }
+  Eigen::Matrix3d covariance() const { return recentStep(0).covariance; }
   double time() const { return filter_.time(); }
   /// The estimate at a past time, within the history (about 2 s by default).
   std::optional<PoseEstimate> estimateAt(double t_s) const { return filter_.estimateAt(t_s); }
   /// Odometry intervals processed so far; recentStep(0) is the newest one's estimate.
   std::uint64_t stepCount() const { return filter_.stepCount(); }
-  PoseEstimate recentStep(std::size_t age) const { return filter_.recent(age); }
+  PoseEstimate recentStep(std::size_t age) const;
+  /// The augmented stereo filter, when in use (its landmarks and counters).
+  const AugmentedFilter* augmentedFilter() const {
+    return augmented_ ? &*augmented_ : nullptr;
+  }
   /// The increment source has had its first sample and the pose is known.
   bool started() const { return last_queued_t_.has_value() && initialised_; }
   bool initialised() const { return initialised_; }
@@ -199,6 +224,9 @@ class Estimator {
   static constexpr std::size_t kIntervalQueue = 64;
   static constexpr std::size_t kMeasurementQueue = 32;
   static constexpr std::size_t kInitialSightings = 32;
+  /// The augmented filter's estimates of the newest steps (recentStep); more than the interval
+  /// queue can release at once.
+  static constexpr std::size_t kAugmentedOutputs = 256;
 
   /// The wheel modules' increment model and the state it keeps between samples.
   struct WheelSource {
@@ -219,6 +247,7 @@ class Estimator {
     double t1_s = 0.0;
     OdometryIncrement step;
     bool wheels_fighting = false;
+    double misalignment_rad = 0.0;  ///< the wheels' RMS misalignment (WheelAdmissibility)
   };
 
   void enqueue(const PendingInterval& interval);
@@ -235,6 +264,28 @@ class Estimator {
   AbsoluteOutcome apply(const Measurement& m);
   AbsoluteOutcome submit(const Measurement& m);
   AbsoluteOutcome holdForInitialisation(const Measurement& m);
+  /// The stereo reading as a kPointInSensor measurement (its landmark identified), or the
+  /// outcome that drops it.
+  struct StereoMeasurement {
+    Measurement measurement;
+    std::int64_t landmark_id = -1;
+  };
+  std::variant<StereoMeasurement, AbsoluteOutcome> stereoMeasurement(
+      const StereoReading& reading) const;
+  /// Which mapped landmark an unidentified triangulated point is (Mahalanobis nearest within
+  /// the association gate, no rival inside it).
+  std::variant<std::int64_t, AbsoluteOutcome> associateStereo(const TriangulatedPoint& point,
+                                                               const PoseEstimate& at) const;
+  /// 5.8.3: the frame's motion-solved pose starts (or restarts) the filter.
+  enum class StereoStart : std::uint8_t { kNotYet, kKept, kRestarted };
+  StereoStart initialiseFromStereo(const StereoReading* readings, std::size_t count);
+  /// The frame through the augmented filter: flushed to its exposure, each reading updating its
+  /// tracked landmark or entering as a new one, unseen landmarks dropped.
+  std::size_t augmentedStereoFrame(const StereoReading* readings, std::size_t count);
+  /// The tracked landmark an unidentified reading is, or -1 for a new one (or the outcome
+  /// that drops it).
+  std::variant<std::int64_t, AbsoluteOutcome> associateTracked(const PlatformPoint& point) const;
+  void recordAugmentedOutput();
   /// What becomes of a reading off the table's mesh: kGated when it fails the chi-square gate
   /// against the estimate at t_measured even with its error taken as the table's
   /// rawErrorBound() (an outlier, not a genuine fix beyond the survey); kTooOld when measured
@@ -274,6 +325,16 @@ class Estimator {
   };
   std::optional<GyroAngle> last_gyro_angle_;
   std::optional<double> next_fix_due_t_;
+  double stereo_gate_nis_ = 0.0;
+  double stereo_association_nis_ = 0.0;
+  bool stereo_initialisation_done_ = false;  ///< the first frame's check (5.8.3) was made
+  /// The augmented EKF (5.9) beside EKF2, fed the same increments; its estimate is the output.
+  std::optional<AugmentedFilter> augmented_;
+  std::array<PoseEstimate, kAugmentedOutputs> augmented_outputs_{};
+  std::int64_t stereo_frames_ = 0;  ///< frames given to the augmented filter
+  /// Ids given to unidentified landmarks the augmented filter tracks (above any map's, one hopes:
+  /// documented).
+  int next_unmapped_id_ = 1'000'000'000;
   double newest_t_ = -std::numeric_limits<double>::infinity();
   EstimatorCounters counters_;
 };

@@ -44,12 +44,6 @@ struct TrajectoryEvaluation {
   int nees_rows = 0;
 };
 
-/// Ground truth at time t, interpolated linearly (heading on the circle). The truth must be
-/// sorted by time; t outside its span, or between two truth samples more than max_gap_s apart
-/// (a gap in the motion capture), returns false.
-bool interpolatePose(const std::vector<TimedPose>& truth, double t_s, Pose2& out,
-                     double max_gap_s = std::numeric_limits<double>::infinity());
-
 /// Ten times the truth's median sampling interval: a longer interval is a gap in the motion
 /// capture (infinity with fewer than two samples).
 double typicalTruthGap(const std::vector<TimedPose>& truth);

@@ -14,6 +14,8 @@
 #include "omniloc/odometry/dead_reckoning.hpp"
 #include "omniloc/sim/sensor_simulation.hpp"
 #include "omniloc/sim/simulator.hpp"
+#include "omniloc/calibration/camera_calibration.hpp"
+#include "omniloc/sim/stereo_simulation.hpp"
 
 namespace omniloc {
 
@@ -26,12 +28,24 @@ struct SimulatedRunFiles {
   /// The lab's calibration table (from a simulated survey of the same field), with a tracker.
   std::optional<TrackerSurveyCalibration> tracker_calibration;
   std::optional<io::SurveyFile> survey;  ///< the grid-survey scenario's readings
+  /// The stereo camera's frames, readings and the surveyed map (stereo.csv, stereo_truth.csv,
+  /// landmarks.csv); the images are rendered when the run directory is written.
+  std::optional<SimulatedStereo> stereo;
+  /// The camera's calibration session (camera_pattern.csv): the lab's pattern read by the true
+  /// head; run.yaml's camera carries its fit (as a tracker run carries the lab's table).
+  std::optional<CameraPatternRecording> camera_pattern;
+  SimulatorConfig config;  ///< what produced the run (the renderer needs the true scene)
 };
 
 /// Sensors the simulator and the estimator know.
 std::vector<std::string> parseSensorList(const std::string& text, const char* option);
 
 SimulatedRunFiles simulateScenario(const ScenarioSpec& spec, const SimulatorConfig& config);
+
+/// The camera a simulated run's run.yaml describes: the true head's geometry, mount and delay,
+/// with the lens maps and pixel variance that calibrateCamera fits to the run's pattern session
+/// (the truth itself is under run.yaml's `truth:`).
+StereoCamera runCamera(const StereoTruth& truth, const CameraPatternRecording& pattern);
 
 /// Writes run.yaml, odometry.csv and groundtruth.csv into `run_dir` (created if needed).
 void writeRunDirectory(const std::string& run_dir, const SimulatedRunFiles& files);
@@ -72,6 +86,7 @@ struct RunSamples {
   std::vector<TrackerSample> tracker;
   std::vector<TwistSample> twist;  ///< instead of odometry, for a robot that logs its twist
   std::vector<LandmarkObservation> landmarks;
+  std::vector<StereoReading> stereo;  ///< stereo.csv: a frame's readings consecutive
 };
 
 /// Replays a run through the Estimator in arrival order (streams merged by time; a sample

@@ -21,6 +21,10 @@ enum class MeasurementKind : std::uint8_t {
   /// Range [m] and bearing [rad, CCW from the sensor's x axis] of a mapped landmark at
   /// p_target_world, seen by a sensor at T_platform_sensor.
   kRangeBearing,
+  /// The position [m] of a mapped landmark at p_target_world in the frame of a sensor at
+  /// T_platform_sensor, h = (T_world_platform T_platform_sensor)^-1 p_target_world: a
+  /// triangulated stereo point (thesis 5.3) in the camera frame.
+  kPointInSensor,
 };
 
 /// One measurement, held by value (fixed size, no heap) in the filter's history so that a late
@@ -49,6 +53,11 @@ struct Measurement {
 /// J_h_pose with respect to (x, y, psi).
 Eigen::Vector2d predictMeasurement(const Measurement& m, const Pose2& T_world_platform,
                                    Eigen::Matrix<double, 2, 3>* J_h_pose = nullptr);
+
+/// h of kPointInSensor, and optionally its Jacobian with respect to (x, y, psi).
+Eigen::Vector2d predictPointInSensor(const Pose2& T_world_platform, const Pose2& T_platform_sensor,
+                                     const Eigen::Vector2d& p_target_world,
+                                     Eigen::Matrix<double, 2, 3>* J_h_pose = nullptr);
 
 /// z - h, with angular components wrapped.
 Eigen::Vector2d measurementResidual(const Measurement& m, const Eigen::Vector2d& h);

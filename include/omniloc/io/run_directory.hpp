@@ -11,6 +11,7 @@
 #include "omniloc/eval/trajectory_metrics.hpp"
 #include "omniloc/kinematics/odometry_sample.hpp"
 #include "omniloc/odometry/twist_odometry_model.hpp"
+#include "omniloc/camera/stereo_camera.hpp"
 #include "omniloc/sensors/range_bearing_model.hpp"
 
 namespace omniloc::io {
@@ -33,6 +34,7 @@ struct RunInfo {
   std::string odometry = "wheels";
   std::optional<TwistParameters> twist;               ///< `twist:`, over the defaults
   std::optional<RangeBearingSensor> landmark_sensor;  ///< `landmark_sensor:`, over the defaults
+  std::optional<StereoCamera> stereo_camera;          ///< `stereo:`, over the defaults
   YAML::Node extra;
 };
 

@@ -50,6 +50,16 @@ void rangeBearingSensorFromYaml(const YAML::Node& node, const std::string& sourc
                                 const std::string& key = "landmark_sensor");
 YAML::Node rangeBearingSensorToYaml(const RangeBearingSensor& sensor);
 
+/// A `stereo:` section over `into` (the camera's keys: mount, height, image_size, pixel_size,
+/// focal_length, baseline, principal_point, left_correction, right_correction, pixel_variance,
+/// delay, min_disparity, max_range, row_band, gate_probability, huber_k). With
+/// `fusion` (an estimator config's section) also the StereoSettings keys landmarks, map_std,
+/// initialise_from_landmarks, init_min_landmarks, association_gate_probability, max_landmarks,
+/// max_missed_frames, augmented_map_entry; otherwise those are unknown keys.
+void stereoCameraFromYaml(const YAML::Node& node, const std::string& source, StereoCamera& into,
+                          StereoSettings* fusion = nullptr, const std::string& key = "stereo");
+YAML::Node stereoCameraToYaml(const StereoCamera& camera);
+
 /// Estimator settings (keys platform, kinematics, odometry, initial_pose, initial_covariance,
 /// gyro, tracker, absolute, twist, landmark_sensor).
 struct EstimatorConfig {
@@ -73,6 +83,9 @@ struct EstimatorConfig {
   /// with applyTwistSection / applyLandmarkSensorSection.
   YAML::Node twist_section;
   YAML::Node landmark_sensor_section;
+  /// stereo: as written (camera keys refine the run's own camera; see applyStereoSection); its
+  /// fusion keys are read into fusion.stereo.
+  YAML::Node stereo_section;
   std::string source;  ///< the config's file(s), for messages
 };
 EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::string& source);
@@ -82,6 +95,8 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
 void applyTwistSection(const EstimatorConfig& config, TwistParameters& into);
 /// The same for landmark_sensor:.
 void applyLandmarkSensorSection(const EstimatorConfig& config, RangeBearingSensor& into);
+/// The config's stereo: camera keys over `into` (the run's camera, or the defaults).
+void applyStereoSection(const EstimatorConfig& config, StereoCamera& into);
 
 /// Applies one "--set a.b.c=VALUE" to a YAML tree (VALUE parsed as YAML: a number, a word, or
 /// a flow sequence like [1, 2]). Throws ConfigError for a malformed assignment.

@@ -14,6 +14,10 @@ enum class NoiseSource : std::uint64_t {
   kTrackerSurvey = 4,
   kWheelSlipCommon = 5,
   kTrackerField = 6,
+  kStereoPixels = 7,    ///< white noise on the stereo readings (stereo.csv)
+  kStereoImages = 8,    ///< the rendered images' grey-level noise
+  kCameraPattern = 9,   ///< the camera calibration pattern's readings
+  kLandmarkSurvey = 10, ///< the error of the surveyed landmark map
 };
 
 /// A reproducible normal generator for one noise source of one seed.

@@ -3,15 +3,12 @@
 
 #include <vector>
 
+#include "omniloc/geometry/timed_pose.hpp"
 #include "omniloc/kinematics/odometry_sample.hpp"
 #include "omniloc/sim/simulator_config.hpp"
 
 namespace omniloc {
 
-struct TimedPose {
-  double t_s = 0.0;
-  Pose2 T_world_platform;
-};
 
 /// What a simulated run produced, all at the odometry rate, t = 0 at the start of the plan.
 struct SimulatedRun {

@@ -10,6 +10,7 @@
 #include "omniloc/geometry/pose2.hpp"
 #include "omniloc/platform/platform.hpp"
 #include "omniloc/sim/motion_plan.hpp"
+#include "omniloc/sim/stereo_scene.hpp"
 
 namespace omniloc {
 
@@ -130,6 +131,12 @@ struct SimulatorConfig {
   bool simulate_odometry = true;  ///< false: a gyro-only standstill (fast, for long logs)
   bool simulate_gyro = false;
   bool simulate_tracker = false;
+  /// The stereo camera and the landmarks it sees (thesis Chapter 5); images are rendered only
+  /// with simulate_images.
+  StereoTruth stereo = defaultStereoTruth();
+  StereoScene stereo_scene = thesisStereoScene();
+  bool simulate_stereo = false;
+  bool simulate_images = false;
 
   /// Throws std::invalid_argument naming the field when a value is unusable.
   void validate() const;

@@ -1,0 +1,100 @@
+#include "omniloc/vision/stereo_matching.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace omniloc::vision {
+
+namespace {
+
+bool similarArea(const LandmarkBlob& a, const LandmarkBlob& b, double max_ratio) {
+  const double ratio = a.area_px2 / b.area_px2;
+  return ratio <= max_ratio && ratio >= 1.0 / max_ratio;
+}
+
+/// The disparity a disk of radius r at the blob's apparent height has: height = 2 r f / depth
+/// and disparity = baseline f / depth.
+bool sizeConsistent(const LandmarkBlob& left, double disparity_px, double baseline_m,
+                    const ExtractionConfig& c) {
+  if (c.landmark_radius_m <= 0.0) {
+    return true;
+  }
+  const double predicted = baseline_m * left.height_px / (2.0 * c.landmark_radius_m);
+  if (std::getenv("DBG")) std::printf("SIZE u %.1f h %.2f disp %.2f pred %.2f ratio %.3f\n", left.u_px, left.height_px, disparity_px, predicted, disparity_px / predicted);
+  return std::abs(disparity_px - predicted) <= c.disparity_size_tolerance * predicted;
+}
+
+bool candidate(const LandmarkBlob& left, const LandmarkBlob& right, const StereoCamera& camera,
+               const ExtractionConfig& c) {
+  if (std::abs(left.v_px - right.v_px) > camera.row_band_px) {
+    return false;
+  }
+  const StereoPixels pixels{left.u_px, left.v_px, right.u_px, right.v_px};
+  if (!(pixels.disparity() > 0.0)) {
+    return false;
+  }
+  if (!similarArea(left, right, c.max_area_ratio) ||
+      !sizeConsistent(left, pixels.disparity(), camera.intrinsics.baseline_m, c)) {
+    return false;
+  }
+  const std::optional<TriangulatedPoint> point = triangulate(camera, pixels);
+  return point && point->p_camera.norm() >= c.min_range_m;
+}
+
+}  // namespace
+
+MatchCounters& MatchCounters::operator+=(const MatchCounters& o) {
+  matched += o.matched;
+  unmatched_left += o.unmatched_left;
+  unmatched_right += o.unmatched_right;
+  ambiguous += o.ambiguous;
+  return *this;
+}
+
+std::vector<StereoPixels> matchStereoBlobs(const std::vector<LandmarkBlob>& left,
+                                           const std::vector<LandmarkBlob>& right,
+                                           const StereoCamera& camera,
+                                           const ExtractionConfig& config,
+                                           MatchCounters* counters) {
+  // A few blobs per image: the all-pairs table is the simplest correct rule.
+  std::vector<std::vector<std::size_t>> of_left(left.size());
+  std::vector<int> candidates_of_right(right.size(), 0);
+  for (std::size_t l = 0; l < left.size(); ++l) {
+    for (std::size_t r = 0; r < right.size(); ++r) {
+      if (candidate(left[l], right[r], camera, config)) {
+        of_left[l].push_back(r);
+        ++candidates_of_right[r];
+      }
+    }
+  }
+  MatchCounters local;
+  std::vector<bool> right_used(right.size(), false);
+  std::vector<StereoPixels> out;
+  for (std::size_t l = 0; l < left.size(); ++l) {
+    if (of_left[l].empty()) {
+      ++local.unmatched_left;
+      continue;
+    }
+    for (std::size_t r : of_left[l]) {
+      right_used[r] = true;  // in a pair or in an ambiguity: not "unmatched"
+    }
+    const std::size_t r = of_left[l].front();
+    if (of_left[l].size() > 1 || candidates_of_right[r] > 1) {
+      ++local.ambiguous;
+      continue;
+    }
+    ++local.matched;
+    out.push_back({left[l].u_px, left[l].v_px, right[r].u_px, right[r].v_px});
+  }
+  local.unmatched_right = static_cast<int>(std::count(right_used.begin(), right_used.end(), false));
+  std::sort(out.begin(), out.end(),
+            [](const StereoPixels& a, const StereoPixels& b) { return a.u_left < b.u_left; });
+  if (counters != nullptr) {
+    *counters = local;
+  }
+  return out;
+}
+
+}  // namespace omniloc::vision

@@ -1,0 +1,12 @@
+# Chapter 5 images: the stereo run files, the renderer, landmark extraction and image files.
+add_executable(omniloc_vision_tests
+  stereo_files_test.cpp
+  stereo_renderer_test.cpp
+  landmark_extraction_test.cpp
+  image_files_test.cpp
+)
+target_include_directories(omniloc_vision_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+# The image-file tests write damaged files with OpenCV itself.
+target_link_libraries(omniloc_vision_tests PRIVATE omniloc_vision omniloc_io omniloc_opencv
+                                                   omniloc_warnings GTest::gtest_main)
+gtest_discover_tests(omniloc_vision_tests DISCOVERY_TIMEOUT 60)
