@@ -200,6 +200,11 @@ int runSimulate(const SimulateOptions& o) {
     if (!files.tracker.empty()) {
       std::cerr << ", " << files.tracker.size() << " tracker";
     }
+    if (files.stereo) {
+      std::cerr << ", " << files.stereo->frames.size() << " stereo frames ("
+                << files.stereo->readings.size() << " landmark readings"
+                << (files.config.simulate_images ? ", images rendered" : "") << ")";
+    }
     std::cerr << ", " << files.run.odometry.back().t_s << " s -> " << o.out << "\n";
     return 0;
   });
@@ -255,7 +260,7 @@ void printCounters(const EstimateResult& result, const std::string& out) {
     const auto sensor = static_cast<AbsoluteSensor>(k);
     const MeasurementCounters& t = c.of(sensor);
     if (t.applied + t.gated + t.outside_calibration + t.unknown_landmark + t.ambiguous +
-            t.initialisation +
+            t.entered + t.initialisation +
             t.too_old + t.future + t.skipped_rate + t.rejected_non_finite + t.rejected_range +
             t.step_full + t.queue_full + t.degenerate + t.pending ==
         0) {
@@ -269,7 +274,7 @@ void printCounters(const EstimateResult& result, const std::string& out) {
                 << t.unknown_landmark << " not on the map, " << t.initialisation
                 << " for the initial pose, ";
       if (sensor == AbsoluteSensor::kStereo) {
-        std::cerr << t.ambiguous << " ambiguous, ";
+        std::cerr << t.ambiguous << " ambiguous, " << t.entered << " entered the state, ";
       }
     }
     std::cerr << t.too_old << " too old, " << t.future << " future, " << t.skipped_rate

@@ -81,8 +81,15 @@ struct Measured {
 };
 
 /// Intensity-weighted centroid of the blob grown by the margin (its blurred edge), weights =
-/// grey less the median grey of the ring beyond, clipped at 0. Subtracting the local background
-/// keeps the card and wall from pulling the centroid towards the box's centre.
+/// grey less the upper decile of the ring beyond, clipped at 0. Subtracting the brightest of
+/// the surroundings keeps everything around the disk out of the centroid: the card, the wall
+/// beyond a small card's margin, and the other wall where a card is cut by a corner (disk 3 of
+/// the thesis scene, 2.5 cm of card between it and the wall y = 5: with the ring's median, a
+/// strip of that wall inside the margin pulled its centroid 0.3-0.5 px towards the corner).
+/// The weights stay symmetric about the disk's image, so its centroid is the image's centre.
+/// The height is measured with the ring's median instead: it is a size, and it needs the
+/// faint skirt of the blurred edge down to the card (with the upper decile, far disks read a
+/// few per cent smaller and one pair of the accuracy test fell out of the matcher's size test).
 Measured measure(const cv::Mat& image, const cv::Mat& labels, const cv::Mat& stats, int label,
                  const ExtractionConfig& c) {
   const int reach = c.centroid_margin_px + kRingWidthPx;
@@ -107,31 +114,38 @@ Measured measure(const cv::Mat& image, const cv::Mat& labels, const cv::Mat& sta
   }
   // The ring is never empty: judge() keeps the grown box inside the image, and a blob of
   // at least one pixel has pixels at distance margin + 1 to margin + ring width.
+  const double ring_median = quantileOf(ring, 0.5);
   const double ring_high = quantileOf(ring, 0.9);
-  const double background = ring_high;
-  const double island_contrast = quantileOf(own, 0.9) - ring_high;
 
-  double sum_w = 0.0, sum_u = 0.0, sum_v = 0.0, sum_vv = 0.0;
+  // Box-relative coordinates keep the sums small (no cancellation in the variance).
+  double sum_w = 0.0, sum_u = 0.0, sum_v = 0.0, sum_uu = 0.0;  // the centroid's
+  double size_w = 0.0, size_v = 0.0, size_vv = 0.0;            // the height's
   for (int r = 0; r < box.height; ++r) {
     for (int q = 0; q < box.width; ++q) {
       if (inner.at<std::uint8_t>(r, q) == 0) {
         continue;
       }
-      const double w = std::max(0.0, grey.at<std::uint8_t>(r, q) - background);
-      // Box-relative coordinates keep the sums small (no cancellation in the variance).
+      const double g = grey.at<std::uint8_t>(r, q);
+      const double w = std::max(0.0, g - ring_high);
       sum_w += w;
       sum_u += w * q;
       sum_v += w * r;
-      sum_vv += w * r * r;
+      sum_uu += w * q * q;
+      const double s = std::max(0.0, g - ring_median);
+      size_w += s;
+      size_v += s * r;
+      size_vv += s * r * r;
     }
   }
   Measured out;
   out.blob.area_px2 = stats.at<int>(label, cv::CC_STAT_AREA);
-  const double mean_v = sum_v / sum_w;
-  out.blob.u_px = box.x + sum_u / sum_w;
-  out.blob.v_px = box.y + mean_v;
-  out.blob.height_px = 4.0 * std::sqrt(std::max(0.0, sum_vv / sum_w - mean_v * mean_v));
-  out.island_contrast_grey = island_contrast;
+  const double mean_u = sum_u / sum_w;
+  out.blob.u_px = box.x + mean_u;
+  out.blob.width_px = 4.0 * std::sqrt(std::max(0.0, sum_uu / sum_w - mean_u * mean_u));
+  out.blob.v_px = box.y + sum_v / sum_w;
+  const double size_mean_v = size_v / size_w;
+  out.blob.height_px = 4.0 * std::sqrt(std::max(0.0, size_vv / size_w - size_mean_v * size_mean_v));
+  out.island_contrast_grey = quantileOf(own, 0.9) - ring_high;
   return out;
 }
 

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 namespace omniloc::vision {
 
@@ -22,7 +20,6 @@ bool sizeConsistent(const LandmarkBlob& left, double disparity_px, double baseli
     return true;
   }
   const double predicted = baseline_m * left.height_px / (2.0 * c.landmark_radius_m);
-  if (std::getenv("DBG")) std::printf("SIZE u %.1f h %.2f disp %.2f pred %.2f ratio %.3f\n", left.u_px, left.height_px, disparity_px, predicted, disparity_px / predicted);
   return std::abs(disparity_px - predicted) <= c.disparity_size_tolerance * predicted;
 }
 
@@ -41,6 +38,39 @@ bool candidate(const LandmarkBlob& left, const LandmarkBlob& right, const Stereo
   }
   const std::optional<TriangulatedPoint> point = triangulate(camera, pixels);
   return point && point->p_camera.norm() >= c.min_range_m;
+}
+
+/// The reading of a matched pair: its two centroids, corrected for the disk's tilt (see
+/// ExtractionConfig::correct_perspective). Worked in pinhole columns, where the geometry holds:
+/// the disk's horizontal diameter has ends P1, P2 at depths Z1, Z2, imaged at e -+ a (e the
+/// ellipse's centre, the centroid; a its horizontal semi-axis). The centre's image is the ends'
+/// depth-weighted mean, e - a (Z2 - Z1) / (Z1 + Z2) = e - a (d1 - d2) / (d1 + d2) in terms of
+/// the ends' disparities. The two images see the same ends, so d1 - d2 = 2 (a_R - a_L) and
+/// d1 + d2 = 2 (e_L - e_R). a_R - a_L comes from the blobs' widths, whose squares differ by
+/// a_R^2 - a_L^2 (the blur adds the same to both).
+StereoPixels pairReading(const LandmarkBlob& left, const LandmarkBlob& right,
+                         const StereoCamera& camera, const ExtractionConfig& c) {
+  StereoPixels out{left.u_px, left.v_px, right.u_px, right.v_px};
+  if (!c.correct_perspective) {
+    return out;
+  }
+  const PixelCorrection& lens_left = camera.left_correction;
+  const PixelCorrection& lens_right = camera.right_correction;
+  const double e_left = lens_left.pinhole(left.u_px);
+  const double e_right = lens_right.pinhole(right.u_px);
+  const double disparity = e_left - e_right;
+  const double slope_left = lens_left.slope(e_left);
+  const double slope_right = lens_right.slope(e_right);
+  const double a_left = 0.5 * left.width_px / slope_left;
+  const double a_right = 0.5 * right.width_px / slope_right;
+  if (!(disparity > 0.0) || !(a_left + a_right > 0.0)) {
+    return out;  // candidate() triangulated the pair, so only a degenerate blob gets here
+  }
+  const double a_difference = (a_right * a_right - a_left * a_left) / (a_left + a_right);
+  // Back to measured columns through the lens map's local slope (the shift is < ~1 px).
+  out.u_left += slope_left * a_left * a_difference / disparity;
+  out.u_right += slope_right * a_right * a_difference / disparity;
+  return out;
 }
 
 }  // namespace
@@ -86,7 +116,7 @@ std::vector<StereoPixels> matchStereoBlobs(const std::vector<LandmarkBlob>& left
       continue;
     }
     ++local.matched;
-    out.push_back({left[l].u_px, left[l].v_px, right[r].u_px, right[r].v_px});
+    out.push_back(pairReading(left[l], right[r], camera, config));
   }
   local.unmatched_right = static_cast<int>(std::count(right_used.begin(), right_used.end(), false));
   std::sort(out.begin(), out.end(),

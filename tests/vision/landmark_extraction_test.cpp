@@ -155,6 +155,38 @@ TEST(LandmarkExtraction, WallBetweenTwoNearCardsIsNoLandmark) {
   EXPECT_EQ(left.rejected_contrast, 0);
 }
 
+TEST(LandmarkExtraction, TiltedNearDiskReadsAtItsCentreNotItsEllipsesCentre) {
+  // A disk 1.1 m from the head, its wall turned 0.5 rad from the image plane either way: the
+  // centre of its image ellipse lies ~0.5 px off the image of its centre, towards its nearer
+  // edge. The matcher moves the reading to the centre's image.
+  StereoScene scene;
+  scene.disks = {{1, {5.0, 2.5}, {-1.0, 0.0}}};
+  const StereoCamera camera = testCamera();
+  for (const double turn : {0.5, -0.5}) {
+    // The camera at (4, 2.5 -+ 0.5), 1.1 m from the disk, looking near the disk.
+    const Eigen::Vector2d p_camera(4.0, 2.5 - turn);
+    const Pose2 pose(p_camera.x() - 0.3 * std::cos(turn), p_camera.y() - 0.3 * std::sin(turn),
+                     turn);
+    const std::optional<StereoPixels> truth =
+        testing::fullyVisibleDisk(scene.disks[0], camera, pose, {.min_range_m = 1.0});
+    ASSERT_TRUE(truth) << "turn " << turn;
+    const testing::RenderedPair pair = renderPair(scene, camera, pose, ImageEffects{}, 8, 0);
+    ExtractionConfig uncorrected;
+    uncorrected.correct_perspective = false;
+    const StereoExtraction raw = extractStereoLandmarks(pair.left, pair.right, camera, uncorrected);
+    const StereoExtraction out = extractStereoLandmarks(pair.left, pair.right, camera);
+    ASSERT_EQ(raw.landmarks.size(), 1u) << "turn " << turn;
+    ASSERT_EQ(out.landmarks.size(), 1u) << "turn " << turn;
+    std::printf("[ tilt     ] turn %+.1f: u_left error %+.3f px raw, %+.3f px corrected\n", turn,
+                raw.landmarks[0].u_left - truth->u_left, out.landmarks[0].u_left - truth->u_left);
+    // The bias is there (towards the nearer edge, which is on the side the wall turns to) ...
+    EXPECT_GT(std::abs(raw.landmarks[0].u_left - truth->u_left), 0.3) << "turn " << turn;
+    EXPECT_GT(std::abs(raw.landmarks[0].u_right - truth->u_right), 0.3) << "turn " << turn;
+    // ... and gone.
+    EXPECT_LT(std::sqrt(squaredError(out.landmarks[0], *truth)), 0.1) << "turn " << turn;
+  }
+}
+
 TEST(LandmarkExtraction, PartlyVisibleDiskIsRejectedAndCounted) {
   const StereoScene scene = thesisStereoScene();
   const StereoCamera camera = testCamera();

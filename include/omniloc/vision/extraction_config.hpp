@@ -46,6 +46,13 @@ struct ExtractionConfig {
   double max_area_ratio = 1.6;
   /// Points nearer than this are not candidates (bounds the disparity from above) [m].
   double min_range_m = 0.3;
+  /// The centroid of a disk seen at an angle is the centre of its image ellipse, which lies
+  /// off the image of the disk's centre, towards its nearer edge (up to ~1 px at 1 m). With
+  /// this on, a matched pair's columns are moved to the image of the centre, from how much
+  /// wider the disk is in one image than in the other (stereo_matching.cpp, pairReading). It
+  /// assumes the thesis's set-up, disks centred at camera height on vertical walls; rows are
+  /// left alone (a disk at camera height is imaged symmetrically about its row).
+  bool correct_perspective = true;
 };
 
 /// Throws std::invalid_argument naming the field when a threshold is unusable.

@@ -17,6 +17,10 @@ struct LandmarkBlob {
   /// The disk's vertical extent [px], 4 sqrt(second central moment of v): for an ellipse with
   /// vertical semi-axis a it is 2 a, so it tracks the disk's depth as 2 r f / depth.
   double height_px = 0.0;
+  /// Its horizontal extent [px], 4 sqrt(second central moment of u) with the centroid's
+  /// weights (blur included): the matcher compares the two images' to correct the centroid of
+  /// a disk seen at an angle.
+  double width_px = 0.0;
 };
 
 /// What happened to the blobs of one image. Every component above the threshold is counted
