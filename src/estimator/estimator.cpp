@@ -522,6 +522,12 @@ std::size_t Estimator::addStereoFrame(const StereoReading* readings, std::size_t
     }
     return 0;
   }
+  const bool identified = std::any_of(readings, readings + count,
+                                      [](const StereoReading& r) { return r.landmark_id >= 0; });
+  if (initialised_ && !identified) {
+    // Unidentified readings cannot check a given start: they are identified from it.
+    stereo_initialisation_done_ = true;
+  }
   if (stereo.initialise_from_landmarks && !stereo_initialisation_done_) {
     const StereoStart start = initialiseFromStereo(readings, count);
     stereo_initialisation_done_ = start != StereoStart::kNotYet;
