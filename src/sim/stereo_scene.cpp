@@ -28,7 +28,7 @@ StereoTruth defaultStereoTruth() {
   truth.camera.delay_s = 0.1;
   truth.camera.pixel_variance_left_px2 = truth.pixel_noise_std_px * truth.pixel_noise_std_px;
   truth.camera.pixel_variance_right_px2 = truth.camera.pixel_variance_left_px2;
-  truth.landmark_survey_std_m = 0.003;
+  truth.landmark_survey_std_m = 0.001;
   return truth;
 }
 

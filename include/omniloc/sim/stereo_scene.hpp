@@ -74,7 +74,7 @@ struct StereoTruth {
 /// The simulated head: the thesis's camera at the platform's front (0.3 m ahead of its centre,
 /// 0.5 m up), the thesis's example lens map on both cameras, frames at 2 Hz arriving 0.1 s
 /// after exposure (a frame grabbed, transferred and read; the thesis does not state it), the
-/// thesis's image noise, and a map surveyed to 3 mm.
+/// extraction's centroid noise, and a map surveyed to 1 mm (a laser distance meter's).
 StereoTruth defaultStereoTruth();
 
 }  // namespace omniloc
