@@ -15,9 +15,12 @@ namespace omniloc {
 
 namespace {
 
-SimulatedRunFiles stereoDemo(std::uint64_t seed) {
+SimulatedRunFiles stereoDemo(std::uint64_t seed, double survey_std_m = -1.0) {
   SimulatorConfig config;
   config.seed = seed;
+  if (survey_std_m >= 0.0) {
+    config.stereo.landmark_survey_std_m = survey_std_m;
+  }
   config.simulate_gyro = true;
   config.simulate_stereo = true;
   ScenarioSpec spec;
@@ -78,17 +81,22 @@ struct DemoScore {
   std::vector<double> nees;   ///< mean NEES over time with stereo
 };
 
-DemoScore scoreDemo(StereoLandmarkFilter filter, int seeds) {
+DemoScore scoreDemo(StereoLandmarkFilter filter, int seeds, double survey_std_m = -1.0,
+                    double map_std_m = -1.0) {
   DemoScore score;
   for (int seed = 1; seed <= seeds; ++seed) {
-    const SimulatedRunFiles files = stereoDemo(static_cast<std::uint64_t>(seed));
+    const SimulatedRunFiles files = stereoDemo(static_cast<std::uint64_t>(seed), survey_std_m);
     RunSamples samples = samplesOf(files);
     EstimateOptions odometry = stereoOptions(files, filter);
     odometry.fusion.stereo.use = false;
     odometry.fusion.use_gyro = false;  // "odometry alone", as the thesis's Fig. 6.4
     const EstimateResult alone = estimateRun(files.info.platform, samples, std::nullopt, odometry);
+    EstimateOptions with_stereo = stereoOptions(files, filter);
+    if (map_std_m >= 0.0) {
+      with_stereo.fusion.stereo.map_std_m = map_std_m;
+    }
     const EstimateResult fused =
-        estimateRun(files.info.platform, samples, std::nullopt, stereoOptions(files, filter));
+        estimateRun(files.info.platform, samples, std::nullopt, with_stereo);
     score.ratio.push_back(endPositionError(files, fused) / endPositionError(files, alone));
     score.nees.push_back(evaluateTrajectory(files.run.groundtruth, fused.rows).nees_mean);
     const MeasurementCounters& c = fused.counters.of(AbsoluteSensor::kStereo);
@@ -124,13 +132,23 @@ TEST(StereoEstimator, AugmentedFilterCutsTheDemosEndErrorFivefoldAndStaysConsist
   }
 }
 
-TEST(StereoEstimator, MapFilterCutsTheErrorButIsOverconfidentAgainstASurveyedMap) {
-  const DemoScore map = scoreDemo(StereoLandmarkFilter::kMap, kDemoSeeds);
-  const DemoScore augmented = scoreDemo(StereoLandmarkFilter::kAugmented, kDemoSeeds);
-  EXPECT_LE(median(map.ratio), 0.2);
-  // The map's survey error is the same in every frame; the map filter takes it as white
-  // noise each frame, the augmented filter once per landmark it enters (docs/stereo.md).
-  EXPECT_GT(mean(map.nees), mean(augmented.nees));
+TEST(StereoEstimator, MapFilterCutsTheDemosEndErrorFivefoldAndStaysConsistent) {
+  const DemoScore score = scoreDemo(StereoLandmarkFilter::kMap, kDemoSeeds);
+  EXPECT_LE(median(score.ratio), 0.2);
+  for (const double nees : score.nees) {
+    EXPECT_GE(nees, 1.0);
+    EXPECT_LE(nees, 6.0);
+  }
+}
+
+TEST(StereoEstimator, WithACoarseSurveyTheMapFilterBecomesOverconfident) {
+  // Surveyed to 3 mm (the filter told 5 mm): the error is the same in every frame. The map
+  // filter takes it as white noise each frame, the augmented filter once per landmark entered
+  // (docs/stereo.md, "Which filter when").
+  const DemoScore map = scoreDemo(StereoLandmarkFilter::kMap, kDemoSeeds, 0.003, 0.005);
+  const DemoScore augmented = scoreDemo(StereoLandmarkFilter::kAugmented, kDemoSeeds, 0.003, 0.005);
+  EXPECT_GT(mean(map.nees), mean(augmented.nees) + 1.0);
+  EXPECT_LE(mean(augmented.nees), 6.0);
 }
 
 /// The largest position error of the rows from t_s on.
