@@ -35,6 +35,45 @@ PoseEstimate initialState(const std::optional<PoseEstimate>& initial) {
 /// Below this every wheel rolled less than a micrometre: the platform is standing.
 constexpr double kStandstillDistance = 1e-6;
 
+/// The two nearest candidates of an association, in squared Mahalanobis distance.
+struct NearestTwo {
+  double best = std::numeric_limits<double>::infinity();
+  double second = std::numeric_limits<double>::infinity();
+  std::int64_t best_id = -1;
+
+  /// A candidate `id` at innovation nu with covariance S (skipped if S is not positive).
+  void offer(const Eigen::Vector2d& nu, const Eigen::Matrix2d& S, std::int64_t id) {
+    const SmallLdlt<2> ldlt(S);
+    if (!ldlt.positive()) {
+      return;
+    }
+    const double d2 = nu.dot(ldlt.solve(Eigen::Matrix<double, 2, 1>(nu)));
+    if (d2 < best) {
+      second = best;
+      best = d2;
+      best_id = id;
+    } else if (d2 < second) {
+      second = d2;
+    }
+  }
+};
+
+/// A stereo reading triangulated (camera frame), or why it cannot be: a non-finite value, or
+/// a disparity or range the camera rejects.
+std::variant<TriangulatedPoint, AbsoluteOutcome> triangulateReading(const StereoCamera& camera,
+                                                                    const StereoReading& reading) {
+  const StereoPixels& px = reading.pixels;
+  if (!std::isfinite(reading.t_s) || !std::isfinite(px.u_left) || !std::isfinite(px.u_right) ||
+      !std::isfinite(px.v_left) || !std::isfinite(px.v_right)) {
+    return AbsoluteOutcome::kRejectedNonFinite;
+  }
+  const std::optional<TriangulatedPoint> point = triangulate(camera, px);
+  if (!point) {
+    return AbsoluteOutcome::kRejectedRange;  // too far, or behind the camera
+  }
+  return *point;
+}
+
 AbsoluteOutcome outcomeOf(const AugmentedUpdate& update) {
   switch (update.outcome) {
     case MeasurementOutcome::kApplied:
@@ -572,15 +611,12 @@ std::size_t Estimator::addStereoFrame(const StereoReading* readings, std::size_t
 std::variant<Estimator::StereoMeasurement, AbsoluteOutcome> Estimator::stereoMeasurement(
     const StereoReading& reading) const {
   const StereoSettings& stereo = settings_.stereo;
-  const StereoPixels& px = reading.pixels;
-  if (!std::isfinite(reading.t_s) || !std::isfinite(px.u_left) || !std::isfinite(px.u_right) ||
-      !std::isfinite(px.v_left) || !std::isfinite(px.v_right)) {
-    return AbsoluteOutcome::kRejectedNonFinite;
+  const std::variant<TriangulatedPoint, AbsoluteOutcome> triangulated =
+      triangulateReading(stereo.camera, reading);
+  if (const auto* outcome = std::get_if<AbsoluteOutcome>(&triangulated)) {
+    return *outcome;
   }
-  const std::optional<TriangulatedPoint> point = triangulate(stereo.camera, px);
-  if (!point) {
-    return AbsoluteOutcome::kRejectedRange;  // too far, or behind the camera
-  }
+  const TriangulatedPoint* point = &std::get<TriangulatedPoint>(triangulated);
   const double t_exposure = reading.t_s - stereo.camera.delay_s;
   std::int64_t id = reading.landmark_id;
   if (id < 0) {
@@ -617,34 +653,20 @@ std::variant<std::int64_t, AbsoluteOutcome> Estimator::associateStereo(
   const StereoSettings& stereo = settings_.stereo;
   const Eigen::Matrix2d R =
       point.C_camera + Eigen::Matrix2d::Identity() * stereo.map_std_m * stereo.map_std_m;
-  double best = std::numeric_limits<double>::infinity();
-  double second = best;
-  std::int64_t best_id = -1;
+  NearestTwo nearest;
   for (const Landmark& landmark : stereo.map.landmarks()) {
     Eigen::Matrix<double, 2, 3> H;
     const Eigen::Vector2d h = predictPointInSensor(
         at.T_world_platform, stereo.camera.T_platform_camera, landmark.p_world, &H);
-    const SmallLdlt<2> S(H * at.covariance * H.transpose() + R);
-    if (!S.positive()) {
-      continue;
-    }
-    const Eigen::Vector2d nu = point.p_camera - h;
-    const double d2 = nu.dot(S.solve(Eigen::Matrix<double, 2, 1>(nu)));
-    if (d2 < best) {
-      second = best;
-      best = d2;
-      best_id = landmark.id;
-    } else if (d2 < second) {
-      second = d2;
-    }
+    nearest.offer(point.p_camera - h, H * at.covariance * H.transpose() + R, landmark.id);
   }
-  if (!(best <= stereo_association_nis_)) {
+  if (!(nearest.best <= stereo_association_nis_)) {
     return AbsoluteOutcome::kUnknownLandmark;  // near no mapped landmark
   }
-  if (second <= stereo_association_nis_) {
+  if (nearest.second <= stereo_association_nis_) {
     return AbsoluteOutcome::kAmbiguous;
   }
-  return best_id;
+  return nearest.best_id;
 }
 
 Estimator::StereoStart Estimator::initialiseFromStereo(const StereoReading* readings,
@@ -707,17 +729,13 @@ std::size_t Estimator::augmentedStereoFrame(const StereoReading* readings, std::
   std::size_t used = 0;
   for (std::size_t i = 0; i < count; ++i) {
     const StereoReading& reading = readings[i];
-    const StereoPixels& px = reading.pixels;
-    if (!std::isfinite(reading.t_s) || !std::isfinite(px.u_left) || !std::isfinite(px.u_right) ||
-        !std::isfinite(px.v_left) || !std::isfinite(px.v_right)) {
-      this->count(kSensor, AbsoluteOutcome::kRejectedNonFinite);
+    const std::variant<TriangulatedPoint, AbsoluteOutcome> triangulated =
+        triangulateReading(stereo.camera, reading);
+    if (const auto* outcome = std::get_if<AbsoluteOutcome>(&triangulated)) {
+      this->count(kSensor, *outcome);
       continue;
     }
-    const std::optional<TriangulatedPoint> point = triangulate(stereo.camera, px);
-    if (!point) {
-      this->count(kSensor, AbsoluteOutcome::kRejectedRange);
-      continue;
-    }
+    const TriangulatedPoint* point = &std::get<TriangulatedPoint>(triangulated);
     const PlatformPoint p = toPlatform(stereo.camera, *point);
     std::int64_t id = reading.landmark_id;
     if (id < 0) {
@@ -788,29 +806,16 @@ std::size_t Estimator::augmentedStereoFrame(const StereoReading* readings, std::
 std::variant<std::int64_t, AbsoluteOutcome> Estimator::associateTracked(
     const PlatformPoint& point) const {
   const AugmentedFilter& filter = *augmented_;
-  double best = std::numeric_limits<double>::infinity();
-  double second = best;
-  std::int64_t best_id = -1;
+  NearestTwo nearest;
   for (std::size_t slot = 0; slot < filter.landmarkCount(); ++slot) {
     const AugmentedLandmark l = filter.landmark(slot);
-    const SmallLdlt<2> S(l.C_platform + point.C_platform);
-    if (!S.positive()) {
-      continue;
-    }
-    const Eigen::Vector2d nu = point.p_platform - l.p_platform;
-    const double d2 = nu.dot(S.solve(Eigen::Matrix<double, 2, 1>(nu)));
-    if (d2 < best) {
-      second = best;
-      best = d2;
-      best_id = l.id;
-    } else if (d2 < second) {
-      second = d2;
-    }
+    nearest.offer(point.p_platform - l.p_platform, l.C_platform + point.C_platform, l.id);
   }
-  if (second <= stereo_association_nis_) {
+  if (nearest.second <= stereo_association_nis_) {
     return AbsoluteOutcome::kAmbiguous;
   }
-  return best <= stereo_association_nis_ ? best_id : std::int64_t{-1};  // -1: a new landmark
+  // -1: near none of them, a new landmark.
+  return nearest.best <= stereo_association_nis_ ? nearest.best_id : std::int64_t{-1};
 }
 
 AbsoluteOutcome Estimator::submit(const Measurement& m) {
