@@ -322,6 +322,14 @@ void Estimator::processPending() {
   }
 }
 
+void Estimator::finish() {
+  while (interval_count_ > 0) {
+    processInterval(interval_queue_[interval_head_]);
+    interval_head_ = (interval_head_ + 1) % kIntervalQueue;
+    --interval_count_;
+  }
+}
+
 void Estimator::updateStandstill(const OdometryIncrement& step, double t_s) {
   if (motion_started_) {
     return;
@@ -432,6 +440,9 @@ AbsoluteOutcome Estimator::count(AbsoluteSensor sensor, AbsoluteOutcome outcome)
     case AbsoluteOutcome::kFuture:
       ++c.future;
       break;
+    case AbsoluteOutcome::kDuplicate:
+      ++c.duplicate;
+      break;
     case AbsoluteOutcome::kSkippedRate:
       ++c.skipped_rate;
       break;
@@ -468,6 +479,10 @@ AbsoluteOutcome Estimator::addTracker(const TrackerSample& sample) {
   if (sample.t_s > newest_t_ + settings_.max_lead_s) {
     return count(kSensor, AbsoluteOutcome::kFuture);
   }
+  if (last_fix_t_ && sample.t_s == *last_fix_t_) {
+    return count(kSensor, AbsoluteOutcome::kDuplicate);  // a row written twice: used once
+  }
+  last_fix_t_ = sample.t_s;
   if (!started()) {
     return count(kSensor, AbsoluteOutcome::kTooOld);  // nothing to update yet
   }

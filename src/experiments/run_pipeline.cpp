@@ -360,6 +360,8 @@ EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
     }
     emitRows(estimator, emitted, result.rows);
   }
+  estimator.finish();  // odometry that waited for a gyro reading that never came
+  emitRows(estimator, emitted, result.rows);
   result.counters = estimator.counters();
   return result;
 }

@@ -104,11 +104,20 @@ RunInfo readRunInfo(const std::string& run_dir) {
     if (!p.IsSequence() || p.size() != 3) {
       throw ConfigError(path, "initial_pose", "expected [x, y, psi]");
     }
+    double x = 0.0;
+    double y = 0.0;
+    double psi = 0.0;
     try {
-      info.initial_pose = Pose2(p[0].as<double>(), p[1].as<double>(), p[2].as<double>());
+      x = p[0].as<double>();
+      y = p[1].as<double>();
+      psi = p[2].as<double>();
     } catch (const YAML::Exception&) {
       throw ConfigError(path, "initial_pose", "expected three numbers [x, y, psi]");
     }
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(psi)) {
+      throw ConfigError(path, "initial_pose", "must be three finite numbers [x, y, psi]");
+    }
+    info.initial_pose = Pose2(x, y, psi);
   }
   if (root["twist"]) {
     info.twist.emplace();

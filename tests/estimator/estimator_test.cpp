@@ -322,4 +322,23 @@ TEST(Estimator, RejectsANegativeDriftStd) {
                std::invalid_argument);
 }
 
+TEST(EstimatorReplay, OdometryWaitingForAGyroThatNeverCameGetsItsRows) {
+  // The gyro is on but gyro.csv is empty: the last intervals wait for it, and the end of the
+  // replay releases them (every odometry sample has its row: the first's is the start).
+  FusedRun run = simulateCircle(1, NoiseLevel::kRandom);
+  run.samples.gyro.clear();
+  const EstimateResult result = estimate(run, true, false);
+  EXPECT_EQ(result.rows.size(), run.samples.odometry.size());
+  EXPECT_EQ(result.counters.odometry_without_gyro + 1, run.samples.odometry.size());
+}
+
+TEST(EstimatorReplay, ADuplicatedTrackerRowIsUsedOnce) {
+  FusedRun run = simulateCircle(2, NoiseLevel::kRandom);
+  const std::size_t k = run.samples.tracker.size() / 2;
+  run.samples.tracker.insert(run.samples.tracker.begin() + static_cast<std::ptrdiff_t>(k),
+                             run.samples.tracker[k]);
+  const EstimateResult result = estimate(run, true, true);
+  EXPECT_EQ(result.counters.of(AbsoluteSensor::kTracker).duplicate, 1u);
+}
+
 }  // namespace omniloc

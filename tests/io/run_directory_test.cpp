@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "omniloc/experiments/run_pipeline.hpp"
+#include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
 
@@ -80,6 +83,29 @@ TEST(RunDirectory, MissingRunYamlIsAClearError) {
     FAIL();
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/run/run.yaml"), std::string::npos);
+  }
+}
+
+TEST(RunDirectory, NonFiniteInitialPoseIsAnErrorNamingTheKey) {
+  const auto dir = std::filesystem::temp_directory_path() / "omniloc_run_nan_pose";
+  std::filesystem::remove_all(dir);
+  ScenarioSpec spec;
+  spec.kind = "straight";
+  spec.length_m = 0.5;
+  writeRunDirectory(dir.string(), simulateScenario(spec, SimulatorConfig{}));
+  std::ifstream in(dir / "run.yaml");
+  const std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = yaml.find("initial_pose:");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t end = yaml.find('\n', at);
+  writeFileAtomically((dir / "run.yaml").string(),
+                      yaml.substr(0, at) + "initial_pose: [.nan, 0, 0]" + yaml.substr(end));
+  try {
+    readRunInfo(dir.string());
+    FAIL() << "a NaN initial pose was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("initial_pose"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("finite"), std::string::npos) << e.what();
   }
 }
 

@@ -111,6 +111,7 @@ struct MeasurementCounters {
   std::uint64_t initialisation = 0;       ///< used to find the initial pose
   std::uint64_t too_old = 0;
   std::uint64_t future = 0;
+  std::uint64_t duplicate = 0;  ///< tracker: a fix stamped as the one before it, dropped
   std::uint64_t skipped_rate = 0;
   std::uint64_t rejected_non_finite = 0;
   std::uint64_t rejected_range = 0;  ///< landmarks: a range <= 0
@@ -153,6 +154,7 @@ enum class AbsoluteOutcome : std::uint8_t {
   kInitialisation,  ///< held for (or used by) the initial pose from landmarks
   kTooOld,
   kFuture,
+  kDuplicate,
   kSkippedRate,
   kRejectedNonFinite,
   kRejectedRange,
@@ -197,6 +199,10 @@ class Estimator {
   /// init_min_landmarks mapped landmarks may give the initial pose (StereoSettings). Returns
   /// how many readings were used; each reading's outcome is counted under kStereo.
   std::size_t addStereoFrame(const StereoReading* readings, std::size_t count);
+  /// The end of the data (a replay's last sample): odometry intervals still waiting for a gyro
+  /// reading that will not come are processed without it, so every odometry sample gets its
+  /// estimate. Measurements measured after the last odometry stay pending (counted so).
+  void finish();
 
   /// Current estimate (at the newest processed odometry time): EKF2's, or with the augmented
   /// stereo filter (StereoLandmarkFilter::kAugmented) that filter's.
@@ -325,6 +331,7 @@ class Estimator {
   };
   std::optional<GyroAngle> last_gyro_angle_;
   std::optional<double> next_fix_due_t_;
+  std::optional<double> last_fix_t_;  ///< the newest tracker fix's stamp (duplicates)
   double stereo_gate_nis_ = 0.0;
   double stereo_association_nis_ = 0.0;
   bool stereo_initialisation_done_ = false;  ///< the first frame's check (5.8.3) was made
