@@ -30,7 +30,8 @@ StereoCamera extractionCamera(const std::string& run_dir) {
 void printBlobs(const char* side, const vision::BlobCounters& c) {
   std::cout << "  " << side << " blobs: " << c.components << " (accepted " << c.accepted
             << "; rejected: area " << c.rejected_area << ", shape " << c.rejected_shape
-            << ", image border " << c.rejected_border << ")\n";
+            << ", image border " << c.rejected_border << ", contrast " << c.rejected_contrast
+            << ")\n";
 }
 
 void printCounters(const vision::ExtractionCounters& c, std::size_t readings,

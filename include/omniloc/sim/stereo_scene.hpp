@@ -59,11 +59,11 @@ struct StereoTruth {
   /// thesis's example; a calibration recovers the true ones).
   StereoCamera camera;
   double frame_rate_hz = 2.0;
-  /// White noise on each pixel column reading of stereo.csv [px]: what extracting the disks
-  /// from the rendered images gives (0.134 px RMS, docs/stereo-extraction.md), so that a run
-  /// read from stereo.csv and one extracted from its images have the same statistics. (The
-  /// thesis measured 2.666e-3 px^2 of image noise, std 0.052 px, on its own set-up.)
-  double pixel_noise_std_px = 0.134;
+  /// White noise on each pixel reading of stereo.csv and of the calibration pattern [px]: the
+  /// image noise the thesis measured (2.666e-3 px^2). Extracting the disks from the rendered
+  /// images gives 0.024 px RMS (docs/stereo-extraction.md): the renderer is kinder than a real
+  /// camera, so the images are the easier of the two paths.
+  double pixel_noise_std_px = 0.0516;
   /// Each landmark's true position differs from the map written to landmarks.csv by this much
   /// per axis (the survey's error) [m].
   double landmark_survey_std_m = 0.0;
