@@ -85,8 +85,9 @@ struct Measured {
 /// the surroundings keeps everything around the disk out of the centroid: the card, the wall
 /// beyond a small card's margin, and the other wall where a card is cut by a corner (disk 3 of
 /// the thesis scene, 2.5 cm of card between it and the wall y = 5: with the ring's median, a
-/// strip of that wall inside the margin pulled its centroid 0.3-0.5 px towards the corner).
-/// The weights stay symmetric about the disk's image, so its centroid is the image's centre.
+/// strip of that wall inside the margin pulled its centroid 0.2-0.5 px towards the corner).
+/// The weights stay symmetric about the disk's image, so its centroid is the image's centre;
+/// the width (for the matcher's perspective correction) uses the same weights.
 /// The height is measured with the ring's median instead: it is a size, and it needs the
 /// faint skirt of the blurred edge down to the card (with the upper decile, far disks read a
 /// few per cent smaller and one pair of the accuracy test fell out of the matcher's size test).

@@ -44,10 +44,10 @@ bool candidate(const LandmarkBlob& left, const LandmarkBlob& right, const Stereo
 /// ExtractionConfig::correct_perspective). Worked in pinhole columns, where the geometry holds:
 /// the disk's horizontal diameter has ends P1, P2 at depths Z1, Z2, imaged at e -+ a (e the
 /// ellipse's centre, the centroid; a its horizontal semi-axis). The centre's image is the ends'
-/// depth-weighted mean, e - a (Z2 - Z1) / (Z1 + Z2) = e - a (d1 - d2) / (d1 + d2) in terms of
-/// the ends' disparities. The two images see the same ends, so d1 - d2 = 2 (a_R - a_L) and
-/// d1 + d2 = 2 (e_L - e_R). a_R - a_L comes from the blobs' widths, whose squares differ by
-/// a_R^2 - a_L^2 (the blur adds the same to both).
+/// depth-weighted mean, e + a (Z2 - Z1) / (Z1 + Z2) = e + a (d1 - d2) / (d1 + d2) in terms of
+/// the ends' disparities (the ellipse's centre lies towards the nearer end). The two images see the
+/// same ends, so d1 - d2 = 2 (a_R - a_L) and d1 + d2 = 2 (e_L - e_R). a_R - a_L comes from the
+/// blobs' widths, whose squares differ by a_R^2 - a_L^2 (the blur adds the same to both).
 StereoPixels pairReading(const LandmarkBlob& left, const LandmarkBlob& right,
                          const StereoCamera& camera, const ExtractionConfig& c) {
   StereoPixels out{left.u_px, left.v_px, right.u_px, right.v_px};

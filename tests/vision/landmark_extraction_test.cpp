@@ -156,19 +156,19 @@ TEST(LandmarkExtraction, WallBetweenTwoNearCardsIsNoLandmark) {
 }
 
 TEST(LandmarkExtraction, TiltedNearDiskReadsAtItsCentreNotItsEllipsesCentre) {
-  // A disk 1.1 m from the head, its wall turned 0.5 rad from the image plane either way: the
-  // centre of its image ellipse lies ~0.5 px off the image of its centre, towards its nearer
-  // edge. The matcher moves the reading to the centre's image.
+  // A disk on the optical axis 1 m ahead, its wall turned 0.75 rad from the image plane either
+  // way: the centre of its image ellipse lies 0.45 px off the image of the disk's centre,
+  // towards the disk's nearer edge. The matcher moves the reading to the centre's image.
   StereoScene scene;
   scene.disks = {{1, {5.0, 2.5}, {-1.0, 0.0}}};
   const StereoCamera camera = testCamera();
-  for (const double turn : {0.5, -0.5}) {
-    // The camera at (4, 2.5 -+ 0.5), 1.1 m from the disk, looking near the disk.
-    const Eigen::Vector2d p_camera(4.0, 2.5 - turn);
-    const Pose2 pose(p_camera.x() - 0.3 * std::cos(turn), p_camera.y() - 0.3 * std::sin(turn),
-                     turn);
+  for (const double turn : {0.75, -0.75}) {
+    const Eigen::Vector2d axis(std::cos(turn), std::sin(turn));
+    const Eigen::Vector2d p_camera = scene.disks[0].p_world - 1.0 * axis;
+    const Eigen::Vector2d p_platform = p_camera - 0.3 * axis;  // the head is 0.3 m ahead
+    const Pose2 pose(p_platform.x(), p_platform.y(), turn);
     const std::optional<StereoPixels> truth =
-        testing::fullyVisibleDisk(scene.disks[0], camera, pose, {.min_range_m = 1.0});
+        testing::fullyVisibleDisk(scene.disks[0], camera, pose, {.min_range_m = 0.9});
     ASSERT_TRUE(truth) << "turn " << turn;
     const testing::RenderedPair pair = renderPair(scene, camera, pose, ImageEffects{}, 8, 0);
     ExtractionConfig uncorrected;
@@ -177,13 +177,36 @@ TEST(LandmarkExtraction, TiltedNearDiskReadsAtItsCentreNotItsEllipsesCentre) {
     const StereoExtraction out = extractStereoLandmarks(pair.left, pair.right, camera);
     ASSERT_EQ(raw.landmarks.size(), 1u) << "turn " << turn;
     ASSERT_EQ(out.landmarks.size(), 1u) << "turn " << turn;
-    std::printf("[ tilt     ] turn %+.1f: u_left error %+.3f px raw, %+.3f px corrected\n", turn,
+    std::printf("[ tilt     ] turn %+.2f: u_left error %+.3f px raw, %+.3f px corrected\n", turn,
                 raw.landmarks[0].u_left - truth->u_left, out.landmarks[0].u_left - truth->u_left);
-    // The bias is there (towards the nearer edge, which is on the side the wall turns to) ...
+    // The bias is there ...
     EXPECT_GT(std::abs(raw.landmarks[0].u_left - truth->u_left), 0.3) << "turn " << turn;
     EXPECT_GT(std::abs(raw.landmarks[0].u_right - truth->u_right), 0.3) << "turn " << turn;
     // ... and gone.
     EXPECT_LT(std::sqrt(squaredError(out.landmarks[0], *truth)), 0.1) << "turn " << turn;
+  }
+}
+
+TEST(LandmarkExtraction, DiskByTheCornerIsNotPulledTowardsTheOtherWall) {
+  // Disk 3 sits 10 cm from the corner: its card is cut by the wall y = 5, 2.5 cm beyond the
+  // disk's edge, so the wall y = 5 lies inside the centroid's margin on one side. Seen from
+  // near the demo's start, 3.5 m away (with the ring's median as the centroid's background
+  // level, these read 0.5-1.1 px off, towards the corner).
+  const StereoScene scene = thesisStereoScene();
+  const StereoCamera camera = testCamera();
+  const LandmarkDisk& corner = scene.disks[2];
+  ASSERT_DOUBLE_EQ(corner.p_world.y(), 4.9);
+  for (int frame = 0; frame < 3; ++frame) {
+    const Pose2 pose(2.0, 2.0 + 0.1 * frame, 0.7854);
+    const std::optional<StereoPixels> truth = testing::fullyVisibleDisk(corner, camera, pose);
+    ASSERT_TRUE(truth) << "frame " << frame;
+    const testing::RenderedPair pair = renderPair(scene, camera, pose, ImageEffects{}, 6, frame);
+    const StereoExtraction out = extractStereoLandmarks(pair.left, pair.right, camera);
+    double best = 1e9;
+    for (const StereoPixels& reading : out.landmarks) {
+      best = std::min(best, std::sqrt(squaredError(reading, *truth)));
+    }
+    EXPECT_LT(best, 0.1) << "frame " << frame;
   }
 }
 

@@ -26,8 +26,10 @@ struct MatchCounters {
 ///   min_disparity_px and max_range_m, see triangulate()) no nearer than config.min_range_m;
 /// - their areas differ by at most config.max_area_ratio, and the disparity is within
 ///   config.disparity_size_tolerance of the one the left blob's height predicts.
-/// A pair is reported only when each is the other's only candidate; nothing is guessed.
-/// Output in order of increasing u_left.
+/// A pair is reported only when each is the other's only candidate; nothing is guessed. With
+/// config.correct_perspective its columns are moved from the centroids (the centres of the
+/// disk's image ellipses) to the image of the disk's centre. Output in order of increasing
+/// u_left.
 std::vector<StereoPixels> matchStereoBlobs(const std::vector<LandmarkBlob>& left,
                                            const std::vector<LandmarkBlob>& right,
                                            const StereoCamera& camera,
