@@ -9,6 +9,7 @@
 
 #include <cmath>
 
+#include "ekf13_yardstick.hpp"
 #include "omniloc/filters/augmented_filter.hpp"
 #include "omniloc/filters/ekf_update.hpp"
 
@@ -117,23 +118,10 @@ BENCHMARK(BM_AugmentedWorkload60s)->Unit(benchmark::kMicrosecond);
 void BM_FixedSizeEkf13LandmarkUpdate(benchmark::State& state) {
   // The yardstick: pose + 5 landmarks in a fixed 13 x 13 covariance, one 2-D landmark update
   // (selection H) by the project's fixed-size ekfUpdate (LDL^T gain, Joseph form).
-  using Matrix13d = Eigen::Matrix<double, 13, 13>;
-  Matrix13d A = Matrix13d::Random();
-  const Matrix13d P0 = A * A.transpose() * 1e-3 + Matrix13d::Identity() * 1e-3;
-  Matrix13d P = P0;
-  Eigen::Matrix<double, 13, 1> x = Eigen::Matrix<double, 13, 1>::Zero();
-  int i = 0;
+  bench::FixedSizeEkf13 ekf(bench::FixedSizeEkf13::denseCovariance());
   for (auto _ : state) {
-    Eigen::Matrix<double, 2, 13> H = Eigen::Matrix<double, 2, 13>::Zero();
-    H.block<2, 2>(0, 3 + 2 * i).setIdentity();
-    const Eigen::Vector2d nu = Eigen::Vector2d(0.001, -0.001) - H * x;
-    const EkfUpdate<13, 2> u = ekfUpdate<13, 2>(P, nu, H, kR);
-    x += u.correction;
-    benchmark::DoNotOptimize(x);
-    i = (i + 1) % 5;
-    if (P(0, 0) < 1e-6) {
-      P = P0;  // keep the numbers from collapsing over millions of updates
-    }
+    ekf.landmarkUpdate();
+    benchmark::DoNotOptimize(ekf.state());
   }
 }
 BENCHMARK(BM_FixedSizeEkf13LandmarkUpdate);
