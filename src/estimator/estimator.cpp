@@ -479,10 +479,10 @@ AbsoluteOutcome Estimator::addTracker(const TrackerSample& sample) {
   if (sample.t_s > newest_t_ + settings_.max_lead_s) {
     return count(kSensor, AbsoluteOutcome::kFuture);
   }
-  if (last_fix_t_ && sample.t_s == *last_fix_t_) {
+  if (last_fix_ && sample.t_s == last_fix_->t_s && sample.p_raw == last_fix_->p_raw) {
     return count(kSensor, AbsoluteOutcome::kDuplicate);  // a row written twice: used once
   }
-  last_fix_t_ = sample.t_s;
+  last_fix_ = sample;
   if (!started()) {
     return count(kSensor, AbsoluteOutcome::kTooOld);  // nothing to update yet
   }

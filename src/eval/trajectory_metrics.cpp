@@ -30,12 +30,14 @@ double nees(const Pose2& T_world_true, const EstimateRow& estimate) {
   if (llt.info() != Eigen::Success) {
     return -1.0;
   }
-  // A pivot variance below 1e-12 of the trace is rounding, not information: P is summed from
+  // An eigenvalue below 1e-12 of the trace is rounding, not information: P is summed from
   // terms of its own size, with relative error about 1e-16 each (the first step of a straight
-  // line, for one, is exactly singular in the model, with no side slip).
-  const Eigen::Matrix3d L = llt.matrixL();
-  const double min_pivot = L.diagonal().minCoeff();
-  if (min_pivot * min_pivot <= 1e-12 * estimate.covariance.trace()) {
+  // line, for one, is exactly singular in the model, with no side slip). The smallest Cholesky
+  // pivot can stay above that bound while the smallest eigenvalue does not (two nearly equal
+  // rows): the first step off a standstill once gave NEES means of 7e4.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(estimate.covariance,
+                                                            Eigen::EigenvaluesOnly);
+  if (eigen.eigenvalues().minCoeff() <= 1e-12 * estimate.covariance.trace()) {
     return -1.0;  // numerically singular: no meaningful normalisation
   }
   return e.dot(llt.solve(e));

@@ -111,7 +111,7 @@ struct MeasurementCounters {
   std::uint64_t initialisation = 0;       ///< used to find the initial pose
   std::uint64_t too_old = 0;
   std::uint64_t future = 0;
-  std::uint64_t duplicate = 0;  ///< tracker: a fix stamped as the one before it, dropped
+  std::uint64_t duplicate = 0;  ///< tracker: the fix before it again (time and place), dropped
   std::uint64_t skipped_rate = 0;
   std::uint64_t rejected_non_finite = 0;
   std::uint64_t rejected_range = 0;  ///< landmarks: a range <= 0
@@ -331,7 +331,7 @@ class Estimator {
   };
   std::optional<GyroAngle> last_gyro_angle_;
   std::optional<double> next_fix_due_t_;
-  std::optional<double> last_fix_t_;  ///< the newest tracker fix's stamp (duplicates)
+  std::optional<TrackerSample> last_fix_;  ///< the newest tracker fix (duplicates)
   double stereo_gate_nis_ = 0.0;
   double stereo_association_nis_ = 0.0;
   bool stereo_initialisation_done_ = false;  ///< the first frame's check (5.8.3) was made
