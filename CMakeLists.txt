@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
 project(omniloc VERSION 0.1.0 LANGUAGES CXX)
+include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -11,6 +12,7 @@ endif()
 option(OMNILOC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(OMNILOC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(OMNILOC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(OMNILOC_BUILD_PYTHON "Build the Python bindings (python/; skipped when pybind11 or Python is missing)" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -24,7 +26,10 @@ if(OMNILOC_SANITIZE)
   target_link_options(omniloc_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
-# Core: pure functions and value types. Depends on Eigen only; no file or console I/O.
+# Core: pure functions and value types (geometry, platform, kinematics, odometry, sensors,
+# camera, filters, estimator). Depends on Eigen only; no file or console I/O. The layers beside
+# it (sim, eval, calibration) link it; docs/architecture.md has the rules, and the build checks
+# them (scripts/check_layers.sh).
 add_library(omniloc_core
   src/geometry/increment2.cpp
   src/geometry/timed_pose.cpp
@@ -43,25 +48,26 @@ add_library(omniloc_core
   src/camera/stereo_camera.cpp
   src/camera/stereo_pose.cpp
   src/geometry/point_registration.cpp
-  src/calibration/camera_calibration.cpp
-  src/sim/camera_pattern.cpp
   src/odometry/twist_odometry_model.cpp
   src/filters/measurement_model.cpp
   src/estimator/landmark_initialisation.cpp
   src/estimator/stereo_settings.cpp
   src/estimator/estimator.cpp
-  src/calibration/tracker_survey_calibration.cpp
-  src/calibration/error_moments.cpp
-  src/calibration/gyro_calibration.cpp
-  src/calibration/odometry_calibration.cpp
-  src/calibration/tracker_delay.cpp
-  src/calibration/twist_calibration.cpp
-  src/calibration/landmark_sensor_calibration.cpp
   src/kinematics/kinematic_solver.cpp
   src/kinematics/inverse_kinematics.cpp
   src/odometry/pose_propagation.cpp
   src/odometry/odometry_model.cpp
   src/odometry/dead_reckoning.cpp
+)
+add_library(omniloc::core ALIAS omniloc_core)
+target_include_directories(omniloc_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(omniloc_core PUBLIC Eigen3::Eigen
+                                   PRIVATE $<BUILD_INTERFACE:omniloc_warnings>)
+
+# The simulator of the platform and its sensors (ground truth, readings, images).
+add_library(omniloc_sim
+  src/sim/camera_pattern.cpp
   src/sim/motion_plan.cpp
   src/sim/random_streams.cpp
   src/sim/simulator_config.cpp
@@ -70,11 +76,31 @@ add_library(omniloc_core
   src/sim/stereo_renderer.cpp
   src/sim/stereo_scene.cpp
   src/sim/stereo_simulation.cpp
+)
+add_library(omniloc::sim ALIAS omniloc_sim)
+target_link_libraries(omniloc_sim PUBLIC omniloc_core PRIVATE $<BUILD_INTERFACE:omniloc_warnings>)
+
+# Evaluation: end-pose error, RMSE, NEES against a ground truth.
+add_library(omniloc_eval
   src/eval/trajectory_metrics.cpp
 )
-add_library(omniloc::core ALIAS omniloc_core)
-target_include_directories(omniloc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(omniloc_core PUBLIC Eigen3::Eigen PRIVATE omniloc_warnings)
+add_library(omniloc::eval ALIAS omniloc_eval)
+target_link_libraries(omniloc_eval PUBLIC omniloc_core PRIVATE $<BUILD_INTERFACE:omniloc_warnings>)
+
+# Calibration tools for every sensor model.
+add_library(omniloc_calibration
+  src/calibration/camera_calibration.cpp
+  src/calibration/tracker_survey_calibration.cpp
+  src/calibration/error_moments.cpp
+  src/calibration/gyro_calibration.cpp
+  src/calibration/odometry_calibration.cpp
+  src/calibration/tracker_delay.cpp
+  src/calibration/twist_calibration.cpp
+  src/calibration/landmark_sensor_calibration.cpp
+)
+add_library(omniloc::calibration ALIAS omniloc_calibration)
+target_link_libraries(omniloc_calibration PUBLIC omniloc_core omniloc_eval
+                                          PRIVATE $<BUILD_INTERFACE:omniloc_warnings>)
 
 # I/O: YAML configuration, CSV run logs and estimate files.
 add_library(omniloc_io
@@ -88,9 +114,11 @@ add_library(omniloc_io
   src/io/camera_pattern_file.cpp
   src/io/dataset_import.cpp
   src/io/stereo_files.cpp
+  src/io/trajectory_files.cpp
 )
 add_library(omniloc::io ALIAS omniloc_io)
-target_link_libraries(omniloc_io PUBLIC omniloc_core yaml-cpp PRIVATE omniloc_warnings)
+target_link_libraries(omniloc_io PUBLIC omniloc_core omniloc_sim omniloc_eval omniloc_calibration
+                                        yaml-cpp PRIVATE $<BUILD_INTERFACE:omniloc_warnings>)
 
 # Vision: landmark extraction from grey images (OpenCV) and image files. See src/vision.
 add_subdirectory(src/vision)
@@ -101,6 +129,7 @@ add_library(omniloc_experiments
   src/experiments/run_pipeline.cpp
   src/experiments/table_2_1.cpp
   src/experiments/chapter_6.cpp
+  src/experiments/chapter_5.cpp
   src/experiments/calibration_runs.cpp
   src/experiments/chapter_3.cpp
 )
@@ -122,9 +151,31 @@ add_executable(omniloc
 )
 target_include_directories(omniloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
 target_link_libraries(omniloc PRIVATE omniloc_experiments omniloc_vision omniloc_warnings)
+# `omniloc --version`: the project's version and the commit the build was configured from
+# ("unknown" outside a git checkout; configure again to update it).
+set(OMNILOC_GIT_COMMIT "unknown")
+find_package(Git QUIET)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short HEAD
+                  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                  RESULT_VARIABLE omniloc_git_result OUTPUT_VARIABLE omniloc_git_commit
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(omniloc_git_result EQUAL 0 AND NOT omniloc_git_commit STREQUAL "")
+    set(OMNILOC_GIT_COMMIT "${omniloc_git_commit}")
+  endif()
+endif()
+target_compile_definitions(omniloc PRIVATE OMNILOC_VERSION="${omniloc_VERSION}"
+                                           OMNILOC_GIT_COMMIT="${OMNILOC_GIT_COMMIT}")
 if(TARGET CLI11::CLI11)
   target_link_libraries(omniloc PRIVATE CLI11::CLI11)
 endif()
+
+include(cmake/install.cmake)
+
+# A layer that includes a higher one fails the build (docs/architecture.md).
+add_custom_target(check_layers ALL COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_layers.sh
+                  COMMENT "Checking the layer rule" VERBATIM)
+add_dependencies(omniloc_core check_layers)
 
 if(OMNILOC_BUILD_TESTS)
   enable_testing()
@@ -132,4 +183,7 @@ if(OMNILOC_BUILD_TESTS)
 endif()
 if(OMNILOC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(OMNILOC_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()

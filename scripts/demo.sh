@@ -6,4 +6,8 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake --preset release -DOMNILOC_BUILD_TESTS=OFF -DOMNILOC_BUILD_BENCHMARKS=OFF
 cmake --build --preset release --target omniloc
+# The Python module too (python/, docs/python.md), when the set-up found pybind11.
+if cmake --build --preset release --target help | grep -q omniloc_python; then
+  cmake --build --preset release --target omniloc_python
+fi
 build/release/omniloc report --out "${1:-omniloc-report}"

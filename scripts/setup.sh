@@ -4,7 +4,8 @@
 set -euo pipefail
 packages=(build-essential cmake libeigen3-dev libyaml-cpp-dev libcli11-dev
           libgtest-dev libgmock-dev googletest libbenchmark-dev
-          libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev)
+          libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+          python3-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -15,3 +16,5 @@ if ((${#missing[@]})); then
   $sudo_cmd apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq "${missing[@]}"
 fi
+# The Python bindings: make the build tree's package importable by python3 (docs/python.md).
+bash "$(dirname "$0")/python-setup.sh" || echo "setup.sh: python-setup.sh failed: omniloc is importable only with PYTHONPATH=build/release/python" >&2

@@ -36,6 +36,8 @@ add_executable(omniloc_tests
   io/run_directory_test.cpp
   io/landmark_files_test.cpp
   io/dataset_import_test.cpp
+  io/trajectory_files_test.cpp
+  experiments/chapter_5_test.cpp
 )
 # The public data sets beside the repository (../shared/data); the import tests skip without them.
 set_source_files_properties(io/dataset_import_test.cpp PROPERTIES COMPILE_DEFINITIONS
@@ -64,3 +66,12 @@ gtest_discover_tests(omniloc_cli_tests DISCOVERY_TIMEOUT 60)
 add_subdirectory(camera)
 add_subdirectory(vision)
 add_subdirectory(augmented)
+
+# Installs into a temporary prefix and builds and runs examples/consumer against it.
+add_test(NAME InstallAndConsume
+         COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/test_install.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(InstallAndConsume PROPERTIES TIMEOUT 300)
+
+# The layer rule (docs/architecture.md): lower layers never include higher ones.
+add_test(NAME LayerRule COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layers_test.sh
+                                ${CMAKE_SOURCE_DIR})

@@ -18,8 +18,13 @@
 #include "omniloc/geometry/angle.hpp"
 #include "omniloc/io/camera_pattern_file.hpp"
 #include "omniloc/io/csv.hpp"
+#include "omniloc/io/input_error.hpp"
 #include "omniloc/io/landmark_files.hpp"
+#include "omniloc/io/stereo_files.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
+#include "omniloc/sim/camera_pattern.hpp"
+#include "omniloc/vision/image_files.hpp"
+#include "omniloc/vision/pattern_extraction.hpp"
 
 namespace omniloc::cli {
 
@@ -375,23 +380,193 @@ std::string jsonCorrection(const PixelCorrection& c) {
   return text;
 }
 
-Output calibrateCameraPatterns(const CalibrateOptions& o, const io::EstimatorConfig& config) {
-  requireInputs(o, 1, "run directories with camera_pattern.csv (or the csv files)");
-  std::vector<CameraPatternRecording> recordings;
-  for (const std::string& input : o.inputs) {
-    const fs::path path =
-        fs::is_directory(input) ? fs::path(input) / io::kCameraPatternFile : fs::path(input);
-    recordings.push_back(io::readCameraPattern(path.string()));
+/// The file a run directory lists the calibration session's images in (stereo_frames.csv's
+/// format).
+constexpr const char* kPatternFramesFile = "pattern_frames.csv";
+
+/// --pattern FILE: `markers:`, a list of [x, y, z] in the camera frame [m], and optionally
+/// `disk_radius:` [m] (docs/stereo-camera.md). Without a file, defaultCameraPattern().
+CameraPattern cameraPatternFromYaml(const std::string& path) {
+  CameraPattern pattern;
+  if (path.empty()) {
+    return defaultCameraPattern();
   }
+  const YAML::Node root = io::loadYamlFile(path);
+  if (!root.IsMap()) {
+    throw io::ConfigError(path, "markers", "the pattern file must be a map with 'markers:'");
+  }
+  for (const auto& entry : root) {
+    const std::string key = entry.first.as<std::string>();
+    if (key != "markers" && key != "disk_radius") {
+      throw io::ConfigError(path, key, "unknown key (known: disk_radius, markers)");
+    }
+  }
+  const YAML::Node markers = root["markers"];
+  if (!markers || !markers.IsSequence() || markers.size() == 0) {
+    throw io::ConfigError(path, "markers", "expected a list of [x, y, z] [m]");
+  }
+  for (std::size_t k = 0; k < markers.size(); ++k) {
+    const std::string key = "markers[" + std::to_string(k) + "]";
+    const YAML::Node m = markers[k];
+    if (!m.IsSequence() || m.size() != 3) {
+      throw io::ConfigError(path, key, "expected [x, y, z] [m]");
+    }
+    Eigen::Vector3d p;
+    for (int i = 0; i < 3; ++i) {
+      try {
+        p[i] = m[static_cast<std::size_t>(i)].as<double>();
+      } catch (const YAML::Exception&) {
+        throw io::ConfigError(path, key, "expected three numbers [x, y, z] [m]");
+      }
+    }
+    if (!p.allFinite() || !(p.x() > 0.0)) {
+      throw io::ConfigError(path, key, "must be finite, with x (the depth) > 0");
+    }
+    pattern.markers_camera.push_back(p);
+  }
+  if (const YAML::Node radius = root["disk_radius"]) {
+    try {
+      pattern.disk_radius_m = radius.as<double>();
+    } catch (const YAML::Exception&) {
+      throw io::ConfigError(path, "disk_radius", "expected a number [m]");
+    }
+    if (!(pattern.disk_radius_m > 0.0) || !std::isfinite(pattern.disk_radius_m)) {
+      throw io::ConfigError(path, "disk_radius", "must be > 0 [m]");
+    }
+  }
+  return pattern;
+}
+
+/// One input of `calibrate camera` and what became of its frames.
+struct PatternSource {
+  static PatternSource readings(const std::string& path) {
+    PatternSource source;
+    source.recording = io::readCameraPattern(path);
+    return source;
+  }
+
+  CameraPatternRecording recording;
+  bool images = false;
+  int frames_used = 0;
+  int frames_skipped = 0;
+  std::vector<std::string> skipped;  ///< "frame N: why", for the report
+};
+
+/// The pattern's readings extracted from the images listed in `frames_file` (names relative to
+/// its folder). A frame that does not show every marker is skipped and counted; none usable
+/// is an error naming the file.
+PatternSource patternFromImages(const fs::path& frames_file, const StereoCamera& nominal,
+                                const CameraPattern& pattern) {
+  const fs::path run = frames_file.parent_path();
+  const std::vector<io::StereoFrameFiles> frames = io::readStereoFrames(frames_file.string());
+  const vision::ExtractionConfig config = vision::patternExtractionConfig(pattern.disk_radius_m);
+  const int width = nominal.intrinsics.width_px;
+  const int height = nominal.intrinsics.height_px;
+  PatternSource source;
+  source.images = true;
+  for (const io::StereoFrameFiles& f : frames) {
+    const GreyImage left = vision::readGreyImage((run / f.left_file).string(), width, height);
+    const GreyImage right = vision::readGreyImage((run / f.right_file).string(), width, height);
+    vision::PatternFrame frame =
+        vision::extractPatternFrame(left, right, nominal, pattern.markers_camera, f.frame, config);
+    if (frame.readings.empty()) {
+      ++source.frames_skipped;
+      source.skipped.push_back("frame " + std::to_string(f.frame) + ": " + frame.skipped_because);
+      continue;
+    }
+    ++source.frames_used;
+    source.recording.insert(source.recording.end(), frame.readings.begin(), frame.readings.end());
+  }
+  if (source.frames_used == 0) {
+    std::string why;
+    for (std::size_t k = 0; k < source.skipped.size() && k < 3; ++k) {
+      why += (k > 0 ? "; " : "") + source.skipped[k];
+    }
+    throw io::InputError(frames_file.string(), 0, 0, "",
+                         "none of its " + std::to_string(frames.size()) +
+                             " frames shows the pattern's " +
+                             std::to_string(pattern.markers_camera.size()) + " markers" +
+                             (why.empty() ? std::string() : " (" + why + ")"));
+  }
+  return source;
+}
+
+/// A run directory gives its camera_pattern.csv (the readings), or with --from-images or
+/// without that file its pattern_frames.csv (the images); a file is read as what its name says
+/// (pattern_frames.csv, or with --from-images: a frames list; else a readings file).
+PatternSource patternSource(const std::string& input, bool from_images, const StereoCamera& nominal,
+                            const CameraPattern& pattern) {
+  fs::path frames_file;
+  if (fs::is_directory(input)) {
+    const fs::path readings = fs::path(input) / io::kCameraPatternFile;
+    frames_file = fs::path(input) / kPatternFramesFile;
+    if (!from_images && fs::exists(readings)) {
+      return PatternSource::readings(readings.string());
+    }
+    if (!fs::exists(frames_file)) {
+      throw io::InputError(
+          input, 0, 0, "",
+          from_images
+              ? std::string("no ") + kPatternFramesFile + " (--from-images)"
+              : std::string("neither ") + io::kCameraPatternFile + " nor " + kPatternFramesFile);
+    }
+  } else if (from_images || fs::path(input).filename() == kPatternFramesFile) {
+    frames_file = input;
+  } else {
+    return PatternSource::readings(input);
+  }
+  return patternFromImages(frames_file, nominal, pattern);
+}
+
+Output calibrateCameraPatterns(const CalibrateOptions& o, const io::EstimatorConfig& config) {
+  requireInputs(o, 1,
+                "run directories with camera_pattern.csv or pattern_frames.csv (or those files)");
   // The head's nominal geometry gives each marker's pinhole column: the config's stereo
   // section (image_size, pixel_size, focal_length, baseline, principal_point), else defaults.
+  // Its lens maps, row band and disparity limits are also what the extractor knows of the head
+  // before this calibration.
   StereoCamera nominal;
   io::applyStereoSection(config, nominal);
+  validate(nominal);
+  const CameraPattern pattern = cameraPatternFromYaml(o.pattern);
+  std::vector<CameraPatternRecording> recordings;
+  int images = 0;
+  int frames_used = 0;
+  int frames_skipped = 0;
+  std::vector<std::string> skipped;
+  for (const std::string& input : o.inputs) {
+    PatternSource source = patternSource(input, o.from_images, nominal, pattern);
+    images += source.images ? 1 : 0;
+    frames_used += source.frames_used;
+    frames_skipped += source.frames_skipped;
+    for (const std::string& why : source.skipped) {
+      skipped.push_back(input + ": " + why);
+    }
+    recordings.push_back(std::move(source.recording));
+  }
+  if (!o.pattern.empty() && images == 0) {
+    throw std::invalid_argument(
+        "--pattern gives the markers of pattern images; camera_pattern.csv carries its own "
+        "positions (add --from-images to calibrate from the run's pattern_frames.csv)");
+  }
+  const int readings_inputs = static_cast<int>(o.inputs.size()) - images;
+  const std::string source_name = images == 0            ? "readings"
+                                  : readings_inputs == 0 ? "images"
+                                                         : "images+readings";
   const CameraCalibration c = calibrateCamera(recordings, nominal.intrinsics);
   Output out;
   std::ostringstream r;
-  r << "# Camera calibration (thesis 5.6.1)\n\n"
-    << c.markers << " markers (" << recordings.size() << " recordings), at least " << c.min_frames
+  r << "# Camera calibration (thesis 5.6.1)\n\n";
+  if (images > 0) {
+    r << "From the pattern's images (" << images << " of " << o.inputs.size()
+      << " inputs): " << frames_used << " frames used, " << frames_skipped << " skipped"
+      << (skipped.empty() ? "" : ":") << "\n";
+    for (const std::string& why : skipped) {
+      r << "- " << why << "\n";
+    }
+    r << "\n";
+  }
+  r << c.markers << " markers (" << recordings.size() << " recordings), at least " << c.min_frames
     << " frames each. Per camera, the mean reading u of each marker fitted on its pinhole column "
        "u_p by least squares, u = a2 u_p^2 + a1 u_p + a0; its inverse corrects every raw reading."
        "\n\n| camera | a2 [1/px] | a1 | a0 [px] | max residual [px] | rms residual [px] | "
@@ -425,7 +600,9 @@ Output calibrateCameraPatterns(const CalibrateOptions& o, const io::EstimatorCon
              ", \"max_depth_error_corrected\": " + num(c.max_depth_error_corrected) +
              ", \"markers\": " + std::to_string(c.markers) +
              ", \"frames\": " + std::to_string(c.min_frames) +
-             ", \"readings\": " + std::to_string(c.readings) + "}";
+             ", \"readings\": " + std::to_string(c.readings) + ", \"source\": \"" + source_name +
+             "\", \"frames_used\": " + std::to_string(frames_used) +
+             ", \"frames_skipped\": " + std::to_string(frames_skipped) + "}";
   return out;
 }
 

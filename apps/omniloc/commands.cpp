@@ -1,6 +1,8 @@
 #include "omniloc/commands.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,11 +12,13 @@
 #include "omniloc/calibration/tracker_survey_calibration.hpp"
 #include "omniloc/experiments/table_2_1.hpp"
 #include "omniloc/geometry/angle.hpp"
+#include "omniloc/io/camera_pattern_file.hpp"
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
 #include "omniloc/io/landmark_files.hpp"
 #include "omniloc/io/stereo_files.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
+#include "omniloc/io/trajectory_files.hpp"
 
 namespace omniloc::cli {
 
@@ -34,17 +38,35 @@ std::vector<std::string> splitList(const std::string& text) {
   return items;
 }
 
-int fail(const std::string& message) {
+int fail(const std::string& message, int status = kInputErrorStatus) {
   std::cerr << "omniloc: error: " << message << "\n";
-  return 1;
+  return status;
+}
+
+void warn(const char* command, const std::string& message) {
+  std::cerr << "omniloc " << command << ": warning: " << message << "\n";
 }
 
 template <typename Fn>
 int guarded(Fn&& fn) {
   try {
     return fn();
+  } catch (const UsageError& e) {
+    return fail(e.what(), kUsageErrorStatus);
   } catch (const std::exception& e) {
     return fail(e.what());
+  }
+}
+
+/// `parse()` of an option's value, with its std::invalid_argument turned into a UsageError
+/// that names the option (the library's parsers know the value, not the option).
+template <typename Parse>
+auto usage(const std::string& option, Parse&& parse) {
+  try {
+    return parse();
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    throw UsageError(what.rfind(option, 0) == 0 ? what : option + ": " + what);
   }
 }
 
@@ -62,12 +84,13 @@ SimulatorConfig simulatorConfig(const SimulateOptions& o) {
     source = o.config.empty() ? "--set" : o.config + " with --set";
   }
   SimulatorConfig config = io::simulatorConfigFromYaml(tree, source);
-  const std::vector<std::string> sensors = parseSensorList(o.sensors, "--sensors");
+  const std::vector<std::string> sensors =
+      usage("--sensors", [&] { return parseSensorList(o.sensors, "--sensors"); });
   const auto has = [&](const char* s) {
     return std::find(sensors.begin(), sensors.end(), s) != sensors.end();
   };
   if (has("twist") || has("landmarks")) {
-    throw std::invalid_argument(
+    throw UsageError(
         "--sensors: the simulator has the thesis's sensors only (odometry, gyro, tracker, stereo, "
         "images)");
   }
@@ -76,8 +99,8 @@ SimulatorConfig simulatorConfig(const SimulateOptions& o) {
   config.simulate_tracker = has("tracker");
   config.simulate_stereo = has("stereo") || has("images");
   config.simulate_images = has("images");
-  config.wheels = parseWheelMode(o.wheels);
-  config.noise = parseNoiseLevel(o.noise);
+  config.wheels = usage("--wheels", [&] { return parseWheelMode(o.wheels); });
+  config.noise = usage("--noise", [&] { return parseNoiseLevel(o.noise); });
   config.seed = o.seed;
   return config;
 }
@@ -92,7 +115,7 @@ double parseNumber(const std::string& text, const std::string& option) {
     used = 0;
   }
   if (used == 0 || used != text.size() || !std::isfinite(value)) {
-    throw std::invalid_argument(option + ": '" + text + "' is not a number");
+    throw UsageError(option + ": '" + text + "' is not a number");
   }
   return value;
 }
@@ -105,12 +128,12 @@ std::vector<Eigen::Vector2d> parseWaypoints(const std::string& text) {
   while (std::getline(stream, item, ';')) {
     const std::vector<std::string> xy = splitList(item);
     if (xy.size() != 2) {
-      throw std::invalid_argument("--waypoints expects X,Y;X,Y;..., got '" + item + "'");
+      throw UsageError("--waypoints expects X,Y;X,Y;..., got '" + item + "'");
     }
     points.emplace_back(parseNumber(xy[0], "--waypoints"), parseNumber(xy[1], "--waypoints"));
   }
   if (points.empty()) {
-    throw std::invalid_argument("--waypoints: no points in '" + text + "'");
+    throw UsageError("--waypoints: no points in '" + text + "'");
   }
   return points;
 }
@@ -119,7 +142,7 @@ ScenarioSpec scenarioSpec(const SimulateOptions& o) {
   ScenarioSpec spec;
   spec.kind = o.scenario;
   if (o.direction != "ccw" && o.direction != "cw") {
-    throw std::invalid_argument("--direction must be ccw or cw, not '" + o.direction + "'");
+    throw UsageError("--direction must be ccw or cw, not '" + o.direction + "'");
   }
   spec.ccw = o.direction == "ccw";
   spec.length_m = o.length.value_or(spec.length_m);
@@ -131,15 +154,20 @@ ScenarioSpec scenarioSpec(const SimulateOptions& o) {
   }
   if (o.duration) {
     if (o.scenario != "standstill") {
-      throw std::invalid_argument("--duration applies to --scenario standstill");
+      throw UsageError("--duration applies to --scenario standstill");
     }
     spec.standstill_s = *o.duration;
   }
   if ((o.scenario == "waypoints") != o.waypoints.has_value()) {
-    throw std::invalid_argument("--scenario waypoints and --waypoints go together");
+    throw UsageError("--scenario waypoints and --waypoints go together");
   }
   if (o.waypoints) {
     spec.waypoints = parseWaypoints(*o.waypoints);
+  }
+  // The plan depends on these options alone, so whatever it refuses is the command line's
+  // fault. The survey is planned by the simulator itself.
+  if (spec.kind != "grid-survey") {
+    usage("--scenario", [&] { return scenarioPlan(spec); });
   }
   return spec;
 }
@@ -147,7 +175,7 @@ ScenarioSpec scenarioSpec(const SimulateOptions& o) {
 Pose2 parsePose(const std::string& text) {
   const std::vector<std::string> parts = splitList(text);
   if (parts.size() != 3) {
-    throw std::invalid_argument("--initial-pose expects X,Y,PSI, got '" + text + "'");
+    throw UsageError("--initial-pose expects X,Y,PSI, got '" + text + "'");
   }
   return {parseNumber(parts[0], "--initial-pose"), parseNumber(parts[1], "--initial-pose"),
           parseNumber(parts[2], "--initial-pose")};
@@ -178,34 +206,153 @@ std::string jsonNumber(double v) {
 
 }  // namespace
 
+namespace {
+
+/// The files a run directory holds (docs/run-format.md): what simulate and import write, and
+/// the estimates and TUM exports that the README's examples put beside them. `simulate
+/// --force` removes these (and rendered images) and nothing else.
+constexpr std::array<const char*, 17> kRunFiles{
+    "run.yaml",         "odometry.csv",         "groundtruth.csv",
+    "gyro.csv",         "tracker.csv",          "tracker_calibration.yaml",
+    "survey.csv",       "landmarks.csv",        "stereo.csv",
+    "stereo_truth.csv", io::kCameraPatternFile, "stereo_frames.csv",
+    "twist.csv",        "landmark_obs.csv",     "estimate.csv",
+    "estimate.tum",     "groundtruth.tum"};
+
+/// images/left_N.png or images/right_N.png, as the stereo renderer names them.
+bool isRenderedImage(const std::string& name) {
+  for (const std::string_view prefix : {std::string_view("left_"), std::string_view("right_")}) {
+    if (name.size() > prefix.size() + 4 && name.starts_with(prefix) && name.ends_with(".png")) {
+      const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - 4);
+      return std::all_of(digits.begin(), digits.end(),
+                         [](unsigned char c) { return std::isdigit(c) != 0; });
+    }
+  }
+  return false;
+}
+
+/// The run files (kRunFiles and rendered images) in `dir`, in a fixed order.
+std::vector<fs::path> earlierRunFiles(const fs::path& dir) {
+  std::vector<fs::path> files;
+  if (!fs::is_directory(dir)) {
+    return files;
+  }
+  for (const char* name : kRunFiles) {
+    if (fs::is_regular_file(dir / name)) {
+      files.push_back(dir / name);
+    }
+  }
+  if (fs::is_directory(dir / "images")) {
+    std::vector<fs::path> images;
+    for (const fs::directory_entry& entry : fs::directory_iterator(dir / "images")) {
+      if (entry.is_regular_file() && isRenderedImage(entry.path().filename().string())) {
+        images.push_back(entry.path());
+      }
+    }
+    std::sort(images.begin(), images.end());
+    files.insert(files.end(), images.begin(), images.end());
+  }
+  return files;
+}
+
+/// Removes the earlier run's files, and images/ when that leaves it empty.
+void removeRunFiles(const fs::path& dir, const std::vector<fs::path>& files) {
+  for (const fs::path& file : files) {
+    fs::remove(file);
+  }
+  std::error_code ec;
+  if (fs::is_directory(dir / "images") && fs::is_empty(dir / "images", ec)) {
+    fs::remove(dir / "images");
+  }
+}
+
+std::string listed(const std::vector<std::string>& items) {
+  std::string list;
+  for (const std::string& item : items) {
+    list += (list.empty() ? "" : ", ") + item;
+  }
+  return list;
+}
+
+/// Options that the scenario or the sensors chosen make meaningless, said on stderr.
+void warnIneffectiveOptions(const SimulateOptions& o, const SimulatorConfig& config) {
+  const std::string& kind = o.scenario;
+  if (o.length && kind != "straight") {
+    warn("simulate", "--length applies to --scenario straight; ignored");
+  }
+  if (o.radius && kind != "circle" && kind != "figure8") {
+    warn("simulate", "--radius applies to --scenario circle and figure8; ignored");
+  }
+  if (o.turns && kind != "circle") {
+    warn("simulate", "--turns applies to --scenario circle; ignored");
+  }
+  if (o.speed && (kind == "standstill" || kind == "grid-survey" || kind == "stereo-demo")) {
+    warn("simulate", "--speed: --scenario " + kind + " has a motion of its own; ignored");
+  }
+  for (const std::string& assignment : o.sets) {
+    const std::string section = assignment.substr(0, assignment.find('.'));
+    // The survey is a tracker's, whatever --sensors says.
+    const bool simulated = section == "gyro"      ? config.simulate_gyro
+                           : section == "tracker" ? config.simulate_tracker || kind == "grid-survey"
+                           : section == "stereo"  ? config.simulate_stereo
+                                                  : true;
+    if (!simulated) {
+      warn("simulate", "--set " + assignment + ": no " + section + " is simulated (--sensors " +
+                           o.sensors + "); ignored");
+    }
+  }
+}
+
+void printSimulated(const SimulatedRunFiles& files, const std::string& out) {
+  if (files.run.odometry.empty() && !files.survey) {
+    std::cerr << "omniloc simulate: gyro standstill, " << files.gyro.size() << " readings, "
+              << files.gyro.back().t_s << " s -> " << out << "\n";
+    return;
+  }
+  if (files.run.odometry.empty()) {
+    std::cerr << "omniloc simulate: tracker survey, " << files.survey->grid_points.size()
+              << " grid points and " << files.survey->check_points.size() << " check points -> "
+              << out << "\n";
+    return;
+  }
+  std::cerr << "omniloc simulate: " << files.run.odometry.size() << " odometry samples";
+  if (!files.gyro.empty()) {
+    std::cerr << ", " << files.gyro.size() << " gyro";
+  }
+  if (!files.tracker.empty()) {
+    std::cerr << ", " << files.tracker.size() << " tracker";
+  }
+  if (files.stereo) {
+    std::cerr << ", " << files.stereo->frames.size() << " stereo frames ("
+              << files.stereo->readings.size() << " landmark readings"
+              << (files.config.simulate_images ? ", images rendered" : "") << ")";
+  }
+  std::cerr << ", " << files.run.odometry.back().t_s << " s -> " << out << "\n";
+}
+
+}  // namespace
+
 int runSimulate(const SimulateOptions& o) {
   return guarded([&] {
-    const SimulatedRunFiles files = simulateScenario(scenarioSpec(o), simulatorConfig(o));
+    // A stale file of an earlier run (an estimate.csv) would be read as this run's.
+    const std::vector<fs::path> earlier = earlierRunFiles(o.out);
+    if (!earlier.empty() && !o.force) {
+      const std::string more =
+          earlier.size() > 1 ? " and " + std::to_string(earlier.size() - 1) + " more" : "";
+      return fail(o.out + ": holds the files of an earlier run (" + earlier.front().string() +
+                  more + "); give --force to replace them, or another --out");
+    }
+    const ScenarioSpec spec = scenarioSpec(o);
+    const SimulatorConfig config = simulatorConfig(o);
+    warnIneffectiveOptions(o, config);
+    const SimulatedRunFiles files = simulateScenario(spec, config);
+    if (!earlier.empty()) {
+      removeRunFiles(o.out, earlier);
+      std::cerr << "omniloc simulate: --force: removed " << earlier.size()
+                << " files of the earlier run in " << o.out << "\n";
+    }
     writeRunDirectory(o.out, files);
-    if (files.run.odometry.empty() && !files.survey) {
-      std::cerr << "omniloc simulate: gyro standstill, " << files.gyro.size() << " readings, "
-                << files.gyro.back().t_s << " s -> " << o.out << "\n";
-      return 0;
-    }
-    if (files.run.odometry.empty()) {
-      std::cerr << "omniloc simulate: tracker survey, " << files.survey->grid_points.size()
-                << " grid points and " << files.survey->check_points.size() << " check points -> "
-                << o.out << "\n";
-      return 0;
-    }
-    std::cerr << "omniloc simulate: " << files.run.odometry.size() << " odometry samples";
-    if (!files.gyro.empty()) {
-      std::cerr << ", " << files.gyro.size() << " gyro";
-    }
-    if (!files.tracker.empty()) {
-      std::cerr << ", " << files.tracker.size() << " tracker";
-    }
-    if (files.stereo) {
-      std::cerr << ", " << files.stereo->frames.size() << " stereo frames ("
-                << files.stereo->readings.size() << " landmark readings"
-                << (files.config.simulate_images ? ", images rendered" : "") << ")";
-    }
-    std::cerr << ", " << files.run.odometry.back().t_s << " s -> " << o.out << "\n";
+    printSimulated(files, o.out);
     return 0;
   });
 }
@@ -259,10 +406,9 @@ void printCounters(const EstimateResult& result, const std::string& out) {
   for (std::size_t k = 0; k < kAbsoluteSensorCount; ++k) {
     const auto sensor = static_cast<AbsoluteSensor>(k);
     const MeasurementCounters& t = c.of(sensor);
-    if (t.applied + t.gated + t.outside_calibration + t.unknown_landmark + t.ambiguous +
-            t.entered + t.initialisation +
-            t.too_old + t.future + t.skipped_rate + t.rejected_non_finite + t.rejected_range +
-            t.step_full + t.queue_full + t.degenerate + t.pending ==
+    if (t.applied + t.gated + t.outside_calibration + t.unknown_landmark + t.ambiguous + t.entered +
+            t.initialisation + t.too_old + t.future + t.skipped_rate + t.rejected_non_finite +
+            t.rejected_range + t.step_full + t.queue_full + t.degenerate + t.pending ==
         0) {
       continue;
     }
@@ -295,213 +441,411 @@ void printCounters(const EstimateResult& result, const std::string& out) {
 
 }  // namespace
 
+namespace {
+
+/// The options of estimate that need no file, parsed before any file is read so that a wrong
+/// command line is a usage error whatever the run holds.
+struct EstimateArguments {
+  std::optional<std::vector<std::string>> sensors;  ///< nullopt: every sensor of the run
+  std::optional<KinematicsMethod> kinematics;
+  std::optional<Pose2> initial_pose;
+  std::optional<StereoLandmarkFilter> landmarks;
+  io::EstimateFormat format = io::EstimateFormat::kCsv;
+};
+
+EstimateArguments parseEstimateArguments(const EstimateCliOptions& o) {
+  EstimateArguments a;
+  if (!o.sensors.empty()) {
+    a.sensors = usage("--sensors", [&] { return parseSensorList(o.sensors, "--sensors"); });
+  }
+  if (!o.kinematics.empty()) {
+    a.kinematics = usage("--kinematics", [&] { return parseKinematicsMethod(o.kinematics); });
+  }
+  if (!o.initial_pose.empty()) {
+    a.initial_pose = parsePose(o.initial_pose);
+  }
+  if (!o.landmarks.empty()) {
+    a.landmarks = usage("--landmarks", [&] { return parseStereoLandmarkFilter(o.landmarks); });
+  }
+  a.format = usage("--format", [&] { return io::parseEstimateFormat(o.format); });
+  return a;
+}
+
+/// --sensors, or every sensor of the run; each must be one the run has, and the increments
+/// (odometry or twist) must be among them.
+std::vector<std::string> sensorsUsed(const io::RunInfo& run, const EstimateArguments& a) {
+  const std::vector<std::string> sensors = a.sensors.value_or(run.sensors);
+  for (const std::string& s : sensors) {
+    if (!contains(run.sensors, s.c_str())) {
+      throw std::invalid_argument("--sensors: the run has no '" + s +
+                                  "' (it has: " + listed(run.sensors) + ")");
+    }
+  }
+  const char* increments = run.odometry == "twist" ? "twist" : "odometry";
+  if (!contains(sensors, increments)) {
+    const std::string what =
+        std::string("--sensors: ") + increments + " is required (it drives the filter)";
+    // Given on the command line it is a usage error; from run.yaml, the run's.
+    if (a.sensors) {
+      throw UsageError(what);
+    }
+    throw std::invalid_argument(what);
+  }
+  return sensors;
+}
+
+/// The --config files merged in order (later keys win): e.g. one per calibration.
+io::EstimatorConfig estimatorConfig(const std::vector<std::string>& files) {
+  if (files.empty()) {
+    return {};
+  }
+  YAML::Node merged(YAML::NodeType::Map);
+  std::string source;
+  for (const std::string& file : files) {
+    const YAML::Node tree = io::loadYamlFile(file);
+    if (!tree.IsNull()) {
+      io::mergeYaml(merged, tree);
+    }
+    source += (source.empty() ? "" : " + ") + file;
+  }
+  return io::estimatorConfigFromYaml(merged, source);
+}
+
+/// Options that the sensors used make meaningless, said on stderr. --landmarks without stereo
+/// stays an error (fusionOptions): it asks for a filter that the estimate would not run.
+void warnIneffectiveOptions(const EstimateCliOptions& o, const std::vector<std::string>& sensors,
+                            bool twist_run) {
+  const std::string used = " (the sensors used: " + listed(sensors) + "); ignored";
+  if (o.tracker_rate && !contains(sensors, "tracker")) {
+    warn("estimate", "--tracker-rate: no tracker" + used);
+  }
+  if (o.no_delay_compensation && !contains(sensors, "tracker")) {
+    warn("estimate", "--no-delay-compensation applies to the tracker's fixes: no tracker" + used);
+  }
+  if (!o.kinematics.empty() && twist_run) {
+    warn("estimate", "--kinematics: a twist run has no wheel modules to solve; ignored");
+  }
+}
+
+/// Which sensors the fusion takes and how, from the run, the config and the command line.
+void fusionOptions(const EstimateCliOptions& o, const EstimateArguments& a, const io::RunInfo& run,
+                   const io::EstimatorConfig& config, const std::vector<std::string>& sensors,
+                   bool pose_given, EstimateOptions& options) {
+  options.fusion = config.fusion;
+  options.fusion.use_gyro = contains(sensors, "gyro");
+  options.fusion.use_tracker = contains(sensors, "tracker");
+  options.fusion.landmarks.use = contains(sensors, "landmarks");
+  StereoSettings& stereo = options.fusion.stereo;
+  stereo.use = contains(sensors, "stereo");
+  const bool filter_configured =
+      config.stereo_section.IsMap() && static_cast<bool>(config.stereo_section["landmarks"]);
+  if (stereo.use && !filter_configured && !a.landmarks &&
+      (options.fusion.use_tracker || options.fusion.landmarks.use)) {
+    stereo.filter = StereoLandmarkFilter::kMap;  // the augmented filter takes no other sensor
+  }
+  if (a.landmarks) {
+    if (!stereo.use) {
+      throw UsageError("--landmarks " + o.landmarks +
+                       " chooses the filter of the stereo landmarks, and the sensors used have "
+                       "no stereo camera");
+    }
+    stereo.filter = *a.landmarks;
+  }
+  options.initial_pose_from_landmarks =
+      (options.fusion.landmarks.use || (stereo.use && stereo.initialise_from_landmarks)) &&
+      !pose_given;
+  if (stereo.use) {
+    stereo.camera = run.stereo_camera.value_or(StereoCamera{});
+    io::applyStereoSection(config, stereo.camera);
+  }
+  if (options.fusion.landmarks.use) {
+    RangeBearingSensor& sensor = options.fusion.landmarks.sensor;
+    sensor = run.landmark_sensor.value_or(RangeBearingSensor{});
+    io::applyLandmarkSensorSection(config, sensor);
+  }
+  if (o.tracker_rate) {
+    if (!(*o.tracker_rate > 0.0)) {
+      throw UsageError("--tracker-rate must be > 0 [Hz]");
+    }
+    options.fusion.tracker_min_interval_s = 1.0 / *o.tracker_rate;
+  }
+  if (o.no_delay_compensation) {
+    options.fusion.delay_compensation = false;
+  }
+}
+
+EstimateOptions estimateOptions(const EstimateCliOptions& o, const EstimateArguments& a,
+                                const io::RunInfo& run, const io::EstimatorConfig& config,
+                                const std::vector<std::string>& sensors) {
+  EstimateOptions options;
+  options.kinematics = config.kinematics;
+  if (a.kinematics) {
+    options.kinematics = *a.kinematics;
+  }
+  options.odometry = config.odometry;
+  options.initial_pose = a.initial_pose.value_or(config.initial_pose.value_or(run.initial_pose));
+  // Without a pose from the command line, the config or run.yaml, landmarks give it.
+  const bool pose_given =
+      a.initial_pose.has_value() || config.initial_pose || run.initial_pose_known;
+  options.initial_covariance = config.initial_covariance;
+  fusionOptions(o, a, run, config, sensors, pose_given, options);
+  if (run.odometry == "twist") {
+    // run.yaml's figures (the recording's), then the config's keys over them.
+    TwistParameters twist = run.twist.value_or(TwistParameters{});
+    io::applyTwistSection(config, twist);
+    options.twist = twist;
+  }
+  return options;
+}
+
+/// The increments' file: odometry.csv, or twist.csv for a twist run.
+std::string incrementsPath(const std::string& run_dir, const io::RunInfo& run) {
+  return (fs::path(run_dir) / (run.odometry == "twist" ? "twist.csv" : "odometry.csv")).string();
+}
+
+void readIncrements(const std::string& path, const io::RunInfo& run, const Platform& platform,
+                    bool strict, RunSamples& samples) {
+  std::vector<int> lines;
+  if (run.odometry == "twist") {
+    samples.twist = io::readTwist(path, &lines);
+    if (strict) {
+      rejectNonFiniteRows(path, samples.twist, lines, {"t", "vx", "vy", "omega"},
+                          [](const TwistSample& v) {
+                            return std::vector{v.t_s, v.vx_mps, v.vy_mps, v.omega_radps};
+                          });
+    }
+    return;
+  }
+  samples.odometry = io::readOdometry(path, platform.moduleCount(), lines);
+  if (strict) {
+    rejectNonFinite(path, samples.odometry, lines);
+  }
+}
+
+/// The samples of every sensor used (and the landmark maps, into `options`), in the order the
+/// files were read before: increments, landmarks, stereo, gyro, tracker.
+RunSamples readSamples(const EstimateCliOptions& o, const io::RunInfo& run,
+                       const Platform& platform, EstimateOptions& options) {
+  const fs::path dir(o.run_dir);
+  RunSamples samples;
+  readIncrements(incrementsPath(o.run_dir, run), run, platform, o.strict, samples);
+  std::vector<int> lines;
+  if (options.fusion.landmarks.use) {
+    options.fusion.landmarks.map =
+        LandmarkMap(io::readLandmarkMap((dir / "landmarks.csv").string()));
+    const std::string path = (dir / "landmark_obs.csv").string();
+    samples.landmarks = io::readLandmarkObservations(path, &lines);
+    if (o.strict) {
+      rejectNonFiniteRows(path, samples.landmarks, lines, {"t", "id", "range", "bearing"},
+                          [](const LandmarkObservation& l) {
+                            return std::vector{l.t_s, 0.0, l.range_m, l.bearing_rad};
+                          });
+    }
+  }
+  StereoSettings& stereo = options.fusion.stereo;
+  if (stereo.use) {
+    stereo.map = LandmarkMap(io::readLandmarkMap((dir / "landmarks.csv").string()));
+    const std::string path = (dir / "stereo.csv").string();
+    samples.stereo = io::readStereoReadings(path, &lines);
+    if (o.strict) {
+      rejectNonFiniteRows(
+          path, samples.stereo, lines,
+          {"t", "frame", "landmark_id", "u_left", "v_left", "u_right", "v_right"},
+          [](const StereoReading& r) {
+            return std::vector{
+                r.t_s,           0.0, 0.0, r.pixels.u_left, r.pixels.v_left, r.pixels.u_right,
+                r.pixels.v_right};
+          });
+    }
+  }
+  if (options.fusion.use_gyro) {
+    const std::string path = (dir / "gyro.csv").string();
+    samples.gyro = io::readGyro(path, &lines);
+    if (o.strict) {
+      rejectNonFiniteRows(path, samples.gyro, lines, {"t", "rate"}, [](const GyroSample& g) {
+        return std::vector{g.t_s, g.rate_radps};
+      });
+    }
+  }
+  if (options.fusion.use_tracker) {
+    const std::string path = (dir / "tracker.csv").string();
+    samples.tracker = io::readTracker(path, &lines);
+    if (o.strict) {
+      rejectNonFiniteRows(path, samples.tracker, lines, {"t", "x", "y"},
+                          [](const TrackerSample& f) {
+                            return std::vector{f.t_s, f.p_raw.x(), f.p_raw.y()};
+                          });
+    }
+  }
+  return samples;
+}
+
+/// Why an estimate has no row: the initial pose never found, or no odometry sample usable.
+int failNoRows(const EstimateCliOptions& o, const io::RunInfo& run,
+               const EstimateOptions& options) {
+  const StereoSettings& stereo = options.fusion.stereo;
+  if (options.initial_pose_from_landmarks && stereo.use) {
+    return fail(o.run_dir + ": the initial pose was never found: no stereo frame saw " +
+                std::to_string(stereo.init_min_landmarks) +
+                " identified landmarks of the map (give --initial-pose X,Y,PSI)");
+  }
+  if (options.initial_pose_from_landmarks) {
+    return fail(o.run_dir + ": the initial pose was never found: no " +
+                std::to_string(options.fusion.landmarks.init_min_landmarks) +
+                " landmarks on the map seen within " +
+                io::formatForReading(options.fusion.landmarks.init_window_s) +
+                " s that agree (give --initial-pose X,Y,PSI)");
+  }
+  return fail(incrementsPath(o.run_dir, run) + ": no usable odometry sample");
+}
+
+}  // namespace
+
 int runEstimate(const EstimateCliOptions& o) {
   return guarded([&] {
+    const EstimateArguments arguments = parseEstimateArguments(o);
     const io::RunInfo run = io::readRunInfo(o.run_dir);
-    const std::vector<std::string> sensors =
-        o.sensors.empty() ? run.sensors : parseSensorList(o.sensors, "--sensors");
-    for (const std::string& s : sensors) {
-      if (!contains(run.sensors, s.c_str())) {
-        throw std::invalid_argument("--sensors: the run has no '" + s + "' (it has: " + [&] {
-          std::string list;
-          for (const std::string& r : run.sensors) {
-            list += (list.empty() ? "" : ", ") + r;
-          }
-          return list;
-        }() + ")");
-      }
-    }
-    const bool twist_run = run.odometry == "twist";
-    const char* increments = twist_run ? "twist" : "odometry";
-    if (!contains(sensors, increments)) {
-      throw std::invalid_argument(std::string("--sensors: ") + increments +
-                                  " is required (it drives the filter)");
-    }
-    io::EstimatorConfig config;
-    if (!o.config.empty()) {
-      // Several files merge in order (later keys win): e.g. one per calibration.
-      YAML::Node merged(YAML::NodeType::Map);
-      std::string source;
-      for (const std::string& file : o.config) {
-        const YAML::Node tree = io::loadYamlFile(file);
-        if (!tree.IsNull()) {
-          io::mergeYaml(merged, tree);
-        }
-        source += (source.empty() ? "" : " + ") + file;
-      }
-      config = io::estimatorConfigFromYaml(merged, source);
-    }
+    const std::vector<std::string> sensors = sensorsUsed(run, arguments);
+    warnIneffectiveOptions(o, sensors, run.odometry == "twist");
+    const io::EstimatorConfig config = estimatorConfig(o.config);
     const Platform platform = config.platform.value_or(run.platform);
-    EstimateOptions options;
-    options.kinematics = config.kinematics;
-    if (!o.kinematics.empty()) {
-      options.kinematics = parseKinematicsMethod(o.kinematics);
-    }
-    options.odometry = config.odometry;
-    options.initial_pose = config.initial_pose.value_or(run.initial_pose);
-    // Without a pose from the command line, the config or run.yaml, landmarks give it.
-    const bool pose_given =
-        !o.initial_pose.empty() || config.initial_pose || run.initial_pose_known;
-    if (!o.initial_pose.empty()) {
-      options.initial_pose = parsePose(o.initial_pose);
-    }
-    options.initial_covariance = config.initial_covariance;
-    options.fusion = config.fusion;
-    options.fusion.use_gyro = contains(sensors, "gyro");
-    options.fusion.use_tracker = contains(sensors, "tracker");
-    options.fusion.landmarks.use = contains(sensors, "landmarks");
-    StereoSettings& stereo = options.fusion.stereo;
-    stereo.use = contains(sensors, "stereo");
-    if (stereo.use && config.stereo_section["landmarks"].IsNull() && o.landmarks.empty() &&
-        (options.fusion.use_tracker || options.fusion.landmarks.use)) {
-      stereo.filter = StereoLandmarkFilter::kMap;  // the augmented filter takes no other sensor
-    }
-    if (!o.landmarks.empty()) {
-      stereo.filter = parseStereoLandmarkFilter(o.landmarks);
-      if (!stereo.use) {
-        throw std::invalid_argument("--landmarks " + o.landmarks +
-                                    " chooses the filter of the stereo landmarks, and the "
-                                    "sensors used have no stereo camera");
-      }
-    }
-    options.initial_pose_from_landmarks =
-        (options.fusion.landmarks.use || (stereo.use && stereo.initialise_from_landmarks)) &&
-        !pose_given;
-    if (stereo.use) {
-      stereo.camera = run.stereo_camera.value_or(StereoCamera{});
-      io::applyStereoSection(config, stereo.camera);
-    }
-    if (twist_run) {
-      // run.yaml's figures (the recording's), then the config's keys over them.
-      TwistParameters twist = run.twist.value_or(TwistParameters{});
-      io::applyTwistSection(config, twist);
-      options.twist = twist;
-    }
-    if (options.fusion.landmarks.use) {
-      RangeBearingSensor& sensor = options.fusion.landmarks.sensor;
-      sensor = run.landmark_sensor.value_or(RangeBearingSensor{});
-      io::applyLandmarkSensorSection(config, sensor);
-    }
-    if (o.tracker_rate) {
-      if (!(*o.tracker_rate > 0.0)) {
-        throw std::invalid_argument("--tracker-rate must be > 0 [Hz]");
-      }
-      options.fusion.tracker_min_interval_s = 1.0 / *o.tracker_rate;
-    }
-    if (o.no_delay_compensation) {
-      options.fusion.delay_compensation = false;
-    }
-    const io::EstimateFormat format = io::parseEstimateFormat(o.format);
-
-    const fs::path dir(o.run_dir);
-    const std::string odometry_path = (dir / (twist_run ? "twist.csv" : "odometry.csv")).string();
-    std::vector<int> lines;
-    RunSamples samples;
-    if (twist_run) {
-      samples.twist = io::readTwist(odometry_path, &lines);
-      if (o.strict) {
-        rejectNonFiniteRows(odometry_path, samples.twist, lines, {"t", "vx", "vy", "omega"},
-                            [](const TwistSample& v) {
-                              return std::vector{v.t_s, v.vx_mps, v.vy_mps, v.omega_radps};
-                            });
-      }
-    } else {
-      samples.odometry = io::readOdometry(odometry_path, platform.moduleCount(), lines);
-      if (o.strict) {
-        rejectNonFinite(odometry_path, samples.odometry, lines);
-      }
-    }
-    if (options.fusion.landmarks.use) {
-      options.fusion.landmarks.map =
-          LandmarkMap(io::readLandmarkMap((dir / "landmarks.csv").string()));
-      const std::string path = (dir / "landmark_obs.csv").string();
-      samples.landmarks = io::readLandmarkObservations(path, &lines);
-      if (o.strict) {
-        rejectNonFiniteRows(path, samples.landmarks, lines, {"t", "id", "range", "bearing"},
-                            [](const LandmarkObservation& l) {
-                              return std::vector{l.t_s, 0.0, l.range_m, l.bearing_rad};
-                            });
-      }
-    }
-    if (stereo.use) {
-      stereo.map = LandmarkMap(io::readLandmarkMap((dir / "landmarks.csv").string()));
-      const std::string path = (dir / "stereo.csv").string();
-      samples.stereo = io::readStereoReadings(path, &lines);
-      if (o.strict) {
-        rejectNonFiniteRows(path, samples.stereo, lines,
-                            {"t", "frame", "landmark_id", "u_left", "v_left", "u_right", "v_right"},
-                            [](const StereoReading& r) {
-                              return std::vector{r.t_s, 0.0, 0.0, r.pixels.u_left, r.pixels.v_left,
-                                                 r.pixels.u_right, r.pixels.v_right};
-                            });
-      }
-    }
-    if (options.fusion.use_gyro) {
-      const std::string path = (dir / "gyro.csv").string();
-      samples.gyro = io::readGyro(path, &lines);
-      if (o.strict) {
-        rejectNonFiniteRows(path, samples.gyro, lines, {"t", "rate"}, [](const GyroSample& g) {
-          return std::vector{g.t_s, g.rate_radps};
-        });
-      }
-    }
+    EstimateOptions options = estimateOptions(o, arguments, run, config, sensors);
+    const RunSamples samples = readSamples(o, run, platform, options);
     std::optional<TrackerCalibration> calibration;
     if (options.fusion.use_tracker) {
-      const std::string path = (dir / "tracker.csv").string();
-      samples.tracker = io::readTracker(path, &lines);
-      if (o.strict) {
-        rejectNonFiniteRows(path, samples.tracker, lines, {"t", "x", "y"},
-                            [](const TrackerSample& f) {
-                              return std::vector{f.t_s, f.p_raw.x(), f.p_raw.y()};
-                            });
-      }
       calibration = loadTrackerCalibration(o.run_dir, config);
     }
     const EstimateResult result = estimateRun(platform, samples, std::move(calibration), options);
     if (result.rows.empty()) {
-      if (options.initial_pose_from_landmarks && stereo.use) {
-        return fail(o.run_dir + ": the initial pose was never found: no stereo frame saw " +
-                    std::to_string(stereo.init_min_landmarks) +
-                    " identified landmarks of the map (give --initial-pose X,Y,PSI)");
-      }
-      if (options.initial_pose_from_landmarks) {
-        return fail(o.run_dir + ": the initial pose was never found: no " +
-                    std::to_string(options.fusion.landmarks.init_min_landmarks) +
-                    " landmarks on the map seen within " +
-                    io::formatForReading(options.fusion.landmarks.init_window_s) +
-                    " s that agree (give --initial-pose X,Y,PSI)");
-      }
-      return fail(odometry_path + ": no usable odometry sample");
+      return failNoRows(o, run, options);
     }
-    io::writeEstimate(o.out, result.rows, format);
+    io::writeEstimate(o.out, result.rows, arguments.format);
     printCounters(result, o.out);
     return 0;
   });
 }
 
+namespace {
+
+/// The rows evaluateTrajectory did not score (rows_unmatched), by why.
+struct UnscoredRows {
+  int before = 0;   ///< before the truth's first sample
+  int after = 0;    ///< after its last
+  int in_gaps = 0;  ///< within an interval of it longer than typicalTruthGap
+};
+
+UnscoredRows unscoredRows(const std::vector<TimedPose>& truth, const io::Trajectory& estimate,
+                          const TrajectoryEvaluation& e) {
+  UnscoredRows u;
+  for (const EstimateRow& row : estimate.rows) {
+    u.before += row.t_s < truth.front().t_s ? 1 : 0;
+    u.after += row.t_s > truth.back().t_s ? 1 : 0;
+  }
+  u.in_gaps = e.rows_unmatched - u.before - u.after;
+  return u;
+}
+
+std::string timeSpan(double first_s, double last_s) {
+  return "t " + io::formatForReading(first_s) + " to " + io::formatForReading(last_s) + " s";
+}
+
+/// evaluateTrajectory, with a refusal that says where both trajectories lie in time.
+TrajectoryEvaluation scoreTrajectory(const std::vector<TimedPose>& truth,
+                                     const io::Trajectory& estimate, const std::string& path) {
+  try {
+    return evaluateTrajectory(truth, estimate.rows);
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument(
+        path + ": no row lies within the ground truth's time span outside its gaps (truth " +
+        timeSpan(truth.front().t_s, truth.back().t_s) + ", " + path + " " +
+        timeSpan(estimate.rows.front().t_s, estimate.rows.back().t_s) + ")");
+  }
+}
+
+/// Why there is no NEES (empty when there is one).
+std::string neesNote(const io::Trajectory& estimate, const TrajectoryEvaluation& e) {
+  if (!estimate.has_covariance) {
+    return std::string("a ") + io::toString(estimate.format) +
+           " trajectory has no covariance: NEES not computed";
+  }
+  if (e.nees_rows == 0) {
+    return "no scored row has a positive definite covariance: NEES not computed";
+  }
+  return {};
+}
+
+/// What was read and what was left out, on stderr: nothing is dropped silently.
+void printUnscored(const std::string& path, const std::vector<TimedPose>& truth,
+                   const io::Trajectory& estimate, const TrajectoryEvaluation& e) {
+  if (!estimate.ignored_columns.empty()) {
+    std::cerr << "omniloc evaluate: " << path << ": columns " << listed(estimate.ignored_columns)
+              << " ignored (a csv trajectory is scored on t,x,y,psi)\n";
+  }
+  if (e.rows_unmatched == 0) {
+    return;
+  }
+  const UnscoredRows u = unscoredRows(truth, estimate, e);
+  std::cerr << "omniloc evaluate: " << e.rows_unmatched << " of " << estimate.rows.size()
+            << " rows of " << path << " not scored (truth "
+            << timeSpan(truth.front().t_s, truth.back().t_s) << "): " << u.before
+            << " before its start, " << u.after << " after its end, " << u.in_gaps
+            << " within its gaps (intervals over " << io::formatForReading(typicalTruthGap(truth))
+            << " s)\n";
+}
+
+void printEvaluationJson(const std::vector<TimedPose>& truth, const io::Trajectory& estimate,
+                         const TrajectoryEvaluation& e) {
+  const std::string note = neesNote(estimate, e);
+  const UnscoredRows u = unscoredRows(truth, estimate, e);
+  std::cout << "{\"e_long\": " << jsonNumber(e.end_error.longitudinal_m)
+            << ", \"e_lat\": " << jsonNumber(e.end_error.lateral_m)
+            << ", \"e_psi\": " << jsonNumber(e.end_error.heading_rad)
+            << ", \"rmse_position\": " << jsonNumber(e.rmse_position_m)
+            << ", \"rmse_heading\": " << jsonNumber(e.rmse_heading_rad)
+            << ", \"nees_mean\": " << (note.empty() ? jsonNumber(e.nees_mean) : "null")
+            << ", \"rows_matched\": " << e.rows_matched
+            << ", \"rows_unmatched\": " << e.rows_unmatched
+            << ", \"rows_before_truth\": " << u.before << ", \"rows_after_truth\": " << u.after
+            << ", \"rows_in_truth_gaps\": " << u.in_gaps << ", \"nees_rows\": " << e.nees_rows
+            << ", \"format\": \"" << io::toString(estimate.format) << "\"";
+  if (!note.empty()) {
+    std::cout << ", \"note\": \"" << note << "\"";  // fixed text: nothing to escape
+  }
+  std::cout << "}\n";
+}
+
+void printEvaluationText(const io::Trajectory& estimate, const TrajectoryEvaluation& e) {
+  std::printf("end pose error (true - estimate, platform frame):\n");
+  std::printf("  e_long %+.4f m   e_lat %+.4f m   e_psi %+.3f deg\n", e.end_error.longitudinal_m,
+              e.end_error.lateral_m, radToDeg(e.end_error.heading_rad));
+  std::printf("RMSE position %.4f m, heading %.3f deg", e.rmse_position_m,
+              radToDeg(e.rmse_heading_rad));
+  const std::string note = neesNote(estimate, e);
+  if (note.empty()) {
+    std::printf("; mean NEES %.3f (3 dof, %d rows)\n", e.nees_mean, e.nees_rows);
+  } else {
+    std::printf("; %s\n", note.c_str());
+  }
+}
+
+}  // namespace
+
 int runEvaluate(const EvaluateOptions& o) {
   return guarded([&] {
-    const std::vector<TimedPose> truth =
-        io::readGroundtruth((fs::path(o.run_dir) / "groundtruth.csv").string());
-    const std::vector<EstimateRow> estimate = io::readEstimate(o.estimate);
-    const TrajectoryEvaluation e = evaluateTrajectory(truth, estimate);
+    const io::TrajectoryFormat format =
+        usage("--format", [&] { return io::parseTrajectoryFormat(o.format); });
+    const std::string truth_path = (fs::path(o.run_dir) / "groundtruth.csv").string();
+    const std::vector<TimedPose> truth = io::readGroundtruth(truth_path);
+    if (truth.empty()) {
+      return fail(truth_path + ": no rows: nothing to score against");
+    }
+    const io::Trajectory estimate = io::readTrajectory(o.estimate, format);
+    const TrajectoryEvaluation e = scoreTrajectory(truth, estimate, o.estimate);
+    printUnscored(o.estimate, truth, estimate, e);
     if (o.json) {
-      std::cout << "{\"e_long\": " << jsonNumber(e.end_error.longitudinal_m)
-                << ", \"e_lat\": " << jsonNumber(e.end_error.lateral_m)
-                << ", \"e_psi\": " << jsonNumber(e.end_error.heading_rad)
-                << ", \"rmse_position\": " << jsonNumber(e.rmse_position_m)
-                << ", \"rmse_heading\": " << jsonNumber(e.rmse_heading_rad)
-                << ", \"nees_mean\": " << jsonNumber(e.nees_mean)
-                << ", \"rows_matched\": " << e.rows_matched
-                << ", \"rows_unmatched\": " << e.rows_unmatched
-                << ", \"nees_rows\": " << e.nees_rows << "}\n";
+      printEvaluationJson(truth, estimate, e);
     } else {
-      std::printf("end pose error (true - estimate, platform frame):\n");
-      std::printf("  e_long %+.4f m   e_lat %+.4f m   e_psi %+.3f deg\n",
-                  e.end_error.longitudinal_m, e.end_error.lateral_m,
-                  radToDeg(e.end_error.heading_rad));
-      std::printf("RMSE position %.4f m, heading %.3f deg; mean NEES %.3f (3 dof, %d rows)\n",
-                  e.rmse_position_m, radToDeg(e.rmse_heading_rad), e.nees_mean, e.nees_rows);
+      printEvaluationText(estimate, e);
     }
     return 0;
   });

@@ -2,12 +2,26 @@
 // The omniloc subcommands. Each takes parsed options and returns the process exit status.
 
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "omniloc/io/yaml_config.hpp"
 
 namespace omniloc::cli {
+
+/// Exit status of a command that failed on its input: a file missing or malformed, a run that
+/// cannot support the command, an output that cannot be written.
+inline constexpr int kInputErrorStatus = 1;
+/// Exit status of a command line that is wrong: CLI11's parse errors, and UsageError.
+inline constexpr int kUsageErrorStatus = 2;
+
+/// A command line that parses but is wrong: an option value the command refuses (an unknown
+/// wheel mode), or options that do not go together. Exits with kUsageErrorStatus.
+class UsageError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
 
 struct SimulateOptions {
   std::string scenario = "circle";
@@ -21,6 +35,8 @@ struct SimulateOptions {
   std::vector<std::string> sets;
   std::string config;
   std::string out;
+  /// Write into `out` even when it holds an earlier run, whose run files are removed first.
+  bool force = false;
 };
 
 struct EstimateCliOptions {
@@ -41,6 +57,7 @@ struct EstimateCliOptions {
 struct EvaluateOptions {
   std::string run_dir;
   std::string estimate;
+  std::string format = "auto";  ///< auto | omniloc | tum | csv (io::parseTrajectoryFormat)
   bool json = false;
 };
 
@@ -83,7 +100,9 @@ struct CalibrateOptions {
   double delay_max_s = 0.5;
   double latency_min_s = -0.5;  ///< twist: latency search range [s]
   double latency_max_s = 0.5;
-  double window_s = 1.0;  ///< twist: window the increments are compared over [s]
+  double window_s = 1.0;     ///< twist: window the increments are compared over [s]
+  bool from_images = false;  ///< camera: the pattern's images even where camera_pattern.csv is
+  std::string pattern;       ///< camera: the pattern's markers (YAML), for images
   bool json = false;
 };
 

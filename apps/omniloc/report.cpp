@@ -1,16 +1,20 @@
 // `omniloc report`: the thesis's experiments reproduced in simulation, as a table on the
 // console, results.json and an HTML page with trajectory plots.
 
+#include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 
 #include "omniloc/commands.hpp"
 #include "omniloc/experiments/chapter_3.hpp"
+#include "omniloc/experiments/chapter_5.hpp"
 #include "omniloc/experiments/chapter_6.hpp"
 #include "omniloc/experiments/table_2_1.hpp"
 #include "omniloc/geometry/angle.hpp"
@@ -307,6 +311,506 @@ std::string svgRatePlot(const std::vector<TrackerRatePoint>& fig) {
   return s.str();
 }
 
+// ---------------------------------------------------------------------------------------------
+// The stereo experiments (include/omniloc/experiments/chapter_5.hpp; docs/stereo-experiments.md).
+
+struct Chapter5Results {
+  Figure510 fig510;
+  Figure62 fig62;
+  StereoDemoFigures demo;
+  StereoDemoTable table;
+  Table63 cpu;
+};
+
+/// One series of an SVG chart: a polyline, or dots.
+struct SvgSeries {
+  std::vector<Eigen::Vector2d> points;
+  std::string colour;
+  bool dashed = false;
+  bool dots = false;
+};
+
+/// A chart in the page's plain style: a frame, the series clipped to it, the axes' ends
+/// written at the corners. With `square` one metre is as long on both axes.
+std::string svgChart(const std::vector<SvgSeries>& series, Eigen::Vector2d lo, Eigen::Vector2d hi,
+                     bool square, const std::string& x_label, const std::string& y_label,
+                     const std::string& caption) {
+  static int chart_count = 0;
+  const std::string clip = "stereo-clip-" + std::to_string(++chart_count);
+  double w = 420.0;
+  double h = 240.0;
+  if (square) {
+    const Eigen::Vector2d span = (hi - lo).cwiseMax(1e-9);
+    w = 360.0;
+    h = std::min(480.0, w * span.y() / span.x());
+    w = h * span.x() / span.y();
+  }
+  const double m = 40.0;
+  auto px = [&](const Eigen::Vector2d& p) {
+    return Eigen::Vector2d(m + (p.x() - lo.x()) / std::max(hi.x() - lo.x(), 1e-12) * w,
+                           m + h - (p.y() - lo.y()) / std::max(hi.y() - lo.y(), 1e-12) * h);
+  };
+  std::ostringstream s;
+  s << "<figure><svg width='" << w + 2 * m << "' height='" << h + 2 * m + 10
+    << "' xmlns='http://www.w3.org/2000/svg'><defs><clipPath id='" << clip << "'><rect x='" << m
+    << "' y='" << m << "' width='" << w << "' height='" << h << "'/></clipPath></defs>"
+    << "<rect x='" << m << "' y='" << m << "' width='" << w << "' height='" << h
+    << "' fill='white' stroke='#999'/><g clip-path='url(#" << clip << ")'>";
+  if (lo.y() < 0.0 && hi.y() > 0.0) {  // the zero line of an error plot
+    const Eigen::Vector2d a = px({lo.x(), 0.0});
+    const Eigen::Vector2d b = px({hi.x(), 0.0});
+    s << "<line x1='" << a.x() << "' y1='" << a.y() << "' x2='" << b.x() << "' y2='" << b.y()
+      << "' stroke='#ddd'/>";
+  }
+  for (const SvgSeries& line : series) {
+    if (line.dots) {
+      for (const Eigen::Vector2d& p : line.points) {
+        const Eigen::Vector2d q = px(p);
+        s << "<circle cx='" << q.x() << "' cy='" << q.y() << "' r='1.2' fill='" << line.colour
+          << "'/>";
+      }
+      continue;
+    }
+    s << "<polyline fill='none' stroke='" << line.colour << "' stroke-width='1.3'"
+      << (line.dashed ? " stroke-dasharray='4,3'" : "") << " points='";
+    for (const Eigen::Vector2d& p : line.points) {
+      const Eigen::Vector2d q = px(p);
+      s << q.x() << "," << q.y() << " ";
+    }
+    s << "'/>";
+  }
+  const auto number = [](double v) { return io::formatNumber(std::round(v * 100.0) / 100.0); };
+  s << "</g><text x='" << m << "' y='" << m + h + 14 << "' font-size='11'>" << number(lo.x())
+    << "</text><text x='" << m + w << "' y='" << m + h + 14 << "' font-size='11' text-anchor='end'>"
+    << number(hi.x()) << "</text><text x='" << m + w / 2 << "' y='" << m + h + 28
+    << "' font-size='11' text-anchor='middle'>" << x_label << "</text><text x='" << m - 4 << "' y='"
+    << m + h << "' font-size='11' text-anchor='end'>" << number(lo.y()) << "</text><text x='"
+    << m - 4 << "' y='" << m + 10 << "' font-size='11' text-anchor='end'>" << number(hi.y())
+    << "</text><text x='" << m << "' y='" << m - 8 << "' font-size='12'>" << y_label
+    << "</text></svg><figcaption>" << caption << "</figcaption></figure>\n";
+  return s.str();
+}
+
+/// The bounding box of the series' points.
+std::pair<Eigen::Vector2d, Eigen::Vector2d> bounds(const std::vector<SvgSeries>& series) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  for (const SvgSeries& line : series) {
+    for (const Eigen::Vector2d& p : line.points) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  }
+  return {lo, hi};
+}
+
+/// The 2-sigma ellipse of C around p: p + 2 L u over the unit circle, L L^T = C.
+std::vector<Eigen::Vector2d> twoSigmaEllipse(const Eigen::Vector2d& p, const Eigen::Matrix2d& C) {
+  const Eigen::Matrix2d L = C.llt().matrixL();
+  std::vector<Eigen::Vector2d> points;
+  for (int k = 0; k <= 64; ++k) {
+    const double a = 2.0 * kPi * k / 64.0;
+    points.push_back(p + 2.0 * L * Eigen::Vector2d(std::cos(a), std::sin(a)));
+  }
+  return points;
+}
+
+/// The plots' frame for Fig. 5.10: lateral to the right (the thesis's Cx = -y), depth up.
+Eigen::Vector2d thesisPlane(const Eigen::Vector2d& p_camera) {
+  return {-p_camera.y(), p_camera.x()};
+}
+
+const char* const kTrackColours[] = {"#d62728", "#ff7f0e", "#1f77b4", "#2ca02c"};
+
+std::string chapter5Svg(const Chapter5Results& r) {
+  std::string html;
+  {  // Fig. 5.10
+    const char* colours[] = {"#d62728", "#ff7f0e", "#2ca02c", "#1f77b4", "#9467bd"};
+    std::vector<SvgSeries> series;
+    std::map<double, int> range_index;
+    for (const TriangulationCase& c : r.fig510.cases) {
+      const int k =
+          range_index.emplace(c.range_m, static_cast<int>(range_index.size())).first->second;
+      SvgSeries cloud{{}, colours[k % 5], false, true};
+      for (std::size_t i = 0; i < c.cloud_camera.size() && i < 100; ++i) {
+        cloud.points.push_back(thesisPlane(c.cloud_camera[i]));
+      }
+      series.push_back(cloud);
+    }
+    for (const TriangulationCase& c : r.fig510.cases) {
+      SvgSeries ellipse{{}, "black", false, false};
+      for (const Eigen::Vector2d& p : twoSigmaEllipse(c.p_true_camera, c.C_camera)) {
+        ellipse.points.push_back(thesisPlane(p));
+      }
+      series.push_back(ellipse);
+    }
+    html += svgChart(series, {-3.5, 0.0}, {3.5, 7.0}, true, "lateral, right [m]", "depth [m]",
+                     "Fig. 5.10: 2-sigma ellipses of (5.4) at V = 1 px^2 (black) and 100 of " +
+                         std::to_string(r.fig510.cases.front().draws) +
+                         " triangulated draws each (colour by range); camera at the origin");
+  }
+  {  // Fig. 6.2
+    std::vector<SvgSeries> series;
+    for (const Track* track : {&r.fig62.uncorrected, &r.fig62.corrected}) {
+      SvgSeries line{{}, track == &r.fig62.corrected ? "#1f77b4" : "#d62728", false, false};
+      for (const TrackSample& s : track->samples) {
+        line.points.push_back({s.t_s, s.positionError()});
+      }
+      series.push_back(line);
+    }
+    auto [lo, hi] = bounds(series);
+    html += svgChart(series, {lo.x(), 0.0}, hi, false, "t [s]", "position error [m]",
+                     "Fig. 6.2: a start 0.5 m and 10 deg off, P0 = (1 cm)^2, (0.01 rad)^2: "
+                     "initialised from the landmarks (blue), the wrong pose kept (red)");
+  }
+  {  // Fig. 6.3
+    std::vector<SvgSeries> series;
+    SvgSeries truth{{}, "black", false, false};
+    for (const TimedPose& p : r.demo.truth) {
+      truth.points.push_back(p.T_world_platform.translation());
+    }
+    series.push_back(truth);
+    for (std::size_t k = 0; k < r.demo.tracks.size(); ++k) {
+      SvgSeries line{{}, kTrackColours[k % 4], k > 1, false};
+      for (const TrackSample& s : r.demo.tracks[k].samples) {
+        line.points.push_back(s.T_world_platform.translation());
+      }
+      series.push_back(line);
+    }
+    SvgSeries marks{{}, "black", false, true};
+    for (const Landmark& l : r.demo.landmarks_true) {
+      for (int k = 0; k < 12; ++k) {  // a small ring, visible among the dots' size
+        const double a = 2.0 * kPi * k / 12.0;
+        marks.points.push_back(l.p_world + 0.04 * Eigen::Vector2d(std::cos(a), std::sin(a)));
+      }
+    }
+    series.push_back(marks);
+    auto [lo, hi] = bounds(series);
+    const Eigen::Vector2d pad(0.1, 0.1);
+    html += svgChart(series, lo - pad, hi + pad, true, "x [m]", "y [m]",
+                     "Fig. 6.3: the stereo demo (seed " + std::to_string(r.demo.seed) +
+                         "): truth (black), odometry alone (red), odometry+gyro (orange), with "
+                         "stereo: augmented (blue, dashed), map (green, dashed); landmarks as "
+                         "rings");
+  }
+  {  // Figs. 6.4 and 6.5: odometry alone against the augmented filter
+    for (int axis : {0, 1}) {
+      std::vector<SvgSeries> series;
+      for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
+        SvgSeries error{{}, kTrackColours[k], false, false};
+        SvgSeries upper{{}, kTrackColours[k], true, false};
+        SvgSeries lower{{}, kTrackColours[k], true, false};
+        for (const TrackSample& s : r.demo.tracks[k].samples) {
+          if (axis == 0) {
+            error.points.push_back({s.t_s, s.positionError()});
+            upper.points.push_back({s.t_s, 2.0 * s.sigma.head<2>().norm()});
+          } else {
+            error.points.push_back({s.t_s, radToDeg(s.error.z())});
+            upper.points.push_back({s.t_s, radToDeg(2.0 * s.sigma.z())});
+            lower.points.push_back({s.t_s, -radToDeg(2.0 * s.sigma.z())});
+          }
+        }
+        series.push_back(error);
+        series.push_back(upper);
+        if (axis == 1) {
+          series.push_back(lower);
+        }
+      }
+      auto [lo, hi] = bounds(series);
+      if (axis == 0) {
+        lo.y() = 0.0;
+      } else {  // symmetric, so that the band reads as one
+        hi.y() = std::max(std::abs(lo.y()), std::abs(hi.y()));
+        lo.y() = -hi.y();
+      }
+      html += svgChart(
+          series, lo, hi, false, "t [s]",
+          axis == 0 ? "position error [m] and 2 sqrt(sigma_x^2 + sigma_y^2)"
+                    : "heading error [deg] and +-2 sigma",
+          axis == 0 ? "Fig. 6.4: position error, odometry alone (red) and with stereo, "
+                      "augmented filter (blue); dashed: the filter's 2 sigma"
+                    : "Fig. 6.5: heading error, odometry alone (red) and with stereo (blue); "
+                      "dashed: +-2 sigma");
+    }
+  }
+  return html;
+}
+
+void printChapter5(const Chapter5Results& r, std::ostream& out) {
+  char line[512];
+  out << "\nFig. 5.10: triangulation uncertainty, (5.4) at V = "
+      << io::formatForReading(r.fig510.pixel_variance_px2) << " px^2 against "
+      << r.fig510.cases.front().draws << " noisy pixel pairs per landmark (seed " << r.fig510.seed
+      << "); coverage of the 2-sigma ellipse, expected "
+      << io::formatForReading(r.fig510.expected_coverage) << "\n";
+  std::snprintf(line, sizeof line, "  %5s %6s %12s %12s %9s %15s %12s %12s %12s\n", "range",
+                "bearing", "sigma ray mm", "sigma lat mm", "coverage", "99.9% band", "mean ray mm",
+                "predicted mm", "median mm");
+  out << line;
+  const double p = r.fig510.expected_coverage;
+  for (const TriangulationCase& c : r.fig510.cases) {
+    const Eigen::Vector2d along = c.p_true_camera.normalized();
+    const Eigen::Vector2d across(-along.y(), along.x());
+    const double band = 3.29 * std::sqrt(p * (1.0 - p) / c.draws);
+    std::snprintf(line, sizeof line,
+                  "  %3.0f m %+6.0f %12.1f %12.1f %9.4f %7.4f..%6.4f %12.1f %12.1f %12.1f%s\n",
+                  c.range_m, radToDeg(c.bearing_rad),
+                  std::sqrt(along.dot(c.C_camera * along)) * 1e3,
+                  std::sqrt(across.dot(c.C_camera * across)) * 1e3, c.coverage, p - band, p + band,
+                  c.mean_offset_along_ray_m * 1e3, c.predicted_bias_along_ray_m * 1e3,
+                  c.median_offset_along_ray_m * 1e3,
+                  std::abs(c.coverage - p) > band ? "  outside the band" : "");
+    out << line;
+  }
+
+  const Figure62& f = r.fig62;
+  out << "\nFig. 6.2: a wrong initial pose (0.5 m, "
+      << io::formatForReading(radToDeg(f.options.T_true_given.heading())) << " deg off, P0 std "
+      << io::formatForReading(f.options.initial_std) << " m and rad), stereo demo seed "
+      << f.options.seed << ", augmented filter\n";
+  std::snprintf(line, sizeof line,
+                "  initialised from the landmarks (%d readings): end error %6.1f mm, largest "
+                "from 1 s after the first frame %6.1f mm\n",
+                f.initialisation_readings, f.corrected.end_position_error_m * 1e3,
+                f.corrected_max_error_after_m * 1e3);
+  out << line;
+  std::snprintf(line, sizeof line,
+                "  the wrong pose kept:                    end error %6.1f mm, largest from 1 s "
+                "after the first frame %6.1f mm\n",
+                f.uncorrected.end_position_error_m * 1e3, f.uncorrected_max_error_after_m * 1e3);
+  out << line;
+
+  out << "\nFigs. 6.3-6.5 (seed " << r.demo.seed << "): end position error";
+  for (const Track& t : r.demo.tracks) {
+    std::snprintf(line, sizeof line, "; %s %.1f mm", t.label.c_str(), t.end_position_error_m * 1e3);
+    out << line;
+  }
+  out << "\n\nThe stereo demo over " << r.table.rows.front().runs
+      << " seeds: end-pose error (true - estimate, platform frame) and mean NEES over time "
+         "(flagged outside ["
+      << io::formatForReading(r.table.nees_low) << ", " << io::formatForReading(r.table.nees_high)
+      << "])\n";
+  std::snprintf(line, sizeof line, "  %-18s %11s %10s %10s %10s %10s %9s %9s %13s\n", "sensors",
+                "end mean mm", "median mm", "e_long mm", "e_lat mm", "e_psi deg", "ratio", "NEES",
+                "NEES range");
+  out << line;
+  for (const StereoDemoRow& row : r.table.rows) {
+    const auto [lo, hi] = std::minmax_element(row.nees_mean.begin(), row.nees_mean.end());
+    char flag[64] = "";
+    if (row.nees_out_of_band > 0) {
+      std::snprintf(flag, sizeof flag, "  <- %d of %d seeds out of band", row.nees_out_of_band,
+                    row.runs);
+    }
+    std::snprintf(line, sizeof line,
+                  "  %-18s %11.1f %10.1f %10.1f %10.1f %10.2f %9.3f %9.2f %6.2f..%5.2f%s\n",
+                  row.sensors.c_str(), row.mean_end_position_m * 1e3,
+                  row.median_end_position_m * 1e3, row.mean_abs_e_long_m * 1e3,
+                  row.mean_abs_e_lat_m * 1e3, radToDeg(row.mean_abs_e_psi_rad),
+                  row.median_ratio_to_odometry, row.mean_nees, *lo, *hi, flag);
+    out << line;
+  }
+  out << "  ratio: median over the seeds of the end position error over odometry alone's "
+         "(target <= 0.2)\n";
+  for (const StereoDemoRow& row : r.table.rows) {
+    if (row.singular_rows == 0) {
+      continue;
+    }
+    out << "  " << row.sensors << ": " << row.singular_rows
+        << " rows with a numerically singular covariance left out of the NEES; with them, as "
+           "`omniloc evaluate` counts, the seeds' means are";
+    for (const double nees : row.nees_evaluate) {
+      out << " " << io::formatForReading(nees);
+    }
+    out << "\n";
+  }
+
+  const Table63& t = r.cpu;
+  out << "\nTable 6.3: CPU time of the localisation algorithm for a 60 s experiment\n"
+      << "  (the stereo demo's first " << io::formatForReading(t.options.duration_s) << " s, seed "
+      << t.options.seed << ": " << t.frames << " stereo frames, " << t.readings << " readings, "
+      << t.odometry_samples << " odometry and " << t.gyro_samples
+      << " gyro samples; wall time of one thread, fastest of " << t.options.repetitions
+      << " replays)\n";
+  const auto stage = [&](const std::string& name, double seconds) {
+    std::snprintf(line, sizeof line, "  %-58s %10.3f ms %6.1f %%\n", name.c_str(), seconds * 1e3,
+                  100.0 * seconds / t.whole_s);
+    out << line;
+  };
+  char per_pair[96];
+  std::snprintf(per_pair, sizeof per_pair, "image processing (extraction, %.2f ms/pair x %d)",
+                t.extraction_s_per_pair * 1e3, t.frames);
+  stage(per_pair, t.image_processing_s);
+  stage("triangulation (5.3)-(5.4), into the platform frame", t.triangulation_s);
+  stage("odometry and gyro filter (EKF1 + EKF2, augmented predict)", t.odometry_gyro_s);
+  stage("augmented filter updates (association, flush, updates)", t.augmented_updates_s);
+  stage("whole", t.whole_s);
+  stage("sum of the stages", t.stagesSum());
+  std::snprintf(line, sizeof line,
+                "  for reference: EKF1 + EKF2 alone (the same samples, no camera) %.3f ms; "
+                "the timed replay's end position error %.1f mm\n"
+                "  not counted: rendering %.1f ms/pair (the simulator's; %d pairs rendered, "
+                "%d landmarks extracted from them); the process's CPU time in the extraction "
+                "%.2f ms/pair (OpenCV's own threads)\n",
+                t.odometry_gyro_without_camera_s * 1e3, t.end_position_error_m * 1e3,
+                t.render_s_per_pair * 1e3, std::min(t.options.rendered_pairs, t.frames),
+                t.landmarks_extracted, t.extraction_process_cpu_s_per_pair * 1e3);
+  out << line;
+}
+
+std::string chapter5Json(const Chapter5Results& r) {
+  const auto num = [](double v) { return io::formatNumber(v); };
+  std::ostringstream j;
+  j << "  \"chapter_5\": {\n    \"figure_5_10\": {\"pixel_variance\": "
+    << num(r.fig510.pixel_variance_px2)
+    << ", \"expected_coverage\": " << num(r.fig510.expected_coverage)
+    << ", \"seed\": " << r.fig510.seed << ", \"cases\": [";
+  for (std::size_t k = 0; k < r.fig510.cases.size(); ++k) {
+    const TriangulationCase& c = r.fig510.cases[k];
+    j << (k ? ", " : "") << "\n      {\"range\": " << num(c.range_m)
+      << ", \"bearing\": " << num(c.bearing_rad) << ", \"x\": " << num(c.p_true_camera.x())
+      << ", \"y\": " << num(c.p_true_camera.y()) << ", \"cov\": [" << num(c.C_camera(0, 0)) << ", "
+      << num(c.C_camera(0, 1)) << ", " << num(c.C_camera(1, 1)) << "], \"draws\": " << c.draws
+      << ", \"not_triangulated\": " << c.not_triangulated << ", \"coverage\": " << num(c.coverage)
+      << ", \"mean_offset_along_ray\": " << num(c.mean_offset_along_ray_m)
+      << ", \"mean_offset_across_ray\": " << num(c.mean_offset_across_ray_m)
+      << ", \"median_offset_along_ray\": " << num(c.median_offset_along_ray_m)
+      << ", \"predicted_bias_along_ray\": " << num(c.predicted_bias_along_ray_m) << "}";
+  }
+  const Figure62& f = r.fig62;
+  j << "]},\n    \"figure_6_2\": {\"seed\": " << f.options.seed
+    << ", \"first_frame_t\": " << num(f.first_frame_t_s)
+    << ", \"initialisation_readings\": " << f.initialisation_readings
+    << ", \"corrected_end_position\": " << num(f.corrected.end_position_error_m)
+    << ", \"corrected_max_after_first_frame\": " << num(f.corrected_max_error_after_m)
+    << ", \"uncorrected_end_position\": " << num(f.uncorrected.end_position_error_m)
+    << ", \"uncorrected_max_after_first_frame\": " << num(f.uncorrected_max_error_after_m)
+    << "},\n    \"figures_6_3_6_5\": {\"seed\": " << r.demo.seed << ", \"tracks\": [";
+  for (std::size_t k = 0; k < r.demo.tracks.size(); ++k) {
+    const Track& t = r.demo.tracks[k];
+    j << (k ? ", " : "") << "{\"sensors\": \"" << t.label
+      << "\", \"end_position\": " << num(t.end_position_error_m)
+      << ", \"end_heading\": " << num(t.end_heading_error_rad)
+      << ", \"nees_mean\": " << num(t.nees_mean) << "}";
+  }
+  j << "]},\n    \"stereo_demo\": {\"nees_band\": [" << num(r.table.nees_low) << ", "
+    << num(r.table.nees_high) << "], \"rows\": [";
+  for (std::size_t k = 0; k < r.table.rows.size(); ++k) {
+    const StereoDemoRow& row = r.table.rows[k];
+    j << (k ? ", " : "") << "\n      {\"sensors\": \"" << row.sensors
+      << "\", \"runs\": " << row.runs << ", \"mean_end_position\": " << num(row.mean_end_position_m)
+      << ", \"median_end_position\": " << num(row.median_end_position_m)
+      << ", \"mean_abs_e_long\": " << num(row.mean_abs_e_long_m)
+      << ", \"mean_abs_e_lat\": " << num(row.mean_abs_e_lat_m)
+      << ", \"mean_abs_e_psi\": " << num(row.mean_abs_e_psi_rad)
+      << ", \"median_ratio_to_odometry\": " << num(row.median_ratio_to_odometry)
+      << ", \"mean_nees\": " << num(row.mean_nees)
+      << ", \"nees_out_of_band\": " << row.nees_out_of_band << ", \"end_position\": [";
+    for (std::size_t s = 0; s < row.end_position_m.size(); ++s) {
+      j << (s ? ", " : "") << num(row.end_position_m[s]);
+    }
+    j << "], \"nees\": [";
+    for (std::size_t s = 0; s < row.nees_mean.size(); ++s) {
+      j << (s ? ", " : "") << num(row.nees_mean[s]);
+    }
+    j << "], \"nees_evaluate\": [";
+    for (std::size_t s = 0; s < row.nees_evaluate.size(); ++s) {
+      j << (s ? ", " : "") << num(row.nees_evaluate[s]);
+    }
+    j << "], \"singular_rows\": " << row.singular_rows << "}";
+  }
+  const Table63& t = r.cpu;
+  j << "]},\n    \"table_6_3\": {\"duration\": " << num(t.options.duration_s)
+    << ", \"frames\": " << t.frames << ", \"readings\": " << t.readings
+    << ", \"odometry_samples\": " << t.odometry_samples << ", \"gyro_samples\": " << t.gyro_samples
+    << ", \"image_processing\": " << num(t.image_processing_s)
+    << ", \"extraction_per_pair\": " << num(t.extraction_s_per_pair)
+    << ", \"extraction_process_cpu_per_pair\": " << num(t.extraction_process_cpu_s_per_pair)
+    << ", \"triangulation\": " << num(t.triangulation_s)
+    << ", \"odometry_gyro\": " << num(t.odometry_gyro_s)
+    << ", \"augmented_updates\": " << num(t.augmented_updates_s)
+    << ", \"estimator_whole\": " << num(t.estimator_whole_s) << ", \"whole\": " << num(t.whole_s)
+    << ", \"stages_sum\": " << num(t.stagesSum())
+    << ", \"render_per_pair\": " << num(t.render_s_per_pair)
+    << ", \"odometry_gyro_without_camera\": " << num(t.odometry_gyro_without_camera_s)
+    << ", \"landmarks_extracted\": " << t.landmarks_extracted
+    << ", \"end_position_error\": " << num(t.end_position_error_m) << "}\n  }\n";
+  return j.str();
+}
+
+/// The figures' data for scripts/plot_stereo.py, under OUT/stereo (about 1 MB).
+void writeChapter5Csv(const fs::path& dir, const Chapter5Results& r) {
+  fs::create_directories(dir);
+  const auto num = [](double v) { return io::formatNumber(v); };
+  {
+    std::ostringstream cases;
+    std::ostringstream cloud;
+    cases << "case,range,bearing,x,y,cov_xx,cov_xy,cov_yy,coverage,mean_offset_along_ray\n";
+    cloud << "case,x,y\n";
+    for (std::size_t k = 0; k < r.fig510.cases.size(); ++k) {
+      const TriangulationCase& c = r.fig510.cases[k];
+      cases << k << "," << num(c.range_m) << "," << num(c.bearing_rad) << ","
+            << num(c.p_true_camera.x()) << "," << num(c.p_true_camera.y()) << ","
+            << num(c.C_camera(0, 0)) << "," << num(c.C_camera(0, 1)) << "," << num(c.C_camera(1, 1))
+            << "," << num(c.coverage) << "," << num(c.mean_offset_along_ray_m) << "\n";
+      for (const Eigen::Vector2d& p : c.cloud_camera) {
+        cloud << k << "," << num(p.x()) << "," << num(p.y()) << "\n";
+      }
+    }
+    io::writeFileAtomically((dir / "fig5_10_cases.csv").string(), cases.str());
+    io::writeFileAtomically((dir / "fig5_10_cloud.csv").string(), cloud.str());
+  }
+  const auto trackCsv = [&](const std::vector<const Track*>& tracks,
+                            const std::vector<std::string>& names, const std::string& file) {
+    std::ostringstream csv;
+    for (std::size_t k = 0; k < tracks.size(); ++k) {
+      csv << (k ? "," : "") << names[k] << "_t," << names[k] << "_x," << names[k] << "_y,"
+          << names[k] << "_psi," << names[k] << "_ex," << names[k] << "_ey," << names[k] << "_epsi,"
+          << names[k] << "_sx," << names[k] << "_sy," << names[k] << "_spsi";
+    }
+    csv << "\n";
+    std::size_t rows = 0;
+    for (const Track* t : tracks) {
+      rows = std::max(rows, t->samples.size());
+    }
+    for (std::size_t i = 0; i < rows; ++i) {
+      for (std::size_t k = 0; k < tracks.size(); ++k) {
+        csv << (k ? "," : "");
+        if (i >= tracks[k]->samples.size()) {
+          csv << "nan,nan,nan,nan,nan,nan,nan,nan,nan,nan";
+          continue;
+        }
+        const TrackSample& s = tracks[k]->samples[i];
+        csv << num(s.t_s) << "," << num(s.T_world_platform.x()) << ","
+            << num(s.T_world_platform.y()) << "," << num(s.T_world_platform.heading()) << ","
+            << num(s.error.x()) << "," << num(s.error.y()) << "," << num(s.error.z()) << ","
+            << num(s.sigma.x()) << "," << num(s.sigma.y()) << "," << num(s.sigma.z());
+      }
+      csv << "\n";
+    }
+    io::writeFileAtomically((dir / file).string(), csv.str());
+  };
+  trackCsv({&r.fig62.corrected, &r.fig62.uncorrected}, {"corrected", "kept"}, "fig6_2.csv");
+  std::vector<const Track*> demo;
+  for (const Track& t : r.demo.tracks) {
+    demo.push_back(&t);
+  }
+  trackCsv(demo, {"odometry", "odometry_gyro", "stereo_augmented", "stereo_map"},
+           "demo_tracks.csv");
+  std::ostringstream truth;
+  truth << "t,x,y,psi\n";
+  for (const TimedPose& p : r.demo.truth) {
+    truth << num(p.t_s) << "," << num(p.T_world_platform.x()) << "," << num(p.T_world_platform.y())
+          << "," << num(p.T_world_platform.heading()) << "\n";
+  }
+  io::writeFileAtomically((dir / "demo_truth.csv").string(), truth.str());
+  std::ostringstream marks;
+  marks << "id,x,y\n";
+  for (const Landmark& l : r.demo.landmarks_true) {
+    marks << l.id << "," << num(l.p_world.x()) << "," << num(l.p_world.y()) << "\n";
+  }
+  io::writeFileAtomically((dir / "landmarks.csv").string(), marks.str());
+}
+
 }  // namespace
 
 int runReport(const ReportOptions& o) {
@@ -377,9 +881,21 @@ int runReport(const ReportOptions& o) {
     std::ostringstream chapter6;
     printChapter6(fusion, fig61, chapter6);
     std::cout << chapter6.str();
+    const int stereo_seeds = o.quick ? 3 : o.runs;
+    std::cerr << "omniloc report: stereo (Figs. 5.10, 6.2-6.5, Table 6.3), " << stereo_seeds
+              << " seeds of the stereo demo\n";
+    Chapter5Results chapter5_results{runFigure510(), runFigure62(), runStereoDemoFigures(),
+                                     runStereoDemoTable(stereo_seeds), runTable63()};
+    std::ostringstream chapter5;
+    printChapter5(chapter5_results, chapter5);
+    std::cout << chapter5.str();
+    writeChapter5Csv(out / "stereo", chapter5_results);
     std::string json = resultsJson(rows, f);
+    std::string chapter6_json = chapter6Json(fusion, fig61);
+    chapter6_json.back() = ',';  // its closing newline: the stereo section follows
     json.replace(json.rfind("\n}"), 3,
-                 ",\n" + chapter3Json(chapter3_results) + chapter6Json(fusion, fig61) + "}");
+                 ",\n" + chapter3Json(chapter3_results) + chapter6_json + "\n" +
+                     chapter5Json(chapter5_results) + "}");
     io::writeFileAtomically((out / "results.json").string(), json);
     std::string html = htmlPage(table.str(), f, plots);
     html.replace(
@@ -394,6 +910,14 @@ int runReport(const ReportOptions& o) {
             "(thesis-measured) errors; tracker fixes 180 ms late, compensated.</p><pre>" +
             chapter6.str() + "</pre><h2>Fig. 6.1: tracker rate</h2>" + svgRatePlot(fig61) +
             "</body>");
+    html.replace(html.rfind("</body>"), 7,
+                 "<h2>Chapter 5 and 6: the stereo camera (Figs. 5.10, 6.2-6.5, Table 6.3)</h2>"
+                 "<p>The simulated stereo head (docs/stereo-camera.md) on the stereo demo: 20 s "
+                 "at rest, crabbing laps with two full turns on the spot, 4 s at rest; the "
+                 "augmented filter (docs/augmented-filter.md) and the map filter. Details and "
+                 "the figures' script: docs/stereo-experiments.md; the plotted data is under "
+                 "stereo/.</p><pre>" +
+                     chapter5.str() + "</pre>" + chapter5Svg(chapter5_results) + "</body>");
     io::writeFileAtomically((out / "index.html").string(), html);
     std::cout << "report: " << (out / "index.html").string() << "\n";
     return 0;

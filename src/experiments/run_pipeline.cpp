@@ -161,7 +161,38 @@ SimulatedRunFiles simulateScenario(const ScenarioSpec& spec, const SimulatorConf
 
 namespace {
 
-/// images/left_NNNNNN.png and right_ (the frame's index), and stereo_frames.csv.
+/// The calibration session's images: a few frames, since each rendered pair costs ~50 ms of
+/// `simulate`; ten bring each marker's mean column to ~0.01 px (docs/stereo-camera.md).
+constexpr int kCameraPatternImageFrames = 10;
+
+/// images/pattern_left_NNNNNN.png and pattern_right_ (the session's frame), listed in
+/// pattern_frames.csv: the head still in front of defaultCameraPattern(), as camera_pattern.csv
+/// reads it. The run's ImageEffects; the seed is the run's, moved by an odd constant so that the
+/// session's frame k draws other lighting and noise than the run's frame k.
+void writeCameraPatternImages(const std::filesystem::path& dir, const SimulatorConfig& config) {
+  const StereoScene scene = cameraPatternScene(defaultCameraPattern());
+  const Pose2 T_world_platform = cameraPatternPlatformPose(config.stereo.camera);
+  const std::uint64_t seed = config.seed ^ 0xd6e8feb86659fd93ULL;
+  std::vector<io::StereoFrameFiles> frames;
+  for (int k = 0; k < kCameraPatternImageFrames; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06d.png", k);
+    io::StereoFrameFiles entry{k / config.stereo.frame_rate_hz, k,
+                               std::string("images/pattern_left_") + name,
+                               std::string("images/pattern_right_") + name};
+    for (const StereoSide side : {StereoSide::kLeft, StereoSide::kRight}) {
+      const GreyImage image = renderStereoView(scene, config.stereo.camera, T_world_platform, side,
+                                               config.stereo.effects, seed, k);
+      const std::string& file = side == StereoSide::kLeft ? entry.left_file : entry.right_file;
+      vision::writeGreyImage((dir / file).string(), image);
+    }
+    frames.push_back(entry);
+  }
+  io::writeStereoFrames((dir / "pattern_frames.csv").string(), frames);
+}
+
+/// images/left_NNNNNN.png and right_ (the frame's index), and stereo_frames.csv; and the
+/// calibration session's images (writeCameraPatternImages).
 void writeStereoImages(const std::string& run_dir, const SimulatedRunFiles& files) {
   const std::filesystem::path dir(run_dir);
   std::filesystem::create_directories(dir / "images");
@@ -182,6 +213,7 @@ void writeStereoImages(const std::string& run_dir, const SimulatedRunFiles& file
     frames.push_back(entry);
   }
   io::writeStereoFrames((dir / "stereo_frames.csv").string(), frames);
+  writeCameraPatternImages(dir, config);
 }
 
 }  // namespace

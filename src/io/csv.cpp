@@ -25,6 +25,13 @@ bool blankOrComment(const std::string& line) {
   return t.empty() || t.front() == '#';
 }
 
+void skipByteOrderMark(std::string& first_line) {
+  constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+  if (first_line.starts_with(kUtf8Bom)) {
+    first_line.erase(0, kUtf8Bom.size());
+  }
+}
+
 void keepLines(const CsvTable& table, std::vector<int>* line_numbers) {
   if (line_numbers != nullptr) {
     *line_numbers = table.line_numbers;
@@ -80,7 +87,9 @@ CsvTable readCsv(const std::string& path) {
   std::string line;
   int line_number = 0;
   while (std::getline(in, line)) {
-    ++line_number;
+    if (++line_number == 1) {
+      skipByteOrderMark(line);
+    }
     if (blankOrComment(line)) {
       continue;
     }

@@ -24,6 +24,7 @@ add_library(omniloc_vision
   landmark_blobs.cpp
   stereo_matching.cpp
   stereo_extraction.cpp
+  pattern_extraction.cpp
   image_files.cpp
 )
 add_library(omniloc::vision ALIAS omniloc_vision)

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "apps/cli_support.hpp"
@@ -275,7 +276,11 @@ TEST(Cli, EverySubcommandHasHelp) {
 
 TEST(Cli, ReportKeepsTheRunsAskedFor) {
   const fs::path dir = scratch("report");
-  ASSERT_EQ(run("report --quick --keep-runs none --out " + (dir / "none").string()).status, 0);
+  // --quick runs 3 per case, whatever --runs says, and says so.
+  const Result none =
+      run("report --quick --runs 5 --keep-runs none --out " + (dir / "none").string());
+  ASSERT_EQ(none.status, 0) << none.output;
+  EXPECT_NE(none.output.find("--runs 5 is ignored"), std::string::npos) << none.output;
   EXPECT_TRUE(fs::exists(dir / "none" / "index.html"));
   EXPECT_TRUE(fs::exists(dir / "none" / "results.json"));
   EXPECT_FALSE(fs::exists(dir / "none" / "runs"));
@@ -338,4 +343,247 @@ TEST(Cli, SimulatesADifferentialDriveFromAPreset) {
   const Result j =
       run("evaluate " + (dir / "run").string() + " " + (dir / "e.csv").string() + " --json");
   EXPECT_LT(std::abs(jsonValue(j.output, "e_long")), 1e-6) << j.output;
+}
+
+namespace {
+
+std::string readFile(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void writeFile(const fs::path& file, const std::string& text) {
+  std::ofstream(file, std::ios::binary) << text;
+}
+
+/// The line of the output that holds the JSON object (warnings go to stderr, beside it).
+std::string jsonLine(const std::string& output) {
+  std::istringstream lines(output);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.empty() && line.front() == '{') {
+      return line;
+    }
+  }
+  ADD_FAILURE() << "no JSON object in:\n" << output;
+  return {};
+}
+
+/// `status` and every one of `words` in the output.
+void expectOutcome(const std::string& args, int status, const std::vector<std::string>& words) {
+  const Result r = run(args);
+  EXPECT_EQ(r.status, status) << args << "\n" << r.output;
+  for (const std::string& w : words) {
+    EXPECT_NE(r.output.find(w), std::string::npos) << args << ": no '" << w << "' in\n" << r.output;
+  }
+}
+
+}  // namespace
+
+TEST(Cli, VersionNamesTheVersionAndTheCommit) {
+  const Result r = run("--version");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_TRUE(std::regex_match(
+      r.output,
+      std::regex(R"(omniloc [0-9]+\.[0-9]+\.[0-9]+ \(commit ([0-9a-f]{4,}|unknown)\)\n)")))
+      << r.output;
+}
+
+TEST(Cli, ExitStatusIsOneForInputAndTwoForUsageErrors) {
+  const fs::path dir = scratch("exit_status");
+  const std::string out = " --out " + (dir / "run").string();
+  // CLI11's refusals: its message and the hint stay, the status is 2, an unknown one is named.
+  expectOutcome(
+      "simulate --frobnicate 3" + out, 2,
+      {"unknown option '--frobnicate' for 'omniloc simulate'", "not expected", "simulate --help"});
+  expectOutcome("--frobnicate", 2, {"unknown option '--frobnicate'"});
+  expectOutcome("simulat" + out, 2, {"unknown command 'simulat'", "simulate, estimate"});
+  expectOutcome("estimate " + dir.string(), 2, {"--out is required"});
+  expectOutcome("simulate --seed abc" + out, 2, {"--seed"});
+  // Numbers out of range, refused before anything is converted or written.
+  expectOutcome("simulate --seed -5" + out, 2, {"--seed", "'-5'", "0 to 18446744073709551615"});
+  expectOutcome("simulate --seed 18446744073709551616" + out, 2, {"--seed"});
+  expectOutcome("simulate --turns 0" + out, 2, {"--turns", "positive"});
+  expectOutcome("simulate --length nan --scenario straight" + out, 2, {"--length"});
+  expectOutcome("simulate --standstill -1" + out, 2, {"--standstill", "non-negative"});
+  expectOutcome("estimate " + dir.string() + " --tracker-rate -2" + out, 2, {"--tracker-rate"});
+  expectOutcome("report --runs 0 --out " + dir.string(), 2, {"--runs", "1 to 1000"});
+  expectOutcome("import mrclam " + dir.string() + " --robot 6" + out, 2, {"--robot", "1 to 5"});
+  expectOutcome("calibrate gyro-static " + dir.string() + " --segment 0" + out, 2, {"--segment"});
+  // Values the command refuses after parsing, and options that do not go together.
+  expectOutcome("simulate --wheels diagonal" + out, 2, {"--wheels", "diagonal"});
+  expectOutcome("simulate --sensors odometry,sonar" + out, 2, {"--sensors", "sonar"});
+  expectOutcome("simulate --scenario straight --duration 5" + out, 2, {"--duration"});
+  expectOutcome("estimate " + dir.string() + " --kinematics magic" + out, 2, {"--kinematics"});
+  EXPECT_FALSE(fs::exists(dir / "run"));
+  // Input errors: the command line is right, the files are not.
+  expectOutcome("estimate " + (dir / "missing").string() + out, 1, {"run.yaml"});
+  expectOutcome("evaluate " + dir.string() + " " + (dir / "e.csv").string(), 1,
+                {"groundtruth.csv"});
+  // The largest seed is in range.
+  expectOutcome("simulate --scenario straight --length 0.1 --seed 18446744073709551615" + out, 0,
+                {});
+  EXPECT_NE(readFile(dir / "run" / "run.yaml").find("18446744073709551615"), std::string::npos);
+}
+
+TEST(Cli, SimulateRefusesAFolderWithAnEarlierRunUnlessForced) {
+  const fs::path dir = scratchWithStraightRun("force");
+  const fs::path runDir = dir / "run";
+  const std::string simulate = "simulate --scenario straight --length 0.5 --out " + runDir.string();
+  ASSERT_EQ(
+      run("estimate " + runDir.string() + " --out " + (runDir / "estimate.csv").string()).status,
+      0);
+  fs::create_directories(runDir / "images");
+  writeFile(runDir / "images" / "left_000001.png", "an earlier rendering");
+  writeFile(runDir / "images" / "holiday.png", "the user's");
+  writeFile(runDir / "notes.txt", "the user's");
+  writeFile(runDir / "e.csv", "the user's");
+  const std::string before = readFile(runDir / "odometry.csv");
+
+  const Result refused = run(simulate);
+  EXPECT_EQ(refused.status, 1) << refused.output;
+  EXPECT_NE(refused.output.find(runDir.string() + ": holds the files of an earlier run"),
+            std::string::npos)
+      << refused.output;
+  EXPECT_NE(refused.output.find((runDir / "run.yaml").string()), std::string::npos);
+  EXPECT_NE(refused.output.find("--force"), std::string::npos);
+  EXPECT_EQ(readFile(runDir / "odometry.csv"), before);  // nothing touched
+
+  const Result forced = run(simulate + " --force");
+  ASSERT_EQ(forced.status, 0) << forced.output;
+  EXPECT_NE(readFile(runDir / "odometry.csv"), before);  // the new run
+  EXPECT_FALSE(fs::exists(runDir / "estimate.csv"));     // the stale estimate is gone
+  EXPECT_FALSE(fs::exists(runDir / "images" / "left_000001.png"));
+  for (const char* kept : {"notes.txt", "e.csv", "images/holiday.png"}) {
+    EXPECT_EQ(readFile(runDir / kept), "the user's") << kept;
+  }
+  // A folder with no run files in it needs no --force.
+  const fs::path mine = dir / "mine";
+  fs::create_directories(mine);
+  writeFile(mine / "notes.txt", "the user's");
+  EXPECT_EQ(run("simulate --scenario straight --length 0.5 --out " + mine.string()).status, 0);
+  EXPECT_TRUE(fs::exists(mine / "odometry.csv"));
+}
+
+TEST(Cli, EvaluateScoresTumAndPlainCsvTrajectoriesOfOtherTools) {
+  const fs::path dir = scratch("evaluate_any");
+  const fs::path runDir = dir / "run";
+  ASSERT_EQ(
+      run("simulate --scenario circle --radius 1 --turns 0.5 --out " + runDir.string()).status, 0);
+  const fs::path csv = dir / "e.csv";
+  const fs::path tum = dir / "e.tum";
+  ASSERT_EQ(run("estimate " + runDir.string() + " --out " + csv.string()).status, 0);
+  ASSERT_EQ(run("estimate " + runDir.string() + " --format tum --out " + tum.string()).status, 0);
+  const auto evaluate = [&](const fs::path& file, const std::string& options = "") {
+    const Result r = run("evaluate " + runDir.string() + " " + file.string() + " --json" + options);
+    EXPECT_EQ(r.status, 0) << r.output;
+    return r;
+  };
+  const std::string own = jsonLine(evaluate(csv).output);
+  EXPECT_NE(own.find("\"format\": \"omniloc\""), std::string::npos) << own;
+  EXPECT_GT(jsonValue(own, "nees_mean"), 0.0);
+  const double rmse = jsonValue(own, "rmse_position");
+
+  // TUM: the same poses, no covariance, so no NEES (null, and a note).
+  const std::string from_tum = jsonLine(evaluate(tum).output);
+  EXPECT_NE(from_tum.find("\"format\": \"tum\""), std::string::npos) << from_tum;
+  EXPECT_NE(from_tum.find("\"nees_mean\": null"), std::string::npos) << from_tum;
+  EXPECT_NE(from_tum.find("\"note\": \"a tum trajectory has no covariance"), std::string::npos);
+  EXPECT_NEAR(jsonValue(from_tum, "rmse_position"), rmse, 1e-12);
+  EXPECT_NEAR(jsonValue(from_tum, "e_psi"), jsonValue(own, "e_psi"), 1e-12);
+
+  // Another tool's CSV: a comment, spaces, an extra column, and rows outside the truth's span.
+  std::istringstream rows(readFile(csv));
+  std::string line;
+  std::getline(rows, line);  // the estimate's header
+  std::string other = "# written by another tool\nt, x, y, psi, speed\n-1, 0, 0, 0, 0\n";
+  int count = 1;
+  double last_t = 0.0;
+  while (std::getline(rows, line)) {
+    std::istringstream fields(line);
+    std::string t, x, y, psi;
+    std::getline(fields, t, ',');
+    std::getline(fields, x, ',');
+    std::getline(fields, y, ',');
+    std::getline(fields, psi, ',');
+    other += t + ", " + x + ", " + y + ", " + psi + ", 0.3\n";
+    last_t = std::stod(t);
+    ++count;
+  }
+  other += std::to_string(last_t + 100.0) + ", 0, 0, 0, 0\n";
+  ++count;
+  const fs::path plain = dir / "other.csv";
+  writeFile(plain, other);
+  const Result scored = evaluate(plain);
+  const std::string from_csv = jsonLine(scored.output);
+  EXPECT_NE(from_csv.find("\"format\": \"csv\""), std::string::npos) << from_csv;
+  EXPECT_NE(from_csv.find("\"nees_mean\": null"), std::string::npos) << from_csv;
+  EXPECT_NEAR(jsonValue(from_csv, "rmse_position"), rmse, 1e-12);
+  EXPECT_EQ(jsonValue(from_csv, "rows_unmatched"), 2.0);
+  EXPECT_EQ(jsonValue(from_csv, "rows_before_truth"), 1.0);
+  EXPECT_EQ(jsonValue(from_csv, "rows_after_truth"), 1.0);
+  EXPECT_EQ(jsonValue(from_csv, "rows_matched"), count - 2.0);
+  EXPECT_NE(scored.output.find("2 of " + std::to_string(count) + " rows of " + plain.string() +
+                               " not scored"),
+            std::string::npos)
+      << scored.output;
+  EXPECT_NE(scored.output.find("columns speed ignored"), std::string::npos) << scored.output;
+
+  // --format takes the file as asked: the estimate as a plain CSV drops its covariance.
+  const std::string forced = jsonLine(evaluate(csv, " --format csv").output);
+  EXPECT_NE(forced.find("\"nees_mean\": null"), std::string::npos) << forced;
+  expectOutcome("evaluate " + runDir.string() + " " + csv.string() + " --format tum", 1,
+                {csv.string() + ":1:2: field 'tx'", "TUM row"});
+  expectOutcome("evaluate " + runDir.string() + " " + csv.string() + " --format kitti", 2,
+                {"--format"});
+  // Not one row in the truth's span: an error that says where both lie in time.
+  writeFile(dir / "late.tum", "1000 0 0 0 0 0 0 1\n1001 0 0 0 0 0 0 1\n");
+  expectOutcome("evaluate " + runDir.string() + " " + (dir / "late.tum").string(), 1,
+                {"no row lies within the ground truth's time span", "t 1000 to 1001 s"});
+  // The human-readable form says why there is no NEES.
+  expectOutcome("evaluate " + runDir.string() + " " + tum.string(), 0,
+                {"RMSE position", "no covariance: NEES not computed"});
+}
+
+TEST(Cli, ByteOrderMarksAreSkippedInCsvAndYamlFiles) {
+  const fs::path dir = scratchWithStraightRun("bom");
+  const fs::path runDir = dir / "run";
+  const std::string bom = "\xEF\xBB\xBF";
+  for (const char* file : {"run.yaml", "odometry.csv", "groundtruth.csv"}) {
+    writeFile(runDir / file, bom + readFile(runDir / file));
+  }
+  writeFile(dir / "config.yaml", bom + "odometry:\n  variance_basis: 2e-4\n");
+  const fs::path est = dir / "e.csv";
+  const Result e = run("estimate " + runDir.string() + " --config " +
+                       (dir / "config.yaml").string() + " --out " + est.string());
+  ASSERT_EQ(e.status, 0) << e.output;
+  const Result j = run("evaluate " + runDir.string() + " " + est.string() + " --json");
+  ASSERT_EQ(j.status, 0) << j.output;
+  EXPECT_LT(jsonValue(jsonLine(j.output), "rmse_position"), 0.05);
+}
+
+TEST(Cli, OptionsTheSensorsMakeMeaninglessAreWarnedAbout) {
+  const fs::path dir = scratch("meaningless");
+  const fs::path odometry = dir / "odometry";
+  expectOutcome(
+      "simulate --scenario straight --length 0.5 --set gyro.scale=0.98 --radius 2 --out " +
+          odometry.string(),
+      0, {"warning: --set gyro.scale=0.98: no gyro is simulated", "warning: --radius"});
+  const std::string est = " --out " + (dir / "e.csv").string();
+  expectOutcome("estimate " + odometry.string() + " --tracker-rate 5 --no-delay-compensation" + est,
+                0, {"warning: --tracker-rate: no tracker", "warning: --no-delay-compensation"});
+  // Asking for the stereo filter without stereo stays an error: that filter would not run.
+  expectOutcome("estimate " + odometry.string() + " --landmarks augmented" + est, 2,
+                {"--landmarks augmented", "no stereo camera"});
+  // With a tracker the same options mean something, and nothing is said.
+  const fs::path tracked = dir / "tracked";
+  const Result s =
+      run("simulate --scenario straight --length 0.5 --sensors odometry,tracker "
+          "--set tracker.rate=20 --out " +
+          tracked.string());
+  ASSERT_EQ(s.status, 0) << s.output;
+  EXPECT_EQ(s.output.find("warning"), std::string::npos) << s.output;
+  const Result e =
+      run("estimate " + tracked.string() + " --tracker-rate 5 --no-delay-compensation" + est);
+  ASSERT_EQ(e.status, 0) << e.output;
+  EXPECT_EQ(e.output.find("warning"), std::string::npos) << e.output;
 }

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "apps/cli_support.hpp"
+#include "camera/cli_json.hpp"
 #include "omniloc/io/camera_pattern_file.hpp"
 #include "omniloc/sim/camera_pattern.hpp"
 
@@ -15,19 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// The number after "KEY": in a JSON text, or the first number of the list after it.
-double jsonNumber(const std::string& json, const std::string& key, int index = 0) {
-  std::size_t at = json.find("\"" + key + "\": ");
-  EXPECT_NE(at, std::string::npos) << key << " in " << json;
-  at += key.size() + 4;
-  if (json[at] == '[') {
-    ++at;
-    for (int k = 0; k < index; ++k) {
-      at = json.find(',', at) + 1;
-    }
-  }
-  return std::stod(json.substr(at));
-}
+using test::jsonNumber;
 
 fs::path patternRun(const std::string& name) {
   const fs::path dir = test::scratchFolder(name);
@@ -54,6 +43,7 @@ TEST(CliCalibrateCamera, JsonAndYamlFromARunDirectory) {
   EXPECT_LE(jsonNumber(json, "max_residual_px"), 0.05);
   EXPECT_EQ(jsonNumber(json, "markers"), 9.0);
   EXPECT_EQ(jsonNumber(json, "frames"), 100.0);
+  EXPECT_EQ(test::jsonString(json, "source"), "readings");
   // The YAML is a config section the estimator reads.
   const YAML::Node config = YAML::LoadFile(yaml.string());
   ASSERT_TRUE(config["stereo"]);

@@ -7,21 +7,10 @@
 #include <cstdint>
 #include <vector>
 
+#include "omniloc/camera/camera_pattern_reading.hpp"
 #include "omniloc/camera/stereo_camera.hpp"
 
 namespace omniloc {
-
-/// One marker's readings in one frame of the pattern (a row of camera_pattern.csv).
-struct CameraPatternReading {
-  std::int64_t frame = 0;
-  std::int64_t marker = 0;
-  /// The marker's known position in the camera frame (x depth, y left, z up) [m].
-  Eigen::Vector3d p_camera = Eigen::Vector3d::Zero();
-  StereoPixels pixels;  ///< raw readings [px]
-};
-
-/// A pattern recorded once: every frame of one set-up (the markers fixed, the head still).
-using CameraPatternRecording = std::vector<CameraPatternReading>;
 
 /// One camera's fitted correction.
 struct PixelCorrectionFit {

@@ -6,7 +6,8 @@
 #include <optional>
 #include <vector>
 
-#include "omniloc/sim/simulator.hpp"
+#include "omniloc/geometry/pose2.hpp"
+#include "omniloc/geometry/timed_pose.hpp"
 
 namespace omniloc {
 

@@ -28,6 +28,10 @@ std::string trim(std::string_view text);
 /// A line that holds no data: blank, or a '#' comment.
 bool blankOrComment(const std::string& line);
 
+/// Removes the UTF-8 byte-order mark (EF BB BF) that some editors write at the start of a text
+/// file. Readers call it on a file's first line only: elsewhere the bytes are data.
+void skipByteOrderMark(std::string& first_line);
+
 /// Hands the table's row line numbers to a reader's optional `line_numbers` output.
 void keepLines(const CsvTable& table, std::vector<int>* line_numbers);
 
