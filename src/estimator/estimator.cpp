@@ -74,17 +74,29 @@ std::variant<TriangulatedPoint, AbsoluteOutcome> triangulateReading(const Stereo
   return *point;
 }
 
-AbsoluteOutcome outcomeOf(const AugmentedUpdate& update) {
-  switch (update.outcome) {
+/// A filter's update outcome as the estimator counts it (EKF2's and the augmented filter's).
+AbsoluteOutcome outcomeOf(MeasurementOutcome outcome) {
+  switch (outcome) {
     case MeasurementOutcome::kApplied:
       return AbsoluteOutcome::kApplied;
     case MeasurementOutcome::kDownweighted:
       return AbsoluteOutcome::kDownweighted;
     case MeasurementOutcome::kGated:
       return AbsoluteOutcome::kGated;
-    default:
+    case MeasurementOutcome::kTooOld:
+      return AbsoluteOutcome::kTooOld;
+    case MeasurementOutcome::kStepFull:
+      return AbsoluteOutcome::kStepFull;
+    case MeasurementOutcome::kFuture:
+      return AbsoluteOutcome::kFuture;
+    case MeasurementOutcome::kDegenerate:
       return AbsoluteOutcome::kDegenerate;
   }
+  return AbsoluteOutcome::kDegenerate;
+}
+
+AbsoluteOutcome outcomeOf(const AugmentedUpdate& update) {
+  return outcomeOf(update.outcome);
 }
 
 bool standing(const OdometryIncrement& step) {
@@ -925,23 +937,7 @@ AbsoluteOutcome Estimator::offMeshOutcome(const Eigen::Vector2d& p_raw, double t
 }
 
 AbsoluteOutcome Estimator::apply(const Measurement& m) {
-  switch (filter_.applyMeasurement(m).outcome) {
-    case MeasurementOutcome::kApplied:
-      return AbsoluteOutcome::kApplied;
-    case MeasurementOutcome::kDownweighted:
-      return AbsoluteOutcome::kDownweighted;
-    case MeasurementOutcome::kGated:
-      return AbsoluteOutcome::kGated;
-    case MeasurementOutcome::kTooOld:
-      return AbsoluteOutcome::kTooOld;
-    case MeasurementOutcome::kStepFull:
-      return AbsoluteOutcome::kStepFull;
-    case MeasurementOutcome::kFuture:
-      return AbsoluteOutcome::kFuture;
-    case MeasurementOutcome::kDegenerate:
-      return AbsoluteOutcome::kDegenerate;
-  }
-  return AbsoluteOutcome::kDegenerate;
+  return outcomeOf(filter_.applyMeasurement(m).outcome);
 }
 
 void Estimator::applyPendingMeasurements() {

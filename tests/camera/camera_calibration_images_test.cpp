@@ -3,6 +3,7 @@
 // the fit against the true lens maps and against the fit from the pixel readings.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <system_error>
 
 #include "apps/cli_support.hpp"
 #include "camera/cli_json.hpp"
@@ -40,17 +42,26 @@ std::string setLensMaps() {
          " --set 'stereo.camera.right_correction=[5.0e-5, 0.97, -1.0]'";
 }
 
-/// One simulated run with images of that head, shared by the tests (each works on a copy). A
-/// short straight run: the calibration session's frames do not depend on the scenario, and the
-/// stereo demo's 162 run pairs would only add ~6 s of rendering.
+/// One simulated run with images of that head, shared by the tests of one process (each works
+/// on a copy). ctest runs every test in a process of its own, two at a time: the folder is the
+/// process's, and removed when it ends. A short straight run: the calibration session's frames
+/// do not depend on the scenario, and the stereo demo's 162 run pairs would only add ~6 s of
+/// rendering.
 const fs::path& simulatedRun() {
+  struct Run {
+    fs::path folder = test::scratchFolder("camera_images_run_" + std::to_string(getpid()));
+    ~Run() {
+      std::error_code ignored;
+      fs::remove_all(folder, ignored);
+    }
+  };
+  static const Run run;
   static const fs::path dir = [] {
-    const fs::path d = test::scratchFolder("camera_images_run");
     const test::CliResult r = test::runCli(
         "simulate --scenario straight --length 0.3 --sensors odometry,stereo,images --seed 5" +
-        setLensMaps() + " --out " + (d / "run").string());
+        setLensMaps() + " --out " + (run.folder / "run").string());
     EXPECT_EQ(r.status, 0) << r.output;
-    return d / "run";
+    return run.folder / "run";
   }();
   return dir;
 }
