@@ -353,10 +353,12 @@ EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
   const auto keyOf = [never](const auto& stream) { return stream.done() ? never : stream.key(); };
   while (!gyro.done() || !odometry.done() || !twist.done() || !tracker.done() ||
          !landmarks.done() || !stereo.done()) {
-    // At equal times: gyro, then odometry (so the interval is covered), then the absolute
-    // sensors. The first stream with the smallest key goes.
-    const std::array<double, 6> keys{keyOf(gyro),    keyOf(odometry),  keyOf(twist),
-                                     keyOf(tracker), keyOf(landmarks), keyOf(stereo)};
+    // At equal times: the increment source, then the gyro (the interval waits for it, so it is
+    // covered either way), then the absolute sensors. The first stream with the smallest key
+    // goes. Odometry first: after a pause of every sensor, its sample moves the estimator's
+    // clock, and the gyro's that follows passes the lead test (first, it failed it).
+    const std::array<double, 6> keys{keyOf(odometry), keyOf(twist),     keyOf(gyro),
+                                     keyOf(tracker),  keyOf(landmarks), keyOf(stereo)};
     std::size_t next = 0;
     for (std::size_t i = 1; i < keys.size(); ++i) {
       if (keys[i] < keys[next]) {
@@ -365,13 +367,13 @@ EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
     }
     switch (next) {
       case 0:
-        estimator.addGyro(gyro.take());
-        break;
-      case 1:
         estimator.addOdometry(odometry.take());
         break;
-      case 2:
+      case 1:
         estimator.addTwist(twist.take());
+        break;
+      case 2:
+        estimator.addGyro(gyro.take());
         break;
       case 3:
         estimator.addTracker(tracker.take());
