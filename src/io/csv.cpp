@@ -38,8 +38,6 @@ void keepLines(const CsvTable& table, std::vector<int>* line_numbers) {
   }
 }
 
-namespace {
-
 std::vector<std::string> splitFields(const std::string& line) {
   std::vector<std::string> fields;
   std::size_t start = 0;
@@ -52,6 +50,8 @@ std::vector<std::string> splitFields(const std::string& line) {
     start = comma + 1;
   }
 }
+
+namespace {
 
 double parseField(const std::string& text, const CsvTable& table, int line, int column) {
   const std::string& name = table.header[column - 1];

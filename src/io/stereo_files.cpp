@@ -67,19 +67,6 @@ void requireFrameOrder(const CsvTable& table) {
   }
 }
 
-std::vector<std::string> splitFields(const std::string& line) {
-  std::vector<std::string> fields;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(trim(std::string_view(line).substr(start, comma - start)));
-    if (comma == std::string::npos) {
-      return fields;
-    }
-    start = comma + 1;
-  }
-}
-
 double numberField(const std::string& path, int line, int column, const std::string& text) {
   const std::string& name = kFrameHeader[column - 1];
   double value = 0.0;

@@ -25,6 +25,9 @@ CsvTable readCsv(const std::string& path);
 /// The text without leading and trailing blanks (spaces, tabs, carriage returns).
 std::string trim(std::string_view text);
 
+/// The comma-separated fields of a line, each trimmed (an empty line is one empty field).
+std::vector<std::string> splitFields(const std::string& line);
+
 /// A line that holds no data: blank, or a '#' comment.
 bool blankOrComment(const std::string& line);
 
