@@ -611,18 +611,6 @@ void printChapter5(const Chapter5Results& r, std::ostream& out) {
   }
   out << "  ratio: median over the seeds of the end position error over odometry alone's "
          "(target <= 0.2)\n";
-  for (const StereoDemoRow& row : r.table.rows) {
-    if (row.singular_rows == 0) {
-      continue;
-    }
-    out << "  " << row.sensors << ": " << row.singular_rows
-        << " rows with a numerically singular covariance left out of the NEES; with them, as "
-           "`omniloc evaluate` counts, the seeds' means are";
-    for (const double nees : row.nees_evaluate) {
-      out << " " << io::formatForReading(nees);
-    }
-    out << "\n";
-  }
 
   const Table63& t = r.cpu;
   out << "\nTable 6.3: CPU time of the localisation algorithm for a 60 s experiment\n"
@@ -712,11 +700,7 @@ std::string chapter5Json(const Chapter5Results& r) {
     for (std::size_t s = 0; s < row.nees_mean.size(); ++s) {
       j << (s ? ", " : "") << num(row.nees_mean[s]);
     }
-    j << "], \"nees_evaluate\": [";
-    for (std::size_t s = 0; s < row.nees_evaluate.size(); ++s) {
-      j << (s ? ", " : "") << num(row.nees_evaluate[s]);
-    }
-    j << "], \"singular_rows\": " << row.singular_rows << "}";
+    j << "]}";
   }
   const Table63& t = r.cpu;
   j << "]},\n    \"table_6_3\": {\"duration\": " << num(t.options.duration_s)

@@ -17,28 +17,31 @@
 
 namespace omniloc {
 
-namespace {
-
-// ---------------------------------------------------------------------------------------------
-// The stereo demo and the four ways of estimating it (as tests/estimator/stereo_estimator_test).
-
-SimulatedRunFiles stereoDemo(std::uint64_t seed) {
+SimulatedRunFiles simulateStereoDemo(std::uint64_t seed, std::optional<double> survey_std_m) {
   SimulatorConfig config;
   config.seed = seed;
   config.simulate_gyro = true;
   config.simulate_stereo = true;
+  if (survey_std_m) {
+    config.stereo.landmark_survey_std_m = *survey_std_m;
+  }
   ScenarioSpec spec;
   spec.kind = "stereo-demo";
   return simulateScenario(spec, config);
 }
 
-RunSamples samplesOf(const SimulatedRunFiles& files) {
+RunSamples stereoDemoSamples(const SimulatedRunFiles& files) {
   RunSamples samples;
   samples.odometry = files.run.odometry;
   samples.gyro = files.gyro;
   samples.stereo = files.stereo->readings;
   return samples;
 }
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// The four ways of estimating the stereo demo.
 
 enum class DemoSensors { kOdometry, kOdometryGyro, kStereoAugmented, kStereoMap };
 constexpr DemoSensors kDemoSensors[] = {DemoSensors::kOdometry, DemoSensors::kOdometryGyro,
@@ -79,42 +82,7 @@ EstimateOptions demoOptions(const SimulatedRunFiles& files, DemoSensors sensors)
 }
 
 EstimateResult estimateDemo(const SimulatedRunFiles& files, const EstimateOptions& options) {
-  return estimateRun(files.info.platform, samplesOf(files), std::nullopt, options);
-}
-
-struct NeesOverTime {
-  double mean = 0.0;
-  int singular_rows = 0;
-};
-
-/// The mean NEES over the rows, as evaluateTrajectory's, but a covariance is left out as
-/// numerically singular by its smallest eigenvalue (below 1e-12 of the trace, nees()'s own
-/// threshold) rather than by its smallest Cholesky pivot: the first step off the standstill of
-/// odometry alone has eigenvalues like (6e-26, 1e-9, 7e-9) m^2, a pivot above that threshold,
-/// and a NEES of ~5e8 that would be most of the mean of the 7,600 rows after it.
-NeesOverTime neesOverTime(const std::vector<TimedPose>& truth,
-                          const std::vector<EstimateRow>& rows) {
-  NeesOverTime out;
-  double sum = 0.0;
-  int used = 0;
-  for (const EstimateRow& row : rows) {
-    Pose2 T_world_true;
-    const double trace = row.covariance.trace();
-    if (!(trace > 0.0) || !interpolatePose(truth, row.t_s, T_world_true)) {
-      continue;  // the exact start, or outside the truth
-    }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(row.covariance,
-                                                               Eigen::EigenvaluesOnly);
-    const double value = nees(T_world_true, row);
-    if (eigen.eigenvalues()(0) <= 1e-12 * trace || value < 0.0) {
-      ++out.singular_rows;
-      continue;
-    }
-    sum += value;
-    ++used;
-  }
-  out.mean = used > 0 ? sum / used : 0.0;
-  return out;
+  return estimateRun(files.info.platform, stereoDemoSamples(files), std::nullopt, options);
 }
 
 /// The estimate rows on a grid of sample_interval_s from the first row: at each grid time the
@@ -151,7 +119,7 @@ Track sampleTrack(const std::string& name, const SimulatedRunFiles& files,
   track.end_position_error_m =
       std::hypot(evaluation.end_error.longitudinal_m, evaluation.end_error.lateral_m);
   track.end_heading_error_rad = evaluation.end_error.heading_rad;
-  track.nees_mean = neesOverTime(truth, rows).mean;
+  track.nees_mean = evaluation.nees_mean;
   return track;
 }
 
@@ -259,7 +227,7 @@ Figure510 runFigure510(const Figure510Options& options) {
 // ---------------------------------------------------------------------------------------------
 
 Figure62 runFigure62(const Figure62Options& options) {
-  const SimulatedRunFiles files = stereoDemo(options.seed);
+  const SimulatedRunFiles files = simulateStereoDemo(options.seed);
   EstimateOptions estimate = demoOptions(files, DemoSensors::kStereoAugmented);
   estimate.initial_pose = files.info.initial_pose * options.T_true_given;
   estimate.initial_covariance =
@@ -297,7 +265,7 @@ Figure62 runFigure62(const Figure62Options& options) {
 // ---------------------------------------------------------------------------------------------
 
 StereoDemoFigures runStereoDemoFigures(std::uint64_t seed, double sample_interval_s) {
-  const SimulatedRunFiles files = stereoDemo(seed);
+  const SimulatedRunFiles files = simulateStereoDemo(seed);
   StereoDemoFigures figures;
   figures.seed = seed;
   for (const DemoSensors sensors : kDemoSensors) {
@@ -331,16 +299,13 @@ StereoDemoTable runStereoDemoTable(int seeds) {
   }
   std::vector<std::vector<double>> ratios(table.rows.size());
   for (int seed = 1; seed <= seeds; ++seed) {
-    const SimulatedRunFiles files = stereoDemo(static_cast<std::uint64_t>(seed));
+    const SimulatedRunFiles files = simulateStereoDemo(static_cast<std::uint64_t>(seed));
     for (std::size_t k = 0; k < table.rows.size(); ++k) {
       const EstimateResult result = estimateDemo(files, demoOptions(files, kDemoSensors[k]));
       const TrajectoryEvaluation e = evaluateTrajectory(files.run.groundtruth, result.rows);
       StereoDemoRow& row = table.rows[k];
       row.end_position_m.push_back(std::hypot(e.end_error.longitudinal_m, e.end_error.lateral_m));
-      const NeesOverTime nees_over_time = neesOverTime(files.run.groundtruth, result.rows);
-      row.nees_mean.push_back(nees_over_time.mean);
-      row.nees_evaluate.push_back(e.nees_mean);
-      row.singular_rows += nees_over_time.singular_rows;
+      row.nees_mean.push_back(e.nees_mean);
       row.mean_abs_e_long_m += std::abs(e.end_error.longitudinal_m) / seeds;
       row.mean_abs_e_lat_m += std::abs(e.end_error.lateral_m) / seeds;
       row.mean_abs_e_psi_rad += std::abs(e.end_error.heading_rad) / seeds;
@@ -369,7 +334,7 @@ Table63 runTable63(const Table63Options& options) {
       !(options.duration_s > 0.0)) {
     throw std::invalid_argument("Table 6.3: pairs, repetitions and duration must be positive");
   }
-  const SimulatedRunFiles files = stereoDemo(options.seed);
+  const SimulatedRunFiles files = simulateStereoDemo(options.seed);
   const double end_s = options.duration_s;
   const auto within = [end_s](const auto& samples) {
     auto copy = samples;

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "omniloc/eval/trajectory_metrics.hpp"
+#include "omniloc/experiments/chapter_5.hpp"
 #include "omniloc/experiments/run_pipeline.hpp"
 #include "omniloc/geometry/angle.hpp"
 
@@ -16,24 +17,8 @@ namespace omniloc {
 namespace {
 
 SimulatedRunFiles stereoDemo(std::uint64_t seed, double survey_std_m = -1.0) {
-  SimulatorConfig config;
-  config.seed = seed;
-  if (survey_std_m >= 0.0) {
-    config.stereo.landmark_survey_std_m = survey_std_m;
-  }
-  config.simulate_gyro = true;
-  config.simulate_stereo = true;
-  ScenarioSpec spec;
-  spec.kind = "stereo-demo";
-  return simulateScenario(spec, config);
-}
-
-RunSamples samplesOf(const SimulatedRunFiles& files) {
-  RunSamples samples;
-  samples.odometry = files.run.odometry;
-  samples.gyro = files.gyro;
-  samples.stereo = files.stereo->readings;
-  return samples;
+  return simulateStereoDemo(
+      seed, survey_std_m >= 0.0 ? std::optional<double>(survey_std_m) : std::nullopt);
 }
 
 EstimateOptions stereoOptions(const SimulatedRunFiles& files, StereoLandmarkFilter filter) {
@@ -86,7 +71,7 @@ DemoScore scoreDemo(StereoLandmarkFilter filter, int seeds, double survey_std_m 
   DemoScore score;
   for (int seed = 1; seed <= seeds; ++seed) {
     const SimulatedRunFiles files = stereoDemo(static_cast<std::uint64_t>(seed), survey_std_m);
-    RunSamples samples = samplesOf(files);
+    RunSamples samples = stereoDemoSamples(files);
     EstimateOptions odometry = stereoOptions(files, filter);
     odometry.fusion.stereo.use = false;
     odometry.fusion.use_gyro = false;  // "odometry alone", as the thesis's Fig. 6.4
@@ -166,7 +151,7 @@ double largestErrorFrom(const SimulatedRunFiles& files, const EstimateResult& re
 
 TEST(StereoEstimator, LandmarksCorrectAWrongStart) {
   const SimulatedRunFiles files = stereoDemo(2);
-  const RunSamples samples = samplesOf(files);
+  const RunSamples samples = stereoDemoSamples(files);
   // The thesis's Fig. 6.2: from one second after the first frame on.
   const double after_first_frame = files.stereo->frames.front().t_arrival_s + 1.0;
   for (const StereoLandmarkFilter filter :
@@ -191,7 +176,7 @@ TEST(StereoEstimator, WithoutAnInitialPoseTheFirstFrameGivesIt) {
   EstimateOptions options = stereoOptions(files, StereoLandmarkFilter::kAugmented);
   options.initial_pose_from_landmarks = true;
   const EstimateResult result =
-      estimateRun(files.info.platform, samplesOf(files), std::nullopt, options);
+      estimateRun(files.info.platform, stereoDemoSamples(files), std::nullopt, options);
   ASSERT_FALSE(result.rows.empty());
   const TrajectoryEvaluation eval = evaluateTrajectory(files.run.groundtruth, result.rows);
   EXPECT_LE(std::hypot(eval.end_error.longitudinal_m, eval.end_error.lateral_m), 0.03);
@@ -200,7 +185,7 @@ TEST(StereoEstimator, WithoutAnInitialPoseTheFirstFrameGivesIt) {
 
 TEST(StereoEstimator, UnidentifiedReadingsAreAssociated) {
   const SimulatedRunFiles files = stereoDemo(4);
-  RunSamples samples = samplesOf(files);
+  RunSamples samples = stereoDemoSamples(files);
   for (StereoReading& r : samples.stereo) {
     r.landmark_id = -1;  // as `omniloc extract` writes them
   }

@@ -6,15 +6,24 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "omniloc/experiments/run_pipeline.hpp"
 #include "omniloc/geometry/angle.hpp"
 #include "omniloc/geometry/pose2.hpp"
 #include "omniloc/geometry/timed_pose.hpp"
 #include "omniloc/sensors/landmark_observation.hpp"
 
 namespace omniloc {
+
+/// The stereo demo (`simulate --scenario stereo-demo --sensors odometry,gyro,stereo`) of a
+/// seed, with the simulator's defaults, or the map surveyed to survey_std_m.
+SimulatedRunFiles simulateStereoDemo(std::uint64_t seed,
+                                     std::optional<double> survey_std_m = std::nullopt);
+/// Its odometry, gyro and stereo readings, for estimateRun.
+RunSamples stereoDemoSamples(const SimulatedRunFiles& files);
 
 // ---------------------------------------------------------------------------------------------
 // Fig. 5.10: triangulation uncertainty ellipses against a Monte Carlo cloud.
@@ -86,8 +95,7 @@ struct Track {
   std::vector<TrackSample> samples;
   double end_position_error_m = 0.0;  ///< at the run's last estimate
   double end_heading_error_rad = 0.0;
-  /// Over the estimate rows, those with a numerically singular covariance left out (see
-  /// StereoDemoRow::nees_evaluate).
+  /// Over the estimate rows (evaluateTrajectory's: numerically singular covariances left out).
   double nees_mean = 0.0;
 };
 
@@ -138,14 +146,9 @@ struct StereoDemoRow {
   std::string sensors;  ///< as Track::label
   int runs = 0;
   std::vector<double> end_position_m;  ///< per seed (1, 2, ...)
-  /// Per seed: the mean NEES over time, rows whose covariance has an eigenvalue below 1e-12 of
-  /// its trace left out (rounding, not information).
+  /// Per seed: the mean NEES over time (evaluateTrajectory's, as `omniloc evaluate` prints it:
+  /// rows whose covariance has an eigenvalue below 1e-12 of its trace left out).
   std::vector<double> nees_mean;
-  /// Per seed: evaluateTrajectory's nees_mean (`omniloc evaluate`), which tests the smallest
-  /// Cholesky pivot instead and so keeps the first step off the standstill of odometry alone,
-  /// singular to 1e-17, on some seeds (one row of NEES ~5e8).
-  std::vector<double> nees_evaluate;
-  int singular_rows = 0;  ///< rows left out of nees_mean, over the seeds
   double mean_end_position_m = 0.0;
   double median_end_position_m = 0.0;
   double mean_abs_e_long_m = 0.0;  ///< platform frame, as the thesis reports errors
