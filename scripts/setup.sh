@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(build-essential cmake libeigen3-dev libyaml-cpp-dev libcli11-dev
           libgtest-dev libgmock-dev googletest libbenchmark-dev
-          libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+          libopencv-core-dev libopencv-imgproc-dev libpng-dev
           python3-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib)
 missing=()
 for p in "${packages[@]}"; do

@@ -1,11 +1,11 @@
 #include "omniloc/vision/image_files.hpp"
 
 #include <gtest/gtest.h>
+#include <png.h>
 
 #include <filesystem>
 #include <fstream>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <vector>
 
 #include "omniloc/io/input_error.hpp"
 
@@ -44,6 +44,23 @@ void expectImageError(const fs::path& path, const std::string& what) {
   }
 }
 
+/// Writes a 64 x 48 PNG of `format` (libpng's simplified formats), all samples `value`.
+void writePng(const fs::path& path, png_uint_32 format, unsigned value) {
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  png.width = 64;
+  png.height = 48;
+  png.format = format;
+  const std::size_t samples = 64 * 48 * PNG_IMAGE_SAMPLE_CHANNELS(format);
+  if ((format & PNG_FORMAT_FLAG_LINEAR) != 0) {
+    const std::vector<png_uint_16> pixels(samples, static_cast<png_uint_16>(value));
+    ASSERT_NE(png_image_write_to_file(&png, path.c_str(), 0, pixels.data(), 0, nullptr), 0);
+  } else {
+    const std::vector<png_byte> pixels(samples, static_cast<png_byte>(value));
+    ASSERT_NE(png_image_write_to_file(&png, path.c_str(), 0, pixels.data(), 0, nullptr), 0);
+  }
+}
+
 }  // namespace
 
 TEST(ImageFiles, PngRoundTripIsLossless) {
@@ -72,10 +89,10 @@ TEST(ImageFiles, DamagedFilesGiveClearErrors) {
   fs::resize_file(dir / "truncated.png", fs::file_size(dir / "whole.png") / 2);
   expectImageError(dir / "truncated.png", "not a readable image");
 
-  cv::imwrite((dir / "colour.png").string(), cv::Mat(48, 64, CV_8UC3, cv::Scalar(10, 20, 30)));
+  writePng(dir / "colour.png", PNG_FORMAT_RGB, 20);
   expectImageError(dir / "colour.png", "3 channels (colour)");
 
-  cv::imwrite((dir / "deep.png").string(), cv::Mat(48, 64, CV_16UC1, cv::Scalar(1000)));
+  writePng(dir / "deep.png", PNG_FORMAT_LINEAR_Y, 1000);
   expectImageError(dir / "deep.png", "16-bit");
 
   writeGreyImage((dir / "small.png").string(), gradientImage(32, 48));
