@@ -13,10 +13,13 @@ option(OMNILOC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(OMNILOC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(OMNILOC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(OMNILOC_BUILD_PYTHON "Build the Python bindings (python/; skipped when pybind11 or Python is missing)" ON)
+option(OMNILOC_BUILD_FUZZERS "Build the readers' libFuzzer targets (fuzz/; clang: the fuzz preset)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 CONFIG QUIET)
+# The CLI's JSON output (apps/omniloc/json_output.hpp); the apps only, never the libraries.
+find_package(nlohmann_json 3 REQUIRED)
 
 add_library(omniloc_warnings INTERFACE)
 target_compile_options(omniloc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -106,6 +109,10 @@ target_link_libraries(omniloc_calibration PUBLIC omniloc_core omniloc_eval
 add_library(omniloc_io
   src/io/input_error.cpp
   src/io/csv.cpp
+  src/io/csv_reader.cpp
+  src/io/sample_reader.cpp
+  src/io/text_file_writer.cpp
+  src/io/estimate_writer.cpp
   src/io/yaml_config.cpp
   src/io/run_directory.cpp
   src/io/sensor_files.cpp
@@ -141,16 +148,20 @@ add_library(omniloc::omniloc ALIAS omniloc_all)
 target_link_libraries(omniloc_all INTERFACE omniloc_core omniloc_io)
 
 # The CLI is thin: argument parsing and calls into the libraries.
-add_executable(omniloc
-  apps/omniloc/main.cpp
+# The commands are a library of their own so that bench/ can time the real read-estimate-write
+# path in process (not installed).
+add_library(omniloc_cli STATIC
   apps/omniloc/commands.cpp
   apps/omniloc/report.cpp
   apps/omniloc/calibrate.cpp
   apps/omniloc/import.cpp
   apps/omniloc/extract.cpp
 )
-target_include_directories(omniloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
-target_link_libraries(omniloc PRIVATE omniloc_experiments omniloc_vision omniloc_warnings)
+target_include_directories(omniloc_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
+target_link_libraries(omniloc_cli PUBLIC omniloc_experiments omniloc_vision
+                                  PRIVATE omniloc_warnings nlohmann_json::nlohmann_json)
+add_executable(omniloc apps/omniloc/main.cpp)
+target_link_libraries(omniloc PRIVATE omniloc_cli omniloc_warnings)
 # `omniloc --version`: the project's version and the commit the build was configured from
 # ("unknown" outside a git checkout; configure again to update it).
 set(OMNILOC_GIT_COMMIT "unknown")
@@ -167,7 +178,7 @@ endif()
 target_compile_definitions(omniloc PRIVATE OMNILOC_VERSION="${omniloc_VERSION}"
                                            OMNILOC_GIT_COMMIT="${OMNILOC_GIT_COMMIT}")
 if(TARGET CLI11::CLI11)
-  target_link_libraries(omniloc PRIVATE CLI11::CLI11)
+  target_link_libraries(omniloc_cli PUBLIC CLI11::CLI11)
 endif()
 
 include(cmake/install.cmake)
@@ -186,4 +197,7 @@ if(OMNILOC_BUILD_BENCHMARKS)
 endif()
 if(OMNILOC_BUILD_PYTHON)
   add_subdirectory(python)
+endif()
+if(OMNILOC_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

@@ -2,7 +2,7 @@
 # Installs the Debian packages omniloc needs to build, test and benchmark.
 # Idempotent; safe to run as root on a fresh Debian 12 machine.
 set -euo pipefail
-packages=(build-essential cmake libeigen3-dev libyaml-cpp-dev libcli11-dev
+packages=(build-essential cmake libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
           libgtest-dev libgmock-dev googletest libbenchmark-dev
           libopencv-core-dev libopencv-imgproc-dev libpng-dev
           python3-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib)

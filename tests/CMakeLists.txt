@@ -32,11 +32,14 @@ add_executable(omniloc_tests
   sim/odometry_statistics_test.cpp
   eval/trajectory_metrics_test.cpp
   io/csv_test.cpp
+  io/csv_reader_test.cpp
+  io/text_file_writer_test.cpp
   io/yaml_config_test.cpp
   io/run_directory_test.cpp
   io/landmark_files_test.cpp
   io/dataset_import_test.cpp
   io/trajectory_files_test.cpp
+  io/fuzz_regression_test.cpp
   experiments/chapter_5_test.cpp
 )
 # The public data sets beside the repository (../shared/data); the import tests skip without them.
@@ -52,11 +55,20 @@ target_include_directories(omniloc_allocation_tests PRIVATE ${CMAKE_CURRENT_SOUR
 target_link_libraries(omniloc_allocation_tests PRIVATE omniloc_core omniloc_warnings GTest::gtest_main)
 gtest_discover_tests(omniloc_allocation_tests)
 
+# estimate's streaming replay: allocations counted (operator new replaced) over runs of two lengths.
+add_executable(omniloc_streaming_tests apps/streaming_memory_test.cpp)
+target_link_libraries(omniloc_streaming_tests PRIVATE omniloc_cli omniloc_warnings GTest::gtest_main)
+gtest_discover_tests(omniloc_streaming_tests DISCOVERY_TIMEOUT 60)
+
 # Drives the built CLI as a user would.
 add_executable(omniloc_cli_tests apps/cli_test.cpp apps/cli_damaged_input_test.cpp
-                                 apps/recorded_data_test.cpp)
-target_include_directories(omniloc_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(omniloc_cli_tests PRIVATE omniloc_io omniloc_warnings GTest::gtest_main)
+                                 apps/recorded_data_test.cpp apps/json_output_test.cpp)
+# apps/: json_output_test.cpp tests the CLI's JSON helpers (a header) directly.
+target_include_directories(omniloc_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                                                     ${CMAKE_SOURCE_DIR}/apps)
+# nlohmann_json: the tests parse the JSON the CLI prints (apps/cli_json.hpp).
+target_link_libraries(omniloc_cli_tests PRIVATE omniloc_io omniloc_warnings GTest::gtest_main
+                                                nlohmann_json::nlohmann_json)
 target_compile_definitions(omniloc_cli_tests PRIVATE OMNILOC_CLI="$<TARGET_FILE:omniloc>"
                            OMNILOC_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
 add_dependencies(omniloc_cli_tests omniloc)

@@ -22,6 +22,7 @@
 #include "omniloc/io/landmark_files.hpp"
 #include "omniloc/io/stereo_files.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
+#include "omniloc/json_output.hpp"
 #include "omniloc/sim/camera_pattern.hpp"
 #include "omniloc/vision/image_files.hpp"
 #include "omniloc/vision/pattern_extraction.hpp"
@@ -32,10 +33,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// For the JSON: every digit, and null for a value the data could not give.
-std::string num(double v) {
-  return std::isfinite(v) ? io::formatNumber(v) : "null";
-}
 /// For the report people read: four significant digits.
 std::string readable(double v) {
   return std::isfinite(v) ? io::formatForReading(v) : "n/a";
@@ -53,7 +50,7 @@ std::string line(const char* format, ...) {
 
 struct Output {
   YAML::Node yaml{YAML::NodeType::Map};
-  std::string json;
+  Json json = Json::object();
   std::string report;  ///< markdown
 };
 
@@ -116,11 +113,13 @@ Output calibrateOdometryRuns(const CalibrateOptions& o) {
   }
   out.yaml["odometry"]["variance_basis"] = correlated ? c.Vo_correlated : c.Vo;
   out.yaml["odometry"]["wheel_correlation"] = correlated ? c.wheel_correlation : 0.0;
-  out.json = "{\"Vo\": " + num(c.Vo) + ", \"Vo_long\": " + num(c.Vo_long) +
-             ", \"Vo_lat\": " + num(c.Vo_lat) + ", \"Vo_psi\": " + num(c.Vo_psi) +
-             ", \"Vo_correlated\": " + num(c.Vo_correlated) +
-             ", \"wheel_correlation\": " + num(c.wheel_correlation) +
-             ", \"runs\": " + std::to_string(runs.size()) + "}";
+  out.json = {{"Vo", jsonNumber(c.Vo)},
+              {"Vo_long", jsonNumber(c.Vo_long)},
+              {"Vo_lat", jsonNumber(c.Vo_lat)},
+              {"Vo_psi", jsonNumber(c.Vo_psi)},
+              {"Vo_correlated", jsonNumber(c.Vo_correlated)},
+              {"wheel_correlation", jsonNumber(c.wheel_correlation)},
+              {"runs", runs.size()}};
   return out;
 }
 
@@ -147,9 +146,9 @@ Output calibrateGyroStaticLog(const CalibrateOptions& o) {
   out.report = r.str();
   out.yaml["gyro"]["drift"] = c.drift_radps;
   out.yaml["gyro"]["time_variance"] = c.time_variance_rad2_per_s;
-  out.json = "{\"drift\": " + num(c.drift_radps) +
-             ", \"time_variance\": " + num(c.time_variance_rad2_per_s) +
-             ", \"segments\": " + std::to_string(c.segments.size()) + "}";
+  out.json = {{"drift", jsonNumber(c.drift_radps)},
+              {"time_variance", jsonNumber(c.time_variance_rad2_per_s)},
+              {"segments", c.segments.size()}};
   return out;
 }
 
@@ -176,8 +175,8 @@ Output calibrateGyroScaleRuns(const CalibrateOptions& o) {
     << ", correction factor CF = 1/Kg = " << readable(c.correction_factor) << ".\n";
   out.report = r.str();
   out.yaml["gyro"]["scale"] = c.scale;
-  out.json =
-      "{\"scale\": " + num(c.scale) + ", \"correction_factor\": " + num(c.correction_factor) + "}";
+  out.json = {{"scale", jsonNumber(c.scale)},
+              {"correction_factor", jsonNumber(c.correction_factor)}};
   return out;
 }
 
@@ -210,7 +209,7 @@ Output calibrateGyroNoiseRuns(const CalibrateOptions& o, const io::EstimatorConf
   r << "\nVbar_g = " << readable(c.rate_variance_rad2_per_rad) << " rad^2/rad.\n";
   out.report = r.str();
   out.yaml["gyro"]["rate_variance"] = c.rate_variance_rad2_per_rad;
-  out.json = "{\"rate_variance\": " + num(c.rate_variance_rad2_per_rad) + "}";
+  out.json = {{"rate_variance", jsonNumber(c.rate_variance_rad2_per_rad)}};
   return out;
 }
 
@@ -235,9 +234,9 @@ Output calibrateTrackerSurvey(const CalibrateOptions& o) {
   }
   out.report = r.str();
   out.yaml["tracker"]["calibration"] = io::trackerCalibrationToYaml(c);
-  out.json = "{\"rms_raw\": " + num(c.rms_raw_m) +
-             ", \"rms_corrected\": " + num(c.rms_corrected_m) +
-             ", \"residual_std\": " + num(c.residual_std_m) + "}";
+  out.json = {{"rms_raw", jsonNumber(c.rms_raw_m)},
+              {"rms_corrected", jsonNumber(c.rms_corrected_m)},
+              {"residual_std", jsonNumber(c.residual_std_m)}};
   return out;
 }
 
@@ -262,7 +261,7 @@ Output calibrateTrackerDelayRun(const CalibrateOptions& o, const io::EstimatorCo
     << d.fixes_used << " fixes, RMS residual " << readable(d.rms_residual_m) << " m).\n";
   out.report = r.str();
   out.yaml["tracker"]["delay"] = d.delay_s;
-  out.json = "{\"delay\": " + num(d.delay_s) + "}";
+  out.json = {{"delay", jsonNumber(d.delay_s)}};
   return out;
 }
 
@@ -301,16 +300,16 @@ Output calibrateTwistRuns(const CalibrateOptions& o) {
     << " rad RMS, forward " << readable(c.rms_forward_m) << " m RMS\n";
   out.report = r.str();
   out.yaml["twist"] = io::twistParametersToYaml(p);
-  out.json = "{\"scale_linear\": " + num(p.scale_linear) +
-             ", \"scale_angular\": " + num(p.scale_angular) +
-             ", \"scale_angular_std\": " + num(p.scale_angular_std) +
-             ", \"latency\": " + num(p.latency_s) +
-             ", \"variance_long\": " + num(p.noise.variance_long_m2_per_m) +
-             ", \"variance_lat\": " + num(p.noise.variance_lat_m2_per_m) +
-             ", \"variance_heading_per_rad\": " + num(p.noise.variance_heading_per_rad) +
-             ", \"variance_heading_per_m\": " + num(p.noise.variance_heading_per_m) +
-             ", \"rms_heading\": " + num(c.rms_heading_rad) +
-             ", \"windows\": " + std::to_string(c.windows) + "}";
+  out.json = {{"scale_linear", jsonNumber(p.scale_linear)},
+              {"scale_angular", jsonNumber(p.scale_angular)},
+              {"scale_angular_std", jsonNumber(p.scale_angular_std)},
+              {"latency", jsonNumber(p.latency_s)},
+              {"variance_long", jsonNumber(p.noise.variance_long_m2_per_m)},
+              {"variance_lat", jsonNumber(p.noise.variance_lat_m2_per_m)},
+              {"variance_heading_per_rad", jsonNumber(p.noise.variance_heading_per_rad)},
+              {"variance_heading_per_m", jsonNumber(p.noise.variance_heading_per_m)},
+              {"rms_heading", jsonNumber(c.rms_heading_rad)},
+              {"windows", c.windows}};
   return out;
 }
 
@@ -354,12 +353,13 @@ Output calibrateLandmarkSensorRuns(const CalibrateOptions& o) {
   sensor["bearing_std"] = s.bearing_std_rad;
   sensor["delay"] = s.delay_s;
   out.yaml["landmark_sensor"] = sensor;
-  out.json = "{\"delay\": " + num(s.delay_s) + ", \"range_std\": " + num(s.range_std_m) +
-             ", \"range_std_per_m\": " + num(s.range_std_per_m) +
-             ", \"bearing_std\": " + num(s.bearing_std_rad) +
-             ", \"bearing_bias\": " + num(c.bearing_bias_rad) +
-             ", \"range_bias\": " + num(c.range_bias_m) +
-             ", \"sightings\": " + std::to_string(c.sightings) + "}";
+  out.json = {{"delay", jsonNumber(s.delay_s)},
+              {"range_std", jsonNumber(s.range_std_m)},
+              {"range_std_per_m", jsonNumber(s.range_std_per_m)},
+              {"bearing_std", jsonNumber(s.bearing_std_rad)},
+              {"bearing_bias", jsonNumber(c.bearing_bias_rad)},
+              {"range_bias", jsonNumber(c.range_bias_m)},
+              {"sightings", c.sightings}};
   return out;
 }
 
@@ -373,11 +373,9 @@ YAML::Node flowList(std::initializer_list<double> values) {
   return node;
 }
 
-std::string jsonCorrection(const PixelCorrection& c) {
-  // Appended piecewise: GCC 12 warns (-Wrestrict, a false positive) on "[" + std::string.
-  std::string text = "[";
-  text += num(c.a2) + ", " + num(c.a1) + ", " + num(c.a0) + "]";
-  return text;
+/// A correction as the JSON gives it: [a2, a1, a0].
+Json jsonCorrection(const PixelCorrection& c) {
+  return Json::array({jsonNumber(c.a2), jsonNumber(c.a1), jsonNumber(c.a0)});
 }
 
 /// The file a run directory lists the calibration session's images in (stereo_frames.csv's
@@ -589,20 +587,21 @@ Output calibrateCameraPatterns(const CalibrateOptions& o, const io::EstimatorCon
       flowList({c.right.correction.a2, c.right.correction.a1, c.right.correction.a0});
   out.yaml["stereo"]["pixel_variance"] =
       flowList({c.left.pixel_variance_px2, c.right.pixel_variance_px2});
-  out.json = "{\"left\": " + jsonCorrection(c.left.correction) +
-             ", \"right\": " + jsonCorrection(c.right.correction) +
-             ", \"max_residual_px\": " + num(c.max_residual_px) +
-             ", \"max_residual_left_px\": " + num(c.left.max_residual_px) +
-             ", \"max_residual_right_px\": " + num(c.right.max_residual_px) +
-             ", \"pixel_variance\": [" + num(c.left.pixel_variance_px2) + ", " +
-             num(c.right.pixel_variance_px2) + "]" +
-             ", \"max_depth_error_raw\": " + num(c.max_depth_error_raw) +
-             ", \"max_depth_error_corrected\": " + num(c.max_depth_error_corrected) +
-             ", \"markers\": " + std::to_string(c.markers) +
-             ", \"frames\": " + std::to_string(c.min_frames) +
-             ", \"readings\": " + std::to_string(c.readings) + ", \"source\": \"" + source_name +
-             "\", \"frames_used\": " + std::to_string(frames_used) +
-             ", \"frames_skipped\": " + std::to_string(frames_skipped) + "}";
+  out.json = {
+      {"left", jsonCorrection(c.left.correction)},
+      {"right", jsonCorrection(c.right.correction)},
+      {"max_residual_px", jsonNumber(c.max_residual_px)},
+      {"max_residual_left_px", jsonNumber(c.left.max_residual_px)},
+      {"max_residual_right_px", jsonNumber(c.right.max_residual_px)},
+      {"pixel_variance", jsonNumbers({c.left.pixel_variance_px2, c.right.pixel_variance_px2})},
+      {"max_depth_error_raw", jsonNumber(c.max_depth_error_raw)},
+      {"max_depth_error_corrected", jsonNumber(c.max_depth_error_corrected)},
+      {"markers", c.markers},
+      {"frames", c.min_frames},
+      {"readings", c.readings},
+      {"source", source_name},
+      {"frames_used", frames_used},
+      {"frames_skipped", frames_skipped}};
   return out;
 }
 
@@ -646,7 +645,7 @@ int runCalibrate(const CalibrateOptions& o) {
       io::writeFileAtomically(o.report, out.report);
     }
     if (o.json) {
-      std::cout << out.json << "\n";
+      std::cout << jsonLine(out.json) << "\n";
     } else {
       std::cout << out.report;
     }

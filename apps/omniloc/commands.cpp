@@ -19,6 +19,7 @@
 #include "omniloc/io/stereo_files.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
 #include "omniloc/io/trajectory_files.hpp"
+#include "omniloc/json_output.hpp"
 
 namespace omniloc::cli {
 
@@ -179,29 +180,6 @@ Pose2 parsePose(const std::string& text) {
   }
   return {parseNumber(parts[0], "--initial-pose"), parseNumber(parts[1], "--initial-pose"),
           parseNumber(parts[2], "--initial-pose")};
-}
-
-/// With --strict a non-finite reading is an error naming its line and column.
-void rejectNonFinite(const std::string& path, const std::vector<OdometrySample>& samples,
-                     const std::vector<int>& lines) {
-  for (std::size_t k = 0; k < samples.size(); ++k) {
-    const OdometrySample& s = samples[k];
-    if (!std::isfinite(s.t_s)) {
-      throw io::InputError(path, lines[k], 1, "t", "non-finite value (--strict)");
-    }
-    for (int i = 0; i < s.module_count; ++i) {
-      if (!std::isfinite(s.drive_rad[i]) || !std::isfinite(s.steer_rad[i])) {
-        const bool drive = !std::isfinite(s.drive_rad[i]);
-        throw io::InputError(path, lines[k], 2 + 2 * i + (drive ? 0 : 1),
-                             (drive ? "drive_" : "steer_") + std::to_string(i + 1),
-                             "non-finite value (--strict)");
-      }
-    }
-  }
-}
-
-std::string jsonNumber(double v) {
-  return std::isfinite(v) ? io::formatNumber(v) : "null";
 }
 
 }  // namespace
@@ -380,13 +358,13 @@ void rejectNonFiniteRows(const std::string& path, const std::vector<Sample>& sam
 }
 
 /// The counts of every sample kind, a line per sensor, on stderr.
-void printCounters(const EstimateResult& result, const std::string& out) {
-  const EstimatorCounters& c = result.counters;
+void printCounters(const EstimatorCounters& c, KinematicsMethod kinematics,
+                   const std::string& out) {
   std::cerr << "omniloc estimate -> " << out << "\n";
   if (c.odometry.accepted + c.odometry.rejected_non_finite + c.odometry.rejected_time > 0) {
-    std::cerr << "  kinematics " << toString(result.kinematics) << "\n  odometry "
-              << c.odometry.accepted << " used, " << c.odometry.rejected_non_finite
-              << " rejected (non-finite), " << c.odometry.rejected_time << " rejected (time)\n";
+    std::cerr << "  kinematics " << toString(kinematics) << "\n  odometry " << c.odometry.accepted
+              << " used, " << c.odometry.rejected_non_finite << " rejected (non-finite), "
+              << c.odometry.rejected_time << " rejected (time)\n";
   }
   if (c.gyro.accepted + c.gyro.rejected_non_finite + c.gyro.rejected_time > 0) {
     std::cerr << "  gyro " << c.gyro.accepted << " used, " << c.gyro.rejected_non_finite
@@ -603,32 +581,26 @@ std::string incrementsPath(const std::string& run_dir, const io::RunInfo& run) {
   return (fs::path(run_dir) / (run.odometry == "twist" ? "twist.csv" : "odometry.csv")).string();
 }
 
-void readIncrements(const std::string& path, const io::RunInfo& run, const Platform& platform,
-                    bool strict, RunSamples& samples) {
-  std::vector<int> lines;
-  if (run.odometry == "twist") {
-    samples.twist = io::readTwist(path, &lines);
-    if (strict) {
-      rejectNonFiniteRows(path, samples.twist, lines, {"t", "vx", "vy", "omega"},
-                          [](const TwistSample& v) {
-                            return std::vector{v.t_s, v.vx_mps, v.vy_mps, v.omega_radps};
-                          });
-    }
-    return;
+/// The run's high-rate files, streamed by the replay (only those of the sensors used).
+RunFiles runFiles(const EstimateCliOptions& o, const io::RunInfo& run,
+                  const EstimateOptions& options) {
+  const fs::path dir(o.run_dir);
+  RunFiles files;
+  (run.odometry == "twist" ? files.twist : files.odometry) = incrementsPath(o.run_dir, run);
+  if (options.fusion.use_gyro) {
+    files.gyro = (dir / "gyro.csv").string();
   }
-  samples.odometry = io::readOdometry(path, platform.moduleCount(), lines);
-  if (strict) {
-    rejectNonFinite(path, samples.odometry, lines);
+  if (options.fusion.use_tracker) {
+    files.tracker = (dir / "tracker.csv").string();
   }
+  files.reading.reject_non_finite = o.strict;
+  return files;
 }
 
-/// The samples of every sensor used (and the landmark maps, into `options`), in the order the
-/// files were read before: increments, landmarks, stereo, gyro, tracker.
-RunSamples readSamples(const EstimateCliOptions& o, const io::RunInfo& run,
-                       const Platform& platform, EstimateOptions& options) {
+/// The low-rate readings (landmarks, stereo), read whole, and their maps into `options`.
+RunSamples readLandmarkSamples(const EstimateCliOptions& o, EstimateOptions& options) {
   const fs::path dir(o.run_dir);
   RunSamples samples;
-  readIncrements(incrementsPath(o.run_dir, run), run, platform, o.strict, samples);
   std::vector<int> lines;
   if (options.fusion.landmarks.use) {
     options.fusion.landmarks.map =
@@ -658,69 +630,65 @@ RunSamples readSamples(const EstimateCliOptions& o, const io::RunInfo& run,
           });
     }
   }
-  if (options.fusion.use_gyro) {
-    const std::string path = (dir / "gyro.csv").string();
-    samples.gyro = io::readGyro(path, &lines);
-    if (o.strict) {
-      rejectNonFiniteRows(path, samples.gyro, lines, {"t", "rate"}, [](const GyroSample& g) {
-        return std::vector{g.t_s, g.rate_radps};
-      });
-    }
-  }
-  if (options.fusion.use_tracker) {
-    const std::string path = (dir / "tracker.csv").string();
-    samples.tracker = io::readTracker(path, &lines);
-    if (o.strict) {
-      rejectNonFiniteRows(path, samples.tracker, lines, {"t", "x", "y"},
-                          [](const TrackerSample& f) {
-                            return std::vector{f.t_s, f.p_raw.x(), f.p_raw.y()};
-                          });
-    }
-  }
   return samples;
 }
 
-/// Why an estimate has no row: the initial pose never found, or no odometry sample usable.
-int failNoRows(const EstimateCliOptions& o, const io::RunInfo& run,
-               const EstimateOptions& options) {
+/// Why an estimate from landmarks has no row: its initial pose was never found.
+std::string failNoRowsReason(const EstimateCliOptions& o, const EstimateOptions& options) {
   const StereoSettings& stereo = options.fusion.stereo;
-  if (options.initial_pose_from_landmarks && stereo.use) {
-    return fail(o.run_dir + ": the initial pose was never found: no stereo frame saw " +
-                std::to_string(stereo.init_min_landmarks) +
-                " identified landmarks of the map (give --initial-pose X,Y,PSI)");
+  if (stereo.use) {
+    return o.run_dir + ": the initial pose was never found: no stereo frame saw " +
+           std::to_string(stereo.init_min_landmarks) +
+           " identified landmarks of the map (give --initial-pose X,Y,PSI)";
   }
-  if (options.initial_pose_from_landmarks) {
-    return fail(o.run_dir + ": the initial pose was never found: no " +
-                std::to_string(options.fusion.landmarks.init_min_landmarks) +
-                " landmarks on the map seen within " +
-                io::formatForReading(options.fusion.landmarks.init_window_s) +
-                " s that agree (give --initial-pose X,Y,PSI)");
-  }
-  return fail(incrementsPath(o.run_dir, run) + ": no usable odometry sample");
+  return o.run_dir + ": the initial pose was never found: no " +
+         std::to_string(options.fusion.landmarks.init_min_landmarks) +
+         " landmarks on the map seen within " +
+         io::formatForReading(options.fusion.landmarks.init_window_s) +
+         " s that agree (give --initial-pose X,Y,PSI)";
 }
 
 }  // namespace
 
+EstimateSetup prepareEstimate(const EstimateCliOptions& o) {
+  const EstimateArguments arguments = parseEstimateArguments(o);
+  const io::RunInfo run = io::readRunInfo(o.run_dir);
+  const std::vector<std::string> sensors = sensorsUsed(run, arguments);
+  warnIneffectiveOptions(o, sensors, run.odometry == "twist");
+  const io::EstimatorConfig config = estimatorConfig(o.config);
+  EstimateSetup setup;
+  setup.platform = config.platform.value_or(run.platform);
+  setup.options = estimateOptions(o, arguments, run, config, sensors);
+  setup.format = arguments.format;
+  setup.files = runFiles(o, run, setup.options);
+  const RunSamples landmarks = readLandmarkSamples(o, setup.options);
+  setup.landmarks = landmarks.landmarks;
+  setup.stereo = landmarks.stereo;
+  if (setup.options.fusion.use_tracker) {
+    setup.calibration = loadTrackerCalibration(o.run_dir, config);
+  }
+  if (setup.options.initial_pose_from_landmarks) {
+    setup.no_rows_reason = failNoRowsReason(o, setup.options);
+  } else {
+    setup.no_rows_reason = incrementsPath(o.run_dir, run) + ": no usable odometry sample";
+  }
+  return setup;
+}
+
 int runEstimate(const EstimateCliOptions& o) {
   return guarded([&] {
-    const EstimateArguments arguments = parseEstimateArguments(o);
-    const io::RunInfo run = io::readRunInfo(o.run_dir);
-    const std::vector<std::string> sensors = sensorsUsed(run, arguments);
-    warnIneffectiveOptions(o, sensors, run.odometry == "twist");
-    const io::EstimatorConfig config = estimatorConfig(o.config);
-    const Platform platform = config.platform.value_or(run.platform);
-    EstimateOptions options = estimateOptions(o, arguments, run, config, sensors);
-    const RunSamples samples = readSamples(o, run, platform, options);
-    std::optional<TrackerCalibration> calibration;
-    if (options.fusion.use_tracker) {
-      calibration = loadTrackerCalibration(o.run_dir, config);
+    EstimateSetup setup = prepareEstimate(o);
+    // Streamed: the rows go to the file as the replay produces them, and the file replaces
+    // --out only once the whole run went through.
+    io::EstimateWriter out(o.out, setup.format);
+    const StreamedEstimate result =
+        estimateRunFiles(setup.platform, setup.files, setup.landmarks, setup.stereo,
+                         std::move(setup.calibration), setup.options, out);
+    if (result.rows == 0) {
+      return fail(setup.no_rows_reason);
     }
-    const EstimateResult result = estimateRun(platform, samples, std::move(calibration), options);
-    if (result.rows.empty()) {
-      return failNoRows(o, run, options);
-    }
-    io::writeEstimate(o.out, result.rows, arguments.format);
-    printCounters(result, o.out);
+    out.commit();
+    printCounters(result.counters, result.kinematics, o.out);
     return 0;
   });
 }
@@ -797,21 +765,23 @@ void printEvaluationJson(const std::vector<TimedPose>& truth, const io::Trajecto
                          const TrajectoryEvaluation& e) {
   const std::string note = neesNote(estimate, e);
   const UnscoredRows u = unscoredRows(truth, estimate, e);
-  std::cout << "{\"e_long\": " << jsonNumber(e.end_error.longitudinal_m)
-            << ", \"e_lat\": " << jsonNumber(e.end_error.lateral_m)
-            << ", \"e_psi\": " << jsonNumber(e.end_error.heading_rad)
-            << ", \"rmse_position\": " << jsonNumber(e.rmse_position_m)
-            << ", \"rmse_heading\": " << jsonNumber(e.rmse_heading_rad)
-            << ", \"nees_mean\": " << (note.empty() ? jsonNumber(e.nees_mean) : "null")
-            << ", \"rows_matched\": " << e.rows_matched
-            << ", \"rows_unmatched\": " << e.rows_unmatched
-            << ", \"rows_before_truth\": " << u.before << ", \"rows_after_truth\": " << u.after
-            << ", \"rows_in_truth_gaps\": " << u.in_gaps << ", \"nees_rows\": " << e.nees_rows
-            << ", \"format\": \"" << io::toString(estimate.format) << "\"";
+  Json json = {{"e_long", jsonNumber(e.end_error.longitudinal_m)},
+               {"e_lat", jsonNumber(e.end_error.lateral_m)},
+               {"e_psi", jsonNumber(e.end_error.heading_rad)},
+               {"rmse_position", jsonNumber(e.rmse_position_m)},
+               {"rmse_heading", jsonNumber(e.rmse_heading_rad)},
+               {"nees_mean", note.empty() ? jsonNumber(e.nees_mean) : Json(nullptr)},
+               {"rows_matched", e.rows_matched},
+               {"rows_unmatched", e.rows_unmatched},
+               {"rows_before_truth", u.before},
+               {"rows_after_truth", u.after},
+               {"rows_in_truth_gaps", u.in_gaps},
+               {"nees_rows", e.nees_rows},
+               {"format", io::toString(estimate.format)}};
   if (!note.empty()) {
-    std::cout << ", \"note\": \"" << note << "\"";  // fixed text: nothing to escape
+    json["note"] = note;
   }
-  std::cout << "}\n";
+  std::cout << jsonLine(json) << "\n";
 }
 
 void printEvaluationText(const io::Trajectory& estimate, const TrajectoryEvaluation& e) {
@@ -864,7 +834,7 @@ int runExportTum(const ExportOptions& o) {
     for (const std::vector<double>& row : table.rows) {
       poses.push_back({row[0], Pose2(row[1], row[2], row[3])});
     }
-    io::writeFileAtomically(o.out, io::tumTrajectory(poses));
+    io::writeTumTrajectory(o.out, poses);
     return 0;
   });
 }

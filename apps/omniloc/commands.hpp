@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "omniloc/experiments/run_pipeline.hpp"
 #include "omniloc/io/yaml_config.hpp"
 
 namespace omniloc::cli {
@@ -78,6 +79,21 @@ struct ExportOptions {
 
 int runSimulate(const SimulateOptions& options);
 int runEstimate(const EstimateCliOptions& options);
+
+/// What `estimate` sets up before its replay: the run.yaml, config and options read, the
+/// low-rate landmark readings and the tracker table loaded; the high-rate files are only named
+/// (the replay streams them). Throws what runEstimate reports.
+struct EstimateSetup {
+  Platform platform;
+  EstimateOptions options;
+  io::EstimateFormat format = io::EstimateFormat::kCsv;
+  RunFiles files;
+  std::vector<LandmarkObservation> landmarks;
+  std::vector<StereoReading> stereo;
+  std::optional<TrackerCalibration> calibration;
+  std::string no_rows_reason;  ///< the error when the replay produces no row
+};
+EstimateSetup prepareEstimate(const EstimateCliOptions& options);
 int runEvaluate(const EvaluateOptions& options);
 int runReport(const ReportOptions& options);
 int runExportTum(const ExportOptions& options);

@@ -19,6 +19,7 @@
 #include "omniloc/experiments/table_2_1.hpp"
 #include "omniloc/geometry/angle.hpp"
 #include "omniloc/io/csv.hpp"
+#include "omniloc/json_output.hpp"
 
 namespace omniloc::cli {
 
@@ -123,26 +124,27 @@ Findings findings(const std::vector<Table21Row>& rows) {
   return f;
 }
 
-std::string resultsJson(const std::vector<Table21Row>& rows, const Findings& f) {
-  std::ostringstream j;
-  j << "{\n  \"table_2_1\": [\n";
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const Table21Row& r = rows[k];
-    j << "    {\"case\": \"" << r.scenario.label << "\", \"direction\": \""
-      << (r.scenario.ccw ? "ccw" : "cw") << "\", \"method\": \"" << toString(r.method)
-      << "\", \"runs\": " << r.runs << ", \"e_long\": " << io::formatNumber(r.mean_e_long_m)
-      << ", \"e_lat\": " << io::formatNumber(r.mean_e_lat_m)
-      << ", \"e_psi\": " << io::formatNumber(r.mean_e_psi_rad)
-      << ", \"mean_abs_e_long\": " << io::formatNumber(r.mean_abs_e_long_m)
-      << ", \"mean_abs_e_psi\": " << io::formatNumber(r.mean_abs_e_psi_rad)
-      << ", \"thesis_e_long\": " << io::formatNumber(r.thesis_e_long_m)
-      << ", \"thesis_e_lat\": " << io::formatNumber(r.thesis_e_lat_m)
-      << ", \"thesis_e_psi\": " << io::formatNumber(r.thesis_e_psi_rad) << "}"
-      << (k + 1 < rows.size() ? "," : "") << "\n";
+/// results.json's Table 2.1 part: `table_2_1` and `findings`.
+Json resultsJson(const std::vector<Table21Row>& rows, const Findings& f) {
+  Json table = Json::array();
+  for (const Table21Row& r : rows) {
+    table.push_back({{"case", r.scenario.label},
+                     {"direction", r.scenario.ccw ? "ccw" : "cw"},
+                     {"method", std::string(toString(r.method))},
+                     {"runs", r.runs},
+                     {"e_long", jsonNumber(r.mean_e_long_m)},
+                     {"e_lat", jsonNumber(r.mean_e_lat_m)},
+                     {"e_psi", jsonNumber(r.mean_e_psi_rad)},
+                     {"mean_abs_e_long", jsonNumber(r.mean_abs_e_long_m)},
+                     {"mean_abs_e_psi", jsonNumber(r.mean_abs_e_psi_rad)},
+                     {"thesis_e_long", jsonNumber(r.thesis_e_long_m)},
+                     {"thesis_e_lat", jsonNumber(r.thesis_e_lat_m)},
+                     {"thesis_e_psi", jsonNumber(r.thesis_e_psi_rad)}});
   }
-  j << "  ],\n  \"findings\": {\"iwc_lsq_better\": " << (f.iwc_lsq_better ? "true" : "false")
-    << ", \"awc_worst_ratio\": " << io::formatNumber(f.awc_worst_ratio) << "}\n}\n";
-  return j.str();
+  return {
+      {"table_2_1", table},
+      {"findings",
+       {{"iwc_lsq_better", f.iwc_lsq_better}, {"awc_worst_ratio", jsonNumber(f.awc_worst_ratio)}}}};
 }
 
 std::string htmlPage(const std::string& table_text, const Findings& f, const std::string& plots) {
@@ -209,25 +211,24 @@ void printChapter3(const Chapter3Results& c, std::ostream& out) {
       << " rad^2/rad\n";
 }
 
-std::string chapter3Json(const Chapter3Results& c) {
-  std::ostringstream j;
-  j << "  \"chapter_3\": {\"Vo\": " << io::formatNumber(c.odometry.Vo)
-    << ", \"Vo_long\": " << io::formatNumber(c.odometry.Vo_long)
-    << ", \"Vo_lat\": " << io::formatNumber(c.odometry.Vo_lat)
-    << ", \"Vo_psi\": " << io::formatNumber(c.odometry.Vo_psi)
-    << ", \"Vo_correlated\": " << io::formatNumber(c.odometry.Vo_correlated)
-    << ", \"wheel_correlation\": " << io::formatNumber(c.odometry.wheel_correlation)
-    << ", \"gyro_scale\": " << io::formatNumber(c.gyro.scale)
-    << ", \"gyro_rate_variance\": " << io::formatNumber(c.gyro.rate_variance_rad2_per_rad)
-    << ", \"gyro_series\": [";
-  for (std::size_t k = 0; k < c.gyro.series.size(); ++k) {
-    const GyroScaleSeries& s = c.gyro.series[k];
-    j << (k ? ", " : "") << "{\"series\": \"" << s.label << "\", \"runs\": " << s.runs
-      << ", \"scale\": " << io::formatNumber(s.mean_scale)
-      << ", \"rate_variance\": " << io::formatNumber(s.rate_variance_rad2_per_rad) << "}";
+/// results.json's `chapter_3`.
+Json chapter3Json(const Chapter3Results& c) {
+  Json series = Json::array();
+  for (const GyroScaleSeries& g : c.gyro.series) {
+    series.push_back({{"series", g.label},
+                      {"runs", g.runs},
+                      {"scale", jsonNumber(g.mean_scale)},
+                      {"rate_variance", jsonNumber(g.rate_variance_rad2_per_rad)}});
   }
-  j << "]},\n";
-  return j.str();
+  return {{"Vo", jsonNumber(c.odometry.Vo)},
+          {"Vo_long", jsonNumber(c.odometry.Vo_long)},
+          {"Vo_lat", jsonNumber(c.odometry.Vo_lat)},
+          {"Vo_psi", jsonNumber(c.odometry.Vo_psi)},
+          {"Vo_correlated", jsonNumber(c.odometry.Vo_correlated)},
+          {"wheel_correlation", jsonNumber(c.odometry.wheel_correlation)},
+          {"gyro_scale", jsonNumber(c.gyro.scale)},
+          {"gyro_rate_variance", jsonNumber(c.gyro.rate_variance_rad2_per_rad)},
+          {"gyro_series", series}};
 }
 
 void printChapter6(const std::vector<FusionRow>& rows, const std::vector<TrackerRatePoint>& fig,
@@ -257,30 +258,33 @@ void printChapter6(const std::vector<FusionRow>& rows, const std::vector<Tracker
   }
 }
 
-std::string chapter6Json(const std::vector<FusionRow>& rows,
-                         const std::vector<TrackerRatePoint>& fig) {
-  std::ostringstream j;
-  j << "  \"chapter_6\": [\n";
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const FusionRow& r = rows[k];
-    j << "    {\"table\": \"" << r.table << "\", \"case\": \"" << r.label << "\", \"sensors\": \""
-      << r.sensors << "\", \"runs\": " << r.runs
-      << ", \"mean_abs_e_long\": " << io::formatNumber(r.mean_abs_e_long_m)
-      << ", \"mean_abs_e_lat\": " << io::formatNumber(r.mean_abs_e_lat_m)
-      << ", \"mean_abs_e_psi\": " << io::formatNumber(r.mean_abs_e_psi_rad)
-      << ", \"mean_rmse_position\": " << io::formatNumber(r.mean_rmse_position_m)
-      << ", \"mean_nees_final\": " << io::formatNumber(r.mean_nees_final)
-      << ", \"mean_nees\": " << io::formatNumber(r.mean_nees) << "}"
-      << (k + 1 < rows.size() ? "," : "") << "\n";
+/// results.json's `chapter_6` (Tables 6.1, 6.2a/b).
+Json chapter6Json(const std::vector<FusionRow>& rows) {
+  Json table = Json::array();
+  for (const FusionRow& r : rows) {
+    table.push_back({{"table", r.table},
+                     {"case", r.label},
+                     {"sensors", r.sensors},
+                     {"runs", r.runs},
+                     {"mean_abs_e_long", jsonNumber(r.mean_abs_e_long_m)},
+                     {"mean_abs_e_lat", jsonNumber(r.mean_abs_e_lat_m)},
+                     {"mean_abs_e_psi", jsonNumber(r.mean_abs_e_psi_rad)},
+                     {"mean_rmse_position", jsonNumber(r.mean_rmse_position_m)},
+                     {"mean_nees_final", jsonNumber(r.mean_nees_final)},
+                     {"mean_nees", jsonNumber(r.mean_nees)}});
   }
-  j << "  ],\n  \"figure_6_1\": [";
-  for (std::size_t k = 0; k < fig.size(); ++k) {
-    j << (k ? ", " : "") << "{\"tracker_rate\": " << io::formatNumber(fig[k].rate_hz)
-      << ", \"mean_rmse_position\": " << io::formatNumber(fig[k].mean_rmse_position_m)
-      << ", \"mean_end_position\": " << io::formatNumber(fig[k].mean_end_position_m) << "}";
+  return table;
+}
+
+/// results.json's `figure_6_1`.
+Json figure61Json(const std::vector<TrackerRatePoint>& fig) {
+  Json points = Json::array();
+  for (const TrackerRatePoint& p : fig) {
+    points.push_back({{"tracker_rate", jsonNumber(p.rate_hz)},
+                      {"mean_rmse_position", jsonNumber(p.mean_rmse_position_m)},
+                      {"mean_end_position", jsonNumber(p.mean_end_position_m)}});
   }
-  j << "]\n";
-  return j.str();
+  return points;
 }
 
 /// Fig. 6.1 as an SVG: RMSE [mm] against rate on a log axis.
@@ -645,80 +649,82 @@ void printChapter5(const Chapter5Results& r, std::ostream& out) {
   out << line;
 }
 
-std::string chapter5Json(const Chapter5Results& r) {
-  const auto num = [](double v) { return io::formatNumber(v); };
-  std::ostringstream j;
-  j << "  \"chapter_5\": {\n    \"figure_5_10\": {\"pixel_variance\": "
-    << num(r.fig510.pixel_variance_px2)
-    << ", \"expected_coverage\": " << num(r.fig510.expected_coverage)
-    << ", \"seed\": " << r.fig510.seed << ", \"cases\": [";
-  for (std::size_t k = 0; k < r.fig510.cases.size(); ++k) {
-    const TriangulationCase& c = r.fig510.cases[k];
-    j << (k ? ", " : "") << "\n      {\"range\": " << num(c.range_m)
-      << ", \"bearing\": " << num(c.bearing_rad) << ", \"x\": " << num(c.p_true_camera.x())
-      << ", \"y\": " << num(c.p_true_camera.y()) << ", \"cov\": [" << num(c.C_camera(0, 0)) << ", "
-      << num(c.C_camera(0, 1)) << ", " << num(c.C_camera(1, 1)) << "], \"draws\": " << c.draws
-      << ", \"not_triangulated\": " << c.not_triangulated << ", \"coverage\": " << num(c.coverage)
-      << ", \"mean_offset_along_ray\": " << num(c.mean_offset_along_ray_m)
-      << ", \"mean_offset_across_ray\": " << num(c.mean_offset_across_ray_m)
-      << ", \"median_offset_along_ray\": " << num(c.median_offset_along_ray_m)
-      << ", \"predicted_bias_along_ray\": " << num(c.predicted_bias_along_ray_m) << "}";
+/// results.json's `chapter_5`: the stereo experiments.
+Json chapter5Json(const Chapter5Results& r) {
+  Json cases = Json::array();
+  for (const TriangulationCase& c : r.fig510.cases) {
+    cases.push_back({{"range", jsonNumber(c.range_m)},
+                     {"bearing", jsonNumber(c.bearing_rad)},
+                     {"x", jsonNumber(c.p_true_camera.x())},
+                     {"y", jsonNumber(c.p_true_camera.y())},
+                     {"cov", jsonNumbers({c.C_camera(0, 0), c.C_camera(0, 1), c.C_camera(1, 1)})},
+                     {"draws", c.draws},
+                     {"not_triangulated", c.not_triangulated},
+                     {"coverage", jsonNumber(c.coverage)},
+                     {"mean_offset_along_ray", jsonNumber(c.mean_offset_along_ray_m)},
+                     {"mean_offset_across_ray", jsonNumber(c.mean_offset_across_ray_m)},
+                     {"median_offset_along_ray", jsonNumber(c.median_offset_along_ray_m)},
+                     {"predicted_bias_along_ray", jsonNumber(c.predicted_bias_along_ray_m)}});
   }
   const Figure62& f = r.fig62;
-  j << "]},\n    \"figure_6_2\": {\"seed\": " << f.options.seed
-    << ", \"first_frame_t\": " << num(f.first_frame_t_s)
-    << ", \"initialisation_readings\": " << f.initialisation_readings
-    << ", \"corrected_end_position\": " << num(f.corrected.end_position_error_m)
-    << ", \"corrected_max_after_first_frame\": " << num(f.corrected_max_error_after_m)
-    << ", \"uncorrected_end_position\": " << num(f.uncorrected.end_position_error_m)
-    << ", \"uncorrected_max_after_first_frame\": " << num(f.uncorrected_max_error_after_m)
-    << "},\n    \"figures_6_3_6_5\": {\"seed\": " << r.demo.seed << ", \"tracks\": [";
-  for (std::size_t k = 0; k < r.demo.tracks.size(); ++k) {
-    const Track& t = r.demo.tracks[k];
-    j << (k ? ", " : "") << "{\"sensors\": \"" << t.label
-      << "\", \"end_position\": " << num(t.end_position_error_m)
-      << ", \"end_heading\": " << num(t.end_heading_error_rad)
-      << ", \"nees_mean\": " << num(t.nees_mean) << "}";
+  Json tracks = Json::array();
+  for (const Track& t : r.demo.tracks) {
+    tracks.push_back({{"sensors", t.label},
+                      {"end_position", jsonNumber(t.end_position_error_m)},
+                      {"end_heading", jsonNumber(t.end_heading_error_rad)},
+                      {"nees_mean", jsonNumber(t.nees_mean)}});
   }
-  j << "]},\n    \"stereo_demo\": {\"nees_band\": [" << num(r.table.nees_low) << ", "
-    << num(r.table.nees_high) << "], \"rows\": [";
-  for (std::size_t k = 0; k < r.table.rows.size(); ++k) {
-    const StereoDemoRow& row = r.table.rows[k];
-    j << (k ? ", " : "") << "\n      {\"sensors\": \"" << row.sensors
-      << "\", \"runs\": " << row.runs << ", \"mean_end_position\": " << num(row.mean_end_position_m)
-      << ", \"median_end_position\": " << num(row.median_end_position_m)
-      << ", \"mean_abs_e_long\": " << num(row.mean_abs_e_long_m)
-      << ", \"mean_abs_e_lat\": " << num(row.mean_abs_e_lat_m)
-      << ", \"mean_abs_e_psi\": " << num(row.mean_abs_e_psi_rad)
-      << ", \"median_ratio_to_odometry\": " << num(row.median_ratio_to_odometry)
-      << ", \"mean_nees\": " << num(row.mean_nees)
-      << ", \"nees_out_of_band\": " << row.nees_out_of_band << ", \"end_position\": [";
-    for (std::size_t s = 0; s < row.end_position_m.size(); ++s) {
-      j << (s ? ", " : "") << num(row.end_position_m[s]);
-    }
-    j << "], \"nees\": [";
-    for (std::size_t s = 0; s < row.nees_mean.size(); ++s) {
-      j << (s ? ", " : "") << num(row.nees_mean[s]);
-    }
-    j << "]}";
+  Json rows = Json::array();
+  for (const StereoDemoRow& row : r.table.rows) {
+    rows.push_back({{"sensors", row.sensors},
+                    {"runs", row.runs},
+                    {"mean_end_position", jsonNumber(row.mean_end_position_m)},
+                    {"median_end_position", jsonNumber(row.median_end_position_m)},
+                    {"mean_abs_e_long", jsonNumber(row.mean_abs_e_long_m)},
+                    {"mean_abs_e_lat", jsonNumber(row.mean_abs_e_lat_m)},
+                    {"mean_abs_e_psi", jsonNumber(row.mean_abs_e_psi_rad)},
+                    {"median_ratio_to_odometry", jsonNumber(row.median_ratio_to_odometry)},
+                    {"mean_nees", jsonNumber(row.mean_nees)},
+                    {"nees_out_of_band", row.nees_out_of_band},
+                    {"end_position", jsonNumbers(row.end_position_m)},
+                    {"nees", jsonNumbers(row.nees_mean)}});
   }
   const Table63& t = r.cpu;
-  j << "]},\n    \"table_6_3\": {\"duration\": " << num(t.options.duration_s)
-    << ", \"frames\": " << t.frames << ", \"readings\": " << t.readings
-    << ", \"odometry_samples\": " << t.odometry_samples << ", \"gyro_samples\": " << t.gyro_samples
-    << ", \"image_processing\": " << num(t.image_processing_s)
-    << ", \"extraction_per_pair\": " << num(t.extraction_s_per_pair)
-    << ", \"extraction_process_cpu_per_pair\": " << num(t.extraction_process_cpu_s_per_pair)
-    << ", \"triangulation\": " << num(t.triangulation_s)
-    << ", \"odometry_gyro\": " << num(t.odometry_gyro_s)
-    << ", \"augmented_updates\": " << num(t.augmented_updates_s)
-    << ", \"estimator_whole\": " << num(t.estimator_whole_s) << ", \"whole\": " << num(t.whole_s)
-    << ", \"stages_sum\": " << num(t.stagesSum())
-    << ", \"render_per_pair\": " << num(t.render_s_per_pair)
-    << ", \"odometry_gyro_without_camera\": " << num(t.odometry_gyro_without_camera_s)
-    << ", \"landmarks_extracted\": " << t.landmarks_extracted
-    << ", \"end_position_error\": " << num(t.end_position_error_m) << "}\n  }\n";
-  return j.str();
+  return {{"figure_5_10",
+           {{"pixel_variance", jsonNumber(r.fig510.pixel_variance_px2)},
+            {"expected_coverage", jsonNumber(r.fig510.expected_coverage)},
+            {"seed", r.fig510.seed},
+            {"cases", cases}}},
+          {"figure_6_2",
+           {{"seed", f.options.seed},
+            {"first_frame_t", jsonNumber(f.first_frame_t_s)},
+            {"initialisation_readings", f.initialisation_readings},
+            {"corrected_end_position", jsonNumber(f.corrected.end_position_error_m)},
+            {"corrected_max_after_first_frame", jsonNumber(f.corrected_max_error_after_m)},
+            {"uncorrected_end_position", jsonNumber(f.uncorrected.end_position_error_m)},
+            {"uncorrected_max_after_first_frame", jsonNumber(f.uncorrected_max_error_after_m)}}},
+          {"figures_6_3_6_5", {{"seed", r.demo.seed}, {"tracks", tracks}}},
+          {"stereo_demo",
+           {{"nees_band", jsonNumbers({r.table.nees_low, r.table.nees_high})}, {"rows", rows}}},
+          {"table_6_3",
+           {{"duration", jsonNumber(t.options.duration_s)},
+            {"frames", t.frames},
+            {"readings", t.readings},
+            {"odometry_samples", t.odometry_samples},
+            {"gyro_samples", t.gyro_samples},
+            {"image_processing", jsonNumber(t.image_processing_s)},
+            {"extraction_per_pair", jsonNumber(t.extraction_s_per_pair)},
+            {"extraction_process_cpu_per_pair", jsonNumber(t.extraction_process_cpu_s_per_pair)},
+            {"triangulation", jsonNumber(t.triangulation_s)},
+            {"odometry_gyro", jsonNumber(t.odometry_gyro_s)},
+            {"augmented_updates", jsonNumber(t.augmented_updates_s)},
+            {"estimator_whole", jsonNumber(t.estimator_whole_s)},
+            {"whole", jsonNumber(t.whole_s)},
+            {"stages_sum", jsonNumber(t.stagesSum())},
+            {"render_per_pair", jsonNumber(t.render_s_per_pair)},
+            {"odometry_gyro_without_camera", jsonNumber(t.odometry_gyro_without_camera_s)},
+            {"landmarks_extracted", t.landmarks_extracted},
+            {"end_position_error", jsonNumber(t.end_position_error_m)}}}};
 }
 
 /// The figures' data for scripts/plot_stereo.py, under OUT/stereo (about 1 MB).
@@ -874,13 +880,12 @@ int runReport(const ReportOptions& o) {
     printChapter5(chapter5_results, chapter5);
     std::cout << chapter5.str();
     writeChapter5Csv(out / "stereo", chapter5_results);
-    std::string json = resultsJson(rows, f);
-    std::string chapter6_json = chapter6Json(fusion, fig61);
-    chapter6_json.back() = ',';  // its closing newline: the stereo section follows
-    json.replace(json.rfind("\n}"), 3,
-                 ",\n" + chapter3Json(chapter3_results) + chapter6_json + "\n" +
-                     chapter5Json(chapter5_results) + "}");
-    io::writeFileAtomically((out / "results.json").string(), json);
+    Json json = resultsJson(rows, f);
+    json["chapter_3"] = chapter3Json(chapter3_results);
+    json["chapter_6"] = chapter6Json(fusion);
+    json["figure_6_1"] = figure61Json(fig61);
+    json["chapter_5"] = chapter5Json(chapter5_results);
+    io::writeFileAtomically((out / "results.json").string(), jsonFile(json));
     std::string html = htmlPage(table.str(), f, plots);
     html.replace(
         html.rfind("</body>"), 7,

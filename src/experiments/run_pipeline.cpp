@@ -8,8 +8,9 @@
 #include <limits>
 #include <sstream>
 
-#include "omniloc/io/landmark_files.hpp"
 #include "omniloc/io/camera_pattern_file.hpp"
+#include "omniloc/io/landmark_files.hpp"
+#include "omniloc/io/sample_reader.hpp"
 #include "omniloc/io/stereo_files.hpp"
 #include "omniloc/sim/camera_pattern.hpp"
 #include "omniloc/sim/stereo_renderer.hpp"
@@ -26,7 +27,7 @@ std::vector<std::string> parseSensorList(const std::string& text, const char* op
       continue;
     }
     if (item != "odometry" && item != "gyro" && item != "tracker" && item != "twist" &&
-            item != "landmarks" && item != "stereo" && item != "images") {
+        item != "landmarks" && item != "stereo" && item != "images") {
       throw std::invalid_argument(std::string(option) + ": sensor '" + item +
                                   "' is not supported (supported: odometry, gyro, tracker, "
                                   "twist, landmarks, stereo, images)");
@@ -279,78 +280,139 @@ KinematicsMethod defaultKinematics(const Platform& platform) {
 
 namespace {
 
-/// One stream of the replay: its samples and the merge key of the next one.
+/// A replay's samples from a vector.
 template <typename Sample>
+class VectorSource {
+ public:
+  using Value = Sample;
+  explicit VectorSource(const std::vector<Sample>& samples) : samples_(&samples) {}
+  /// The sample `ahead` places after the next (0: the next); null past the end.
+  const Sample* peek(std::size_t ahead) const {
+    return next_ + ahead < samples_->size() ? &(*samples_)[next_ + ahead] : nullptr;
+  }
+  void pop() { ++next_; }
+  std::size_t index() const { return next_; }
+
+ private:
+  const std::vector<Sample>* samples_;
+  std::size_t next_ = 0;
+};
+
+/// A replay's samples from a file, read as they are needed (two ahead at most).
+template <typename Sample>
+class FileSource {
+ public:
+  using Value = Sample;
+  explicit FileSource(std::optional<io::SampleReader<Sample>> reader)
+      : reader_(std::move(reader)) {}
+  const Sample* peek(std::size_t ahead) {
+    while (buffered_ <= ahead && reader_ && reader_->next(ahead_[(first_ + buffered_) % 2])) {
+      ++buffered_;
+    }
+    return ahead < buffered_ ? &ahead_[(first_ + ahead) % 2] : nullptr;
+  }
+  void pop() {
+    first_ = (first_ + 1) % 2;
+    --buffered_;
+  }
+
+ private:
+  std::optional<io::SampleReader<Sample>> reader_;
+  std::array<Sample, 2> ahead_{};
+  std::size_t first_ = 0;
+  std::size_t buffered_ = 0;
+};
+
+/// One stream of the replay: its samples and the merge key of the next one.
+template <typename Source>
 struct Stream {
-  const std::vector<Sample>* samples;
-  std::size_t next = 0;
+  Source source;
   double last_key = -std::numeric_limits<double>::infinity();
 
-  bool done() const { return next >= samples->size(); }
+  bool done() { return source.peek(0) == nullptr; }
   /// The sample's time, unless it is not finite, goes back, or is a glitch (more than a
   /// second ahead of the stream, and the next sample back before it): then the sample is due
   /// now (at the stream's last key), so the estimator gets it in file order and rejects it,
   /// instead of it holding up or skipping the stream. A jump ahead that the stream keeps is a
   /// gap (a sensor that saw nothing for a while), and is fed at its time.
-  double key() const {
-    const double t = (*samples)[next].t_s;
-    const bool glitch = std::isfinite(last_key) && t > last_key + 1.0 &&
-                        next + 1 < samples->size() && !((*samples)[next + 1].t_s >= t);
+  double key() {
+    const double t = source.peek(0)->t_s;
+    const auto* following = source.peek(1);
+    const bool glitch = std::isfinite(last_key) && t > last_key + 1.0 && following != nullptr &&
+                        !(following->t_s >= t);
     if (!std::isfinite(t) || t < last_key || glitch) {
       return std::isfinite(last_key) ? last_key : -std::numeric_limits<double>::infinity();
     }
     return t;
   }
-  const Sample& take() {
+  typename Source::Value take() {
     last_key = std::max(last_key, key());
-    return (*samples)[next++];
+    typename Source::Value sample = *source.peek(0);
+    source.pop();
+    return sample;
   }
 };
 
-void emitRows(const Estimator& estimator, std::uint64_t& emitted, std::vector<EstimateRow>& rows) {
-  if (!estimator.started()) {
-    return;
-  }
-  if (rows.empty()) {
-    const PoseEstimate first = estimator.recentStep(estimator.stepCount());
-    rows.push_back({first.t_s, first.T_world_platform, first.covariance});
-  }
-  const std::uint64_t steps = estimator.stepCount();
-  if (steps < emitted) {
-    emitted = steps;  // the filter restarted (rebased) at its newest step, already written
-  }
-  for (std::uint64_t k = emitted + 1; k <= steps; ++k) {
-    const PoseEstimate e = estimator.recentStep(steps - k);
-    rows.push_back({e.t_s, e.T_world_platform, e.covariance});
-  }
-  emitted = steps;
+template <typename Source>
+Stream<Source> streamOf(Source source) {
+  return Stream<Source>{std::move(source)};
 }
 
-}  // namespace
+/// Hands every step the estimator has done since the last call to `emit`, as the estimate stood
+/// when the step was done (the first call also hands the initial pose).
+template <typename Emit>
+class RowEmitter {
+ public:
+  explicit RowEmitter(Emit emit) : emit_(std::move(emit)) {}
+  void operator()(const Estimator& estimator) {
+    if (!estimator.started()) {
+      return;
+    }
+    const std::uint64_t steps = estimator.stepCount();
+    if (!started_) {
+      const PoseEstimate first = estimator.recentStep(steps);
+      emit_(EstimateRow{first.t_s, first.T_world_platform, first.covariance});
+      started_ = true;
+    }
+    if (steps < emitted_) {
+      emitted_ = steps;  // the filter restarted (rebased) at its newest step, already written
+    }
+    for (std::uint64_t k = emitted_ + 1; k <= steps; ++k) {
+      const PoseEstimate e = estimator.recentStep(steps - k);
+      emit_(EstimateRow{e.t_s, e.T_world_platform, e.covariance});
+    }
+    emitted_ = steps;
+  }
 
-EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
-                           std::optional<TrackerCalibration> calibration,
-                           const EstimateOptions& options) {
-  EstimateResult result;
-  result.kinematics = options.kinematics.value_or(defaultKinematics(platform));
+ private:
+  Emit emit_;
+  bool started_ = false;
+  std::uint64_t emitted_ = 0;
+};
+
+Estimator makeEstimator(const Platform& platform, std::optional<TrackerCalibration> calibration,
+                        const EstimateOptions& options, KinematicsMethod kinematics) {
   const IncrementSource source =
       options.twist ? IncrementSource(*options.twist)
-                    : IncrementSource(OdometryModel(platform, result.kinematics, options.odometry));
+                    : IncrementSource(OdometryModel(platform, kinematics, options.odometry));
   std::optional<PoseEstimate> initial;
   if (!options.initial_pose_from_landmarks) {
     initial = PoseEstimate{0.0, options.initial_pose, options.initial_covariance};
   }
-  Estimator estimator(source, options.fusion, std::move(calibration), initial);
-  Stream<GyroSample> gyro{&samples.gyro};
-  Stream<OdometrySample> odometry{&samples.odometry};
-  Stream<TwistSample> twist{&samples.twist};
-  Stream<TrackerSample> tracker{&samples.tracker};
-  Stream<LandmarkObservation> landmarks{&samples.landmarks};
-  Stream<StereoReading> stereo{&samples.stereo};
-  result.rows.reserve(samples.odometry.size() + samples.twist.size() + 1);
-  std::uint64_t emitted = 0;
+  return Estimator(source, options.fusion, std::move(calibration), initial);
+}
+
+/// Replays the streams through `estimator` in arrival order, handing each row to `emit`.
+template <typename Odometry, typename Twist, typename Gyro, typename Tracker, typename Emit>
+void replay(Estimator& estimator, Stream<Odometry>& odometry, Stream<Twist>& twist,
+            Stream<Gyro>& gyro, Stream<Tracker>& tracker,
+            const std::vector<LandmarkObservation>& landmark_samples,
+            const std::vector<StereoReading>& stereo_samples, Emit emit) {
+  auto landmarks = streamOf(VectorSource(landmark_samples));
+  auto stereo = streamOf(VectorSource(stereo_samples));
+  RowEmitter<Emit> rows(std::move(emit));
   const double never = std::numeric_limits<double>::infinity();
-  const auto keyOf = [never](const auto& stream) { return stream.done() ? never : stream.key(); };
+  const auto keyOf = [never](auto& stream) { return stream.done() ? never : stream.key(); };
   while (!gyro.done() || !odometry.done() || !twist.done() || !tracker.done() ||
          !landmarks.done() || !stereo.done()) {
     // At equal times: the increment source, then the gyro (the interval waits for it, so it is
@@ -383,19 +445,67 @@ EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
         break;
       default: {
         // A frame's rows are consecutive: they go in together.
-        const std::size_t first = stereo.next;
+        const std::size_t first = stereo.source.index();
         const std::int64_t frame = stereo.take().frame;
-        while (!stereo.done() && samples.stereo[stereo.next].frame == frame) {
+        while (!stereo.done() && stereo.source.peek(0)->frame == frame) {
           stereo.take();
         }
-        estimator.addStereoFrame(&samples.stereo[first], stereo.next - first);
+        estimator.addStereoFrame(&stereo_samples[first], stereo.source.index() - first);
         break;
       }
     }
-    emitRows(estimator, emitted, result.rows);
+    rows(estimator);
   }
   estimator.finish();  // odometry that waited for a gyro reading that never came
-  emitRows(estimator, emitted, result.rows);
+  rows(estimator);
+}
+
+template <typename Sample>
+std::optional<io::SampleReader<Sample>> openIfGiven(const std::string& path, int module_count,
+                                                    const io::SampleReaderOptions& options) {
+  if (path.empty()) {
+    return std::nullopt;
+  }
+  return io::SampleReader<Sample>(path, module_count, options);
+}
+
+}  // namespace
+
+EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
+                           std::optional<TrackerCalibration> calibration,
+                           const EstimateOptions& options) {
+  EstimateResult result;
+  result.kinematics = options.kinematics.value_or(defaultKinematics(platform));
+  Estimator estimator = makeEstimator(platform, std::move(calibration), options, result.kinematics);
+  auto odometry = streamOf(VectorSource(samples.odometry));
+  auto twist = streamOf(VectorSource(samples.twist));
+  auto gyro = streamOf(VectorSource(samples.gyro));
+  auto tracker = streamOf(VectorSource(samples.tracker));
+  result.rows.reserve(samples.odometry.size() + samples.twist.size() + 1);
+  replay(estimator, odometry, twist, gyro, tracker, samples.landmarks, samples.stereo,
+         [&rows = result.rows](const EstimateRow& row) { rows.push_back(row); });
+  result.counters = estimator.counters();
+  return result;
+}
+
+StreamedEstimate estimateRunFiles(const Platform& platform, const RunFiles& files,
+                                  const std::vector<LandmarkObservation>& landmarks,
+                                  const std::vector<StereoReading>& stereo,
+                                  std::optional<TrackerCalibration> calibration,
+                                  const EstimateOptions& options, io::EstimateWriter& out) {
+  StreamedEstimate result;
+  result.kinematics = options.kinematics.value_or(defaultKinematics(platform));
+  Estimator estimator = makeEstimator(platform, std::move(calibration), options, result.kinematics);
+  const int modules = platform.moduleCount();
+  auto odometry =
+      streamOf(FileSource(openIfGiven<OdometrySample>(files.odometry, modules, files.reading)));
+  auto twist = streamOf(FileSource(openIfGiven<TwistSample>(files.twist, modules, files.reading)));
+  auto gyro = streamOf(FileSource(openIfGiven<GyroSample>(files.gyro, modules, files.reading)));
+  auto tracker =
+      streamOf(FileSource(openIfGiven<TrackerSample>(files.tracker, modules, files.reading)));
+  replay(estimator, odometry, twist, gyro, tracker, landmarks, stereo,
+         [&out](const EstimateRow& row) { out.write(row); });
+  result.rows = out.rows();
   result.counters = estimator.counters();
   return result;
 }

@@ -7,7 +7,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "omniloc/io/csv_reader.hpp"
 #include "omniloc/io/input_error.hpp"
+#include "omniloc/io/text_file_writer.hpp"
 
 namespace omniloc::io {
 
@@ -51,75 +53,16 @@ std::vector<std::string> splitFields(const std::string& line) {
   }
 }
 
-namespace {
-
-double parseField(const std::string& text, const CsvTable& table, int line, int column) {
-  const std::string& name = table.header[column - 1];
-  if (text.empty()) {
-    throw InputError(table.path, line, column, name, "empty field, expected a number");
-  }
-  double value = 0.0;
-  const char* begin = text.data();
-  const char* end = begin + text.size();
-  if (*begin == '+') {
-    ++begin;
-  }
-  const auto [ptr, ec] = std::from_chars(begin, end, value);
-  if (ec == std::errc::result_out_of_range) {
-    throw InputError(table.path, line, column, name, "number '" + text + "' is out of range");
-  }
-  if (ec != std::errc() || ptr != end) {
-    throw InputError(table.path, line, column, name, "expected a number, got '" + text + "'");
-  }
-  return value;
-}
-
-}  // namespace
-
 CsvTable readCsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
-    throw InputError(path, 0, 0, "",
-                     std::filesystem::exists(path) ? "cannot be read" : "no such file");
-  }
+  CsvReader reader(path);
   CsvTable table;
   table.path = path;
-  std::string line;
-  int line_number = 0;
-  while (std::getline(in, line)) {
-    if (++line_number == 1) {
-      skipByteOrderMark(line);
-    }
-    if (blankOrComment(line)) {
-      continue;
-    }
-    if (table.header.empty()) {
-      table.header = splitFields(trim(line));
-      table.header_line = line_number;
-      continue;
-    }
-    const std::vector<std::string> fields = splitFields(trim(line));
-    const int expected = static_cast<int>(table.header.size());
-    const int got = static_cast<int>(fields.size());
-    if (got < expected) {
-      throw InputError(path, line_number, got + 1, table.header[got],
-                       "missing (row has " + std::to_string(got) + " of " +
-                           std::to_string(expected) + " fields)");
-    }
-    if (got > expected) {
-      throw InputError(
-          path, line_number, expected + 1, "",
-          "row has " + std::to_string(got) + " fields, header has " + std::to_string(expected));
-    }
-    std::vector<double> row(expected);
-    for (int c = 0; c < expected; ++c) {
-      row[c] = parseField(fields[c], table, line_number, c + 1);
-    }
-    table.rows.push_back(std::move(row));
-    table.line_numbers.push_back(line_number);
-  }
-  if (table.header.empty()) {
-    throw InputError(path, 0, 0, "", "empty file: no header line");
+  table.header = reader.header();
+  table.header_line = reader.headerLine();
+  std::vector<double> row(reader.columns());
+  while (reader.next(row)) {
+    table.rows.push_back(row);
+    table.line_numbers.push_back(reader.line());
   }
   return table;
 }
@@ -174,25 +117,9 @@ std::string formatForReading(double value) {
 }
 
 void writeFileAtomically(const std::string& path, const std::string& contents) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      throw std::runtime_error(path + ": cannot be written");
-    }
-    out << contents;
-    out.flush();
-    if (!out) {
-      std::remove(temporary.c_str());
-      throw std::runtime_error(path + ": write failed");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) {
-    std::remove(temporary.c_str());
-    throw std::runtime_error(path + ": cannot be written (" + ec.message() + ")");
-  }
+  TextFileWriter out(path);
+  out.text(contents);
+  out.commit();
 }
 
 }  // namespace omniloc::io

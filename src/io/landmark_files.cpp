@@ -5,6 +5,8 @@
 
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
+#include "omniloc/io/sample_reader.hpp"
+#include "omniloc/io/text_file_writer.hpp"
 
 namespace omniloc::io {
 
@@ -45,25 +47,17 @@ void requireNonDecreasingTime(const CsvTable& table) {
 }  // namespace
 
 std::vector<TwistSample> readTwist(const std::string& path, std::vector<int>* line_numbers) {
-  const CsvTable table = readCsv(path);
-  requireHeader(table, {"t", "vx", "vy", "omega"});
-  requireIncreasingTime(table);
-  std::vector<TwistSample> out;
-  out.reserve(table.rows.size());
-  for (const std::vector<double>& row : table.rows) {
-    out.push_back({row[0], row[1], row[2], row[3]});
-  }
-  keepLines(table, line_numbers);
-  return out;
+  TwistReader reader(path);
+  return readAll(reader, line_numbers);
 }
 
 void writeTwist(const std::string& path, const std::vector<TwistSample>& samples) {
-  std::string text = "t,vx,vy,omega\n";
+  TextFileWriter out(path);
+  out.text("t,vx,vy,omega\n");
   for (const TwistSample& s : samples) {
-    text += formatNumber(s.t_s) + "," + formatNumber(s.vx_mps) + "," + formatNumber(s.vy_mps) +
-            "," + formatNumber(s.omega_radps) + "\n";
+    out.row({s.t_s, s.vx_mps, s.vy_mps, s.omega_radps});
   }
-  writeFileAtomically(path, text);
+  out.commit();
 }
 
 LandmarkMap readLandmarkMap(const std::string& path) {

@@ -6,7 +6,10 @@
 #include <sstream>
 
 #include "omniloc/io/csv.hpp"
+#include "omniloc/io/estimate_writer.hpp"
 #include "omniloc/io/input_error.hpp"
+#include "omniloc/io/sample_reader.hpp"
+#include "omniloc/io/text_file_writer.hpp"
 #include "omniloc/io/yaml_config.hpp"
 
 namespace omniloc::io {
@@ -28,15 +31,6 @@ std::string join(const std::vector<std::string>& columns) {
 const std::vector<std::string> kPoseColumns{"t", "x", "y", "psi"};
 const std::vector<std::string> kEstimateColumns{
     "t", "x", "y", "psi", "cov_xx", "cov_xy", "cov_xpsi", "cov_yy", "cov_ypsi", "cov_psipsi"};
-
-std::vector<std::string> odometryColumns(int module_count) {
-  std::vector<std::string> columns{"t"};
-  for (int i = 1; i <= module_count; ++i) {
-    columns.push_back("drive_" + std::to_string(i));
-    columns.push_back("steer_" + std::to_string(i));
-  }
-  return columns;
-}
 
 void requireFiniteRow(const CsvTable& table, std::size_t r) {
   for (std::size_t c = 0; c < table.header.size(); ++c) {
@@ -90,6 +84,10 @@ void setOrRemove(YAML::Node& root, const char* key, const std::optional<T>& valu
 RunInfo readRunInfo(const std::string& run_dir) {
   const std::string path = runYamlPath(run_dir);
   const YAML::Node root = loadYamlFile(path);
+  // A scalar or list would make every key lookup below throw yaml-cpp's BadSubscript.
+  if (!root.IsMap()) {
+    throw ConfigError(path, "(root)", "expected a mapping of run.yaml's keys");
+  }
   RunInfo info;
   info.odometry = readOdometryKind(root, path);
   const bool twist_run = info.odometry == "twist";
@@ -185,33 +183,8 @@ std::string odometryHeader(int module_count) {
 
 std::vector<OdometrySample> readOdometry(const std::string& path, int module_count,
                                          std::vector<int>& line_numbers) {
-  const CsvTable table = readCsv(path);
-  // A well-formed header for another number of modules means the file and the platform disagree
-  // (often a damaged run.yaml): say so, rather than point at the first column that differs.
-  const int file_modules = static_cast<int>(table.header.size() - 1) / 2;
-  if (file_modules >= 1 && file_modules != module_count &&
-      table.header == odometryColumns(file_modules)) {
-    throw InputError(path, table.header_line, 0, "",
-                     "the header has the columns of " + std::to_string(file_modules) +
-                         " modules, but the platform (run.yaml's, or the config's) has " +
-                         std::to_string(module_count));
-  }
-  requireHeader(table, odometryColumns(module_count));
-  requireIncreasingTime(table);
-  std::vector<OdometrySample> samples;
-  samples.reserve(table.rows.size());
-  for (const std::vector<double>& row : table.rows) {
-    OdometrySample s;
-    s.t_s = row[0];
-    s.module_count = module_count;
-    for (int i = 0; i < module_count; ++i) {
-      s.drive_rad[i] = row[1 + 2 * i];
-      s.steer_rad[i] = row[2 + 2 * i];
-    }
-    samples.push_back(s);
-  }
-  line_numbers = table.line_numbers;
-  return samples;
+  OdometryReader reader(path, module_count);
+  return readAll(reader, &line_numbers);
 }
 
 std::vector<OdometrySample> readOdometry(const std::string& path, int module_count) {
@@ -221,16 +194,16 @@ std::vector<OdometrySample> readOdometry(const std::string& path, int module_cou
 
 void writeOdometry(const std::string& path, const std::vector<OdometrySample>& samples) {
   const int n = samples.empty() ? 0 : samples.front().module_count;
-  std::string text = odometryHeader(n) + "\n";
+  TextFileWriter out(path);
+  out.text(odometryHeader(n)).character('\n');
   for (const OdometrySample& s : samples) {
-    text += formatNumber(s.t_s);
+    out.number(s.t_s);
     for (int i = 0; i < n; ++i) {
-      text.append(",").append(formatNumber(s.drive_rad[i]));
-      text.append(",").append(formatNumber(s.steer_rad[i]));
+      out.character(',').number(s.drive_rad[i]).character(',').number(s.steer_rad[i]);
     }
-    text += "\n";
+    out.character('\n');
   }
-  writeFileAtomically(path, text);
+  out.commit();
 }
 
 std::vector<TimedPose> readGroundtruth(const std::string& path) {
@@ -247,13 +220,13 @@ std::vector<TimedPose> readGroundtruth(const std::string& path) {
 }
 
 void writeGroundtruth(const std::string& path, const std::vector<TimedPose>& poses) {
-  std::string text = join(kPoseColumns) + "\n";
+  TextFileWriter out(path);
+  out.text(join(kPoseColumns)).character('\n');
   for (const TimedPose& p : poses) {
     const Pose2& T = p.T_world_platform;
-    text += formatNumber(p.t_s) + "," + formatNumber(T.x()) + "," + formatNumber(T.y()) + "," +
-            formatNumber(T.heading()) + "\n";
+    out.row({p.t_s, T.x(), T.y(), T.heading()});
   }
-  writeFileAtomically(path, text);
+  out.commit();
 }
 
 EstimateFormat parseEstimateFormat(const std::string& text) {
@@ -283,40 +256,21 @@ std::vector<EstimateRow> readEstimate(const std::string& path) {
   return rows;
 }
 
-std::string tumTrajectory(const std::vector<TimedPose>& poses) {
-  std::string text = "# t tx ty tz qx qy qz qw\n";
+void writeTumTrajectory(const std::string& path, const std::vector<TimedPose>& poses) {
+  EstimateWriter out(path, EstimateFormat::kTum);
   for (const TimedPose& p : poses) {
-    const double half = 0.5 * p.T_world_platform.heading();
-    text += formatNumber(p.t_s) + " " + formatNumber(p.T_world_platform.x()) + " " +
-            formatNumber(p.T_world_platform.y()) + " 0 0 0 " + formatNumber(std::sin(half)) + " " +
-            formatNumber(std::cos(half)) + "\n";
+    out.write({p.t_s, p.T_world_platform, Eigen::Matrix3d::Zero()});
   }
-  return text;
+  out.commit();
 }
 
 void writeEstimate(const std::string& path, const std::vector<EstimateRow>& rows,
                    EstimateFormat format) {
-  if (format == EstimateFormat::kTum) {
-    std::vector<TimedPose> poses;
-    poses.reserve(rows.size());
-    for (const EstimateRow& r : rows) {
-      poses.push_back({r.t_s, r.T_world_platform});
-    }
-    writeFileAtomically(path, tumTrajectory(poses));
-    return;
-  }
-  std::string text = join(kEstimateColumns) + "\n";
+  EstimateWriter out(path, format);
   for (const EstimateRow& r : rows) {
-    const Pose2& T = r.T_world_platform;
-    const Eigen::Matrix3d& P = r.covariance;
-    for (double v :
-         {r.t_s, T.x(), T.y(), T.heading(), P(0, 0), P(0, 1), P(0, 2), P(1, 1), P(1, 2), P(2, 2)}) {
-      text += formatNumber(v);
-      text += ',';
-    }
-    text.back() = '\n';
+    out.write(r);
   }
-  writeFileAtomically(path, text);
+  out.commit();
 }
 
 }  // namespace omniloc::io

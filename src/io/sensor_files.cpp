@@ -6,48 +6,37 @@
 
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
+#include "omniloc/io/sample_reader.hpp"
+#include "omniloc/io/text_file_writer.hpp"
 
 namespace omniloc::io {
 
 std::vector<GyroSample> readGyro(const std::string& path, std::vector<int>* line_numbers) {
-  const CsvTable table = readCsv(path);
-  requireHeader(table, {"t", "rate"});
-  std::vector<GyroSample> out;
-  out.reserve(table.rows.size());
-  for (const std::vector<double>& row : table.rows) {
-    out.push_back({row[0], row[1]});
-  }
-  keepLines(table, line_numbers);
-  return out;
+  GyroReader reader(path);
+  return readAll(reader, line_numbers);
 }
 
 void writeGyro(const std::string& path, const std::vector<GyroSample>& samples) {
-  std::string text = "t,rate\n";
+  TextFileWriter out(path);
+  out.text("t,rate\n");
   for (const GyroSample& s : samples) {
-    text += formatNumber(s.t_s) + "," + formatNumber(s.rate_radps) + "\n";
+    out.row({s.t_s, s.rate_radps});
   }
-  writeFileAtomically(path, text);
+  out.commit();
 }
 
 std::vector<TrackerSample> readTracker(const std::string& path, std::vector<int>* line_numbers) {
-  const CsvTable table = readCsv(path);
-  requireHeader(table, {"t", "x", "y"});
-  std::vector<TrackerSample> out;
-  out.reserve(table.rows.size());
-  for (const std::vector<double>& row : table.rows) {
-    out.push_back({row[0], {row[1], row[2]}});
-  }
-  keepLines(table, line_numbers);
-  return out;
+  TrackerReader reader(path);
+  return readAll(reader, line_numbers);
 }
 
 void writeTracker(const std::string& path, const std::vector<TrackerSample>& samples) {
-  std::string text = "t,x,y\n";
+  TextFileWriter out(path);
+  out.text("t,x,y\n");
   for (const TrackerSample& s : samples) {
-    text += formatNumber(s.t_s) + "," + formatNumber(s.p_raw.x()) + "," +
-            formatNumber(s.p_raw.y()) + "\n";
+    out.row({s.t_s, s.p_raw.x(), s.p_raw.y()});
   }
-  writeFileAtomically(path, text);
+  out.commit();
 }
 
 SurveyFile readSurvey(const std::string& path) {

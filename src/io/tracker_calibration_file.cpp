@@ -13,16 +13,17 @@ namespace omniloc::io {
 
 namespace {
 
-std::vector<double> numbers(const YAML::Node& node, const std::string& path, const char* key,
-                            std::size_t size = 0) {
-  const YAML::Node n = node[key];
-  if (!n || !n.IsSequence() || (size != 0 && n.size() != size)) {
+/// The numbers of the list `list` (`size` of them unless 0), named `key` in messages.
+std::vector<double> listOfNumbers(const YAML::Node& list, const std::string& path,
+                                  const std::string& key, std::size_t size = 0) {
+  if (!list || !list.IsSequence() || (size != 0 && list.size() != size)) {
     throw ConfigError(path, key,
                       size ? "expected a list of " + std::to_string(size) + " numbers"
                            : std::string("expected a list of numbers"));
   }
   std::vector<double> out;
-  for (const YAML::Node& v : n) {
+  out.reserve(list.size());
+  for (const YAML::Node& v : list) {
     try {
       out.push_back(v.as<double>());
     } catch (const YAML::Exception&) {
@@ -30,6 +31,11 @@ std::vector<double> numbers(const YAML::Node& node, const std::string& path, con
     }
   }
   return out;
+}
+
+std::vector<double> numbers(const YAML::Node& node, const std::string& path, const char* key,
+                            std::size_t size = 0) {
+  return listOfNumbers(node[key], path, key, size);
 }
 
 std::optional<double> optionalNumber(const YAML::Node& root, const std::string& path,
@@ -64,7 +70,12 @@ TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const 
     throw ConfigError(path, "(table)", "expected a mapping with xs, ys, measured, covariance");
   }
   for (const auto& entry : root) {
-    const std::string key = entry.first.as<std::string>();
+    // A list or mapping as a key (YAML's "? [a, b]"): as<std::string> would throw yaml-cpp's
+    // own exception.
+    if (!entry.first.IsScalar()) {
+      throw ConfigError(path, "(table)", "a key must be a name, not a list or mapping");
+    }
+    const std::string key = entry.first.Scalar();
     if (key != "format_version" && key != "xs" && key != "ys" && key != "measured" &&
         key != "covariance" && key != "residual_std" && key != "rms_raw" &&
         key != "rms_corrected" && key != "interpolation" && key != "readings") {
@@ -81,18 +92,18 @@ TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const 
   if (!measured || !measured.IsSequence() || !covariance || !covariance.IsSequence()) {
     throw ConfigError(path, "measured", "expected lists 'measured' and 'covariance'");
   }
-  for (std::size_t k = 0; k < measured.size(); ++k) {
-    YAML::Node holder;
-    holder["v"] = measured[k];
+  // Each row read where it is: copying it into a node of its own (as this did) makes yaml-cpp
+  // merge the two documents' memory, once per row, which made the table's read quadratic.
+  std::size_t k = 0;
+  for (const YAML::Node& row : measured) {
     const std::vector<double> m =
-        numbers(holder, path + ": measured[" + std::to_string(k) + "]", "v", 2);
+        listOfNumbers(row, path, "measured[" + std::to_string(k++) + "]", 2);
     file.grid.measured.emplace_back(m[0], m[1]);
   }
-  for (std::size_t k = 0; k < covariance.size(); ++k) {
-    YAML::Node holder;
-    holder["v"] = covariance[k];
+  k = 0;
+  for (const YAML::Node& row : covariance) {
     const std::vector<double> c =
-        numbers(holder, path + ": covariance[" + std::to_string(k) + "]", "v", 3);
+        listOfNumbers(row, path, "covariance[" + std::to_string(k++) + "]", 3);
     Eigen::Matrix2d C;
     C << c[0], c[1], c[1], c[2];
     file.grid.covariance.push_back(C);

@@ -6,7 +6,10 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <string>
+#include <vector>
 
+#include "apps/cli_json.hpp"
 #include "apps/cli_support.hpp"
 
 namespace {
@@ -24,9 +27,7 @@ fs::path scratch(const std::string& name) {
 }
 
 double jsonValue(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\": ");
-  EXPECT_NE(at, std::string::npos) << key << " in " << json;
-  return std::stod(json.substr(at + key.size() + 4));
+  return omniloc::test::jsonNumber(json, key);
 }
 
 void replaceLine(const fs::path& file, int line_number, const std::string& text) {
@@ -64,7 +65,7 @@ TEST(Cli, FusedRunFromSimulateToEvaluateWithDelayOptions) {
   ASSERT_EQ(e.status, 0) << e.output;
   EXPECT_NE(e.output.find("tracker"), std::string::npos);
   const Result j = run("evaluate " + runDir + " " + est + " --json");
-  const double rmse = std::stod(j.output.substr(j.output.find("\"rmse_position\": ") + 17));
+  const double rmse = jsonValue(j.output, "rmse_position");
   EXPECT_LT(rmse, 0.01);
   const Result naive =
       run("estimate " + runDir + " --no-delay-compensation --tracker-rate 10 --out " + est);
@@ -127,7 +128,7 @@ TEST(Cli, CalibrateWritesConfigsThatEstimateReads) {
   ASSERT_EQ(e.status, 0) << e.output;
   const auto rmse = [&](const std::string& estimate) {
     const Result j = run("evaluate " + (dir / "r2").string() + " " + estimate + " --json");
-    return std::stod(j.output.substr(j.output.find("\"rmse_position\": ") + 17));
+    return jsonValue(j.output, "rmse_position");
   };
   const std::string reference = (dir / "e_true.csv").string();
   ASSERT_EQ(run("estimate " + (dir / "r2").string() + " --out " + reference).status, 0);
@@ -282,7 +283,17 @@ TEST(Cli, ReportKeepsTheRunsAskedFor) {
   ASSERT_EQ(none.status, 0) << none.output;
   EXPECT_NE(none.output.find("--runs 5 is ignored"), std::string::npos) << none.output;
   EXPECT_TRUE(fs::exists(dir / "none" / "index.html"));
-  EXPECT_TRUE(fs::exists(dir / "none" / "results.json"));
+  // results.json is valid JSON with the sections, in the order, that docs and scripts name.
+  std::ifstream results(dir / "none" / "results.json");
+  const auto json = nlohmann::ordered_json::parse(results);  // throws (a failure) if invalid
+  std::vector<std::string> sections;
+  for (const auto& item : json.items()) {
+    sections.push_back(item.key());
+  }
+  EXPECT_EQ(sections, (std::vector<std::string>{"table_2_1", "findings", "chapter_3", "chapter_6",
+                                                "figure_6_1", "chapter_5"}));
+  EXPECT_EQ(json["table_2_1"].size(), 8u);  // four cases, two methods each
+  EXPECT_TRUE(json["chapter_5"]["table_6_3"]["whole"].is_number());
   EXPECT_FALSE(fs::exists(dir / "none" / "runs"));
   ASSERT_EQ(run("report --quick --out " + (dir / "first").string()).status, 0);
   int kept = 0;

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <regex>
 #include <string>
 
+#include "apps/cli_json.hpp"
 #include "apps/cli_support.hpp"
 
 namespace omniloc {
@@ -25,13 +25,7 @@ struct Scores {
 };
 
 double jsonValue(const std::string& json, const std::string& key) {
-  const std::regex pattern("\"" + key + "\": ([-0-9.eE+]+)");
-  std::smatch match;
-  if (!std::regex_search(json, match, pattern)) {
-    ADD_FAILURE() << "no " << key << " in: " << json;
-    return 0.0;
-  }
-  return std::stod(match[1].str());
+  return test::jsonNumber(json, key);
 }
 
 Scores importEstimateEvaluate(const std::string& import_args, const std::string& name) {

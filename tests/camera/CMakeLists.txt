@@ -10,7 +10,7 @@ add_executable(omniloc_camera_tests
 target_include_directories(omniloc_camera_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 # vision: the pattern's extraction from its rendered images.
 target_link_libraries(omniloc_camera_tests PRIVATE omniloc_vision omniloc_io omniloc_warnings
-                                                   GTest::gtest_main)
+                                                   GTest::gtest_main nlohmann_json::nlohmann_json)
 # The CLI tests drive the built `omniloc calibrate camera` as a user would.
 target_compile_definitions(omniloc_camera_tests PRIVATE OMNILOC_CLI="$<TARGET_FILE:omniloc>")
 add_dependencies(omniloc_camera_tests omniloc)

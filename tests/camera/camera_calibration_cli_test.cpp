@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "apps/cli_json.hpp"
 #include "apps/cli_support.hpp"
-#include "camera/cli_json.hpp"
 #include "omniloc/io/camera_pattern_file.hpp"
 #include "omniloc/sim/camera_pattern.hpp"
 

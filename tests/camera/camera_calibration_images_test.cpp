@@ -13,8 +13,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "apps/cli_json.hpp"
 #include "apps/cli_support.hpp"
-#include "camera/cli_json.hpp"
 #include "omniloc/io/camera_pattern_file.hpp"
 #include "omniloc/sim/camera_pattern.hpp"
 #include "omniloc/sim/stereo_renderer.hpp"

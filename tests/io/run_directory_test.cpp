@@ -1,6 +1,7 @@
 #include "omniloc/io/run_directory.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -73,8 +74,13 @@ TEST(RunDirectory, EachSeedIsALabWithItsOwnFieldAndTable) {
 }
 
 TEST(RunDirectory, TumHasQuaternionOfTheHeading) {
-  const std::string tum = tumTrajectory({{1.5, Pose2(1, 2, kPi / 2)}});
-  EXPECT_NE(tum.find("1.5 1 2 0 0 0 0.7071067811865"), std::string::npos) << tum;
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("omniloc_tum_" + std::to_string(::getpid()) + ".tum");
+  writeTumTrajectory(path.string(), {{1.5, Pose2(1, 2, kPi / 2)}});
+  std::ifstream in(path);
+  const std::string tum((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(tum.rfind("# t tx ty tz qx qy qz qw\n1.5 1 2 0 0 0 0.7071067811865", 0), 0u) << tum;
+  std::filesystem::remove(path);
 }
 
 TEST(RunDirectory, MissingRunYamlIsAClearError) {

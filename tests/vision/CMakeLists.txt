@@ -9,7 +9,8 @@ add_executable(omniloc_vision_tests
 target_include_directories(omniloc_vision_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 # The image-file tests write damaged files with OpenCV itself.
 target_link_libraries(omniloc_vision_tests PRIVATE omniloc_vision omniloc_io omniloc_opencv PNG::PNG
-                                                   omniloc_warnings GTest::gtest_main)
+                                                   omniloc_warnings GTest::gtest_main
+                                                   nlohmann_json::nlohmann_json)
 # The CLI test drives the built `omniloc simulate`, `extract`, `estimate` and `evaluate`.
 target_compile_definitions(omniloc_vision_tests PRIVATE OMNILOC_CLI="$<TARGET_FILE:omniloc>")
 add_dependencies(omniloc_vision_tests omniloc)

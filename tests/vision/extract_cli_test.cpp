@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/cli_json.hpp"
 #include "apps/cli_support.hpp"
 #include "omniloc/io/stereo_files.hpp"
 
@@ -24,15 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// The number after "KEY": in the JSON that `evaluate --json` prints.
-double jsonNumber(const std::string& json, const std::string& key) {
-  const std::size_t at = json.find("\"" + key + "\": ");
-  if (at == std::string::npos) {
-    ADD_FAILURE() << key << " not in " << json;
-    return std::nan("");
-  }
-  return std::stod(json.substr(at + key.size() + 4));
-}
+using test::jsonNumber;
 
 /// hypot(e_long, e_lat) of `estimate` against the run's truth [m].
 double endError(const fs::path& run, const fs::path& estimate) {

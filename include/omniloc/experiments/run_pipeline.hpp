@@ -5,16 +5,18 @@
 #include <string>
 #include <vector>
 
+#include "omniloc/calibration/camera_calibration.hpp"
 #include "omniloc/estimator/estimator.hpp"
 #include "omniloc/experiments/scenario.hpp"
+#include "omniloc/io/estimate_writer.hpp"
 #include "omniloc/io/run_directory.hpp"
+#include "omniloc/io/sample_reader.hpp"
 #include "omniloc/io/sensor_files.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
 #include "omniloc/io/yaml_config.hpp"
 #include "omniloc/odometry/dead_reckoning.hpp"
 #include "omniloc/sim/sensor_simulation.hpp"
 #include "omniloc/sim/simulator.hpp"
-#include "omniloc/calibration/camera_calibration.hpp"
 #include "omniloc/sim/stereo_simulation.hpp"
 
 namespace omniloc {
@@ -98,6 +100,31 @@ struct RunSamples {
 EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
                            std::optional<TrackerCalibration> calibration,
                            const EstimateOptions& options);
+
+/// The high-rate files a replay streams sample by sample (an empty path: not used).
+struct RunFiles {
+  std::string odometry;  ///< odometry.csv, of the platform's modules
+  std::string twist;     ///< twist.csv, with EstimateOptions::twist
+  std::string gyro;
+  std::string tracker;
+  io::SampleReaderOptions reading;
+};
+
+struct StreamedEstimate {
+  std::size_t rows = 0;  ///< rows written
+  EstimatorCounters counters;
+  KinematicsMethod kinematics = KinematicsMethod::kLeastSquares;
+};
+
+/// estimateRun on files: the same replay and the same rows, each written to `out` as it is
+/// produced (out is not committed here), so that memory stays bounded whatever the length of
+/// the run. The low-rate landmark readings come whole. Throws io::InputError for a file error
+/// met on the way (the estimate is then incomplete: do not commit it).
+StreamedEstimate estimateRunFiles(const Platform& platform, const RunFiles& files,
+                                  const std::vector<LandmarkObservation>& landmarks,
+                                  const std::vector<StereoReading>& stereo,
+                                  std::optional<TrackerCalibration> calibration,
+                                  const EstimateOptions& options, io::EstimateWriter& out);
 
 /// Odometry only (the fusion settings' sensors switched off).
 EstimateResult estimateOdometry(const Platform& platform,

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "omniloc/eval/trajectory_metrics.hpp"
+#include "omniloc/io/estimate_writer.hpp"
 #include "omniloc/kinematics/odometry_sample.hpp"
 #include "omniloc/odometry/twist_odometry_model.hpp"
 #include "omniloc/camera/stereo_camera.hpp"
@@ -55,14 +56,13 @@ void writeOdometry(const std::string& path, const std::vector<OdometrySample>& s
 std::vector<TimedPose> readGroundtruth(const std::string& path);
 void writeGroundtruth(const std::string& path, const std::vector<TimedPose>& poses);
 
-enum class EstimateFormat { kCsv, kTum };
 EstimateFormat parseEstimateFormat(const std::string& text);
 
 std::vector<EstimateRow> readEstimate(const std::string& path);
 void writeEstimate(const std::string& path, const std::vector<EstimateRow>& rows,
                    EstimateFormat format = EstimateFormat::kCsv);
-/// TUM trajectory text ("t tx ty tz qx qy qz qw"), z = 0, yaw about z.
-std::string tumTrajectory(const std::vector<TimedPose>& poses);
+/// Writes a TUM trajectory ("t tx ty tz qx qy qz qw"), z = 0, yaw about z.
+void writeTumTrajectory(const std::string& path, const std::vector<TimedPose>& poses);
 
 std::string odometryHeader(int module_count);
 

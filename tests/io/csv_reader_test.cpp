@@ -1,0 +1,149 @@
+#include "omniloc/io/csv_reader.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "omniloc/io/csv.hpp"
+#include "omniloc/io/input_error.hpp"
+#include "omniloc/io/sample_reader.hpp"
+
+namespace omniloc::io {
+
+namespace {
+
+std::string writeTemp(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("omniloc_csv_reader_" + std::to_string(::getpid()) + "_" + name);
+  std::ofstream(path, std::ios::binary) << text;
+  return path.string();
+}
+
+/// The InputError that reading every row of `text` (header t,a,b) throws.
+InputError errorOf(const std::string& name, const std::string& text) {
+  CsvReader reader(writeTemp(name, text));
+  std::array<double, 3> row{};
+  try {
+    while (reader.next(row)) {
+    }
+  } catch (const InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "expected an InputError for:\n" << text;
+  return InputError("", 0, 0, "", "");
+}
+
+}  // namespace
+
+TEST(CsvReader, ReadsRowByRowWithTheirLines) {
+  CsvReader reader(writeTemp("ok", "\xEF\xBB\xBF# comment\n\nt,a,b\r\n0,1.5,-2e-3\r\n\n1, 2 ,+3"));
+  EXPECT_EQ(reader.header(), (std::vector<std::string>{"t", "a", "b"}));
+  EXPECT_EQ(reader.headerLine(), 3);
+  std::array<double, 3> row{};
+  ASSERT_TRUE(reader.next(row));
+  EXPECT_EQ(reader.line(), 4);
+  EXPECT_EQ(row[2], -2e-3);
+  ASSERT_TRUE(reader.next(row));  // no newline at the end, blanks around a field
+  EXPECT_EQ(reader.line(), 6);
+  EXPECT_EQ(row[1], 2.0);
+  EXPECT_EQ(row[2], 3.0);
+  EXPECT_FALSE(reader.next(row));
+}
+
+TEST(CsvReader, LinesLongerThanTheBufferAndManyChunks) {
+  // A row padded past the 64 KiB buffer, then enough rows that lines cross chunk borders.
+  std::string text = "t,a,b\n1," + std::string(100'000, ' ') + "2,3\n";
+  for (int k = 0; k < 20'000; ++k) {
+    text += std::to_string(k + 2) + ",0.125," + std::to_string(k) + "\n";
+  }
+  text += "20002,bad,1\n";
+  const std::string path = writeTemp("long", text);
+  CsvReader reader(path);
+  std::array<double, 3> row{};
+  ASSERT_TRUE(reader.next(row));
+  EXPECT_EQ(row[1], 2.0);
+  for (int k = 0; k < 20'000; ++k) {
+    ASSERT_TRUE(reader.next(row));
+    ASSERT_EQ(row[2], k) << "row " << k;
+  }
+  try {
+    reader.next(row);
+    FAIL() << "expected an error at the last row";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 20'003);
+    EXPECT_EQ(e.column(), 2);
+    EXPECT_EQ(e.field(), "a");
+  }
+}
+
+TEST(CsvReader, ErrorsNameLineColumnAndFieldAsReadCsvDid) {
+  EXPECT_EQ(errorOf("few", "t,a,b\n0,1\n").column(), 3);
+  EXPECT_EQ(errorOf("few", "t,a,b\n0,1\n").field(), "b");
+  EXPECT_EQ(errorOf("many", "t,a,b\n0,1,2,3\n").column(), 4);
+  EXPECT_NE(std::string(errorOf("many", "t,a,b\n0,1,2,3\n").what()).find("row has 4 fields"),
+            std::string::npos);
+  EXPECT_NE(std::string(errorOf("empty", "t,a,b\n0,,2\n").what()).find("empty field"),
+            std::string::npos);
+  EXPECT_NE(std::string(errorOf("range", "t,a,b\n0,1e999,2\n").what()).find("out of range"),
+            std::string::npos);
+  EXPECT_EQ(errorOf("text", "t,a,b\n0,1 2,2\n").column(), 2);
+  EXPECT_EQ(errorOf("trailing", "t,a,b\n0,1,2,\n").column(), 4);
+}
+
+TEST(CsvReader, BinaryBytesInAMessageAreEscapedAndUtf8Kept) {
+  const std::string message =
+      errorOf("binary", std::string("t,a,b\n0,\x01\xff\xc3\xa9x,1\n")).what();
+  EXPECT_NE(message.find("'\\x01\\xFF\xc3\xa9x'"), std::string::npos) << message;
+  EXPECT_EQ(printable(std::string(100, 'a'), 10), "aaaaaaaaaa...");
+  EXPECT_EQ(printable("\xe2\x82"), "\\xE2\\x82");  // a cut-off sequence
+}
+
+TEST(CsvReader, MissingEmptyAndDirectory) {
+  EXPECT_THROW(CsvReader("/nonexistent/omniloc.csv"), InputError);
+  EXPECT_THROW(CsvReader(writeTemp("blank", "\n# only a comment\n")), InputError);
+  EXPECT_THROW(CsvReader(std::filesystem::temp_directory_path().string()), InputError);
+}
+
+TEST(CsvReader, ReadCsvGivesTheSameRowsAndLines) {
+  const std::string path = writeTemp("same", "t,a,b\n0,nan,inf\n# x\n2,-inf,4\n");
+  const CsvTable table = readCsv(path);
+  ASSERT_EQ(table.rows.size(), 2u);
+  EXPECT_TRUE(std::isnan(table.rows[0][1]));
+  EXPECT_EQ(table.rows[1][1], -INFINITY);
+  EXPECT_EQ(table.line_numbers, (std::vector<int>{2, 4}));
+}
+
+TEST(SampleReader, ChecksHeaderTimeAndStrictValues) {
+  const std::string gyro = writeTemp("gyro", "t,rate\n0,0.1\n0.01,nan\n0.005,0.2\n");
+  GyroReader lenient(gyro);
+  std::vector<int> lines;
+  const std::vector<GyroSample> all = readAll(lenient, &lines);
+  ASSERT_EQ(all.size(), 3u);  // a gyro going back is the estimator's to reject and count
+  EXPECT_EQ(lines, (std::vector<int>{2, 3, 4}));
+  GyroReader strict(gyro, 0, {.reject_non_finite = true});
+  GyroSample s;
+  EXPECT_TRUE(strict.next(s));
+  try {
+    strict.next(s);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3);
+    EXPECT_EQ(e.field(), "rate");
+  }
+  TwistReader twist(writeTemp("twist", "t,vx,vy,omega\n0,1,0,0\n0,1,0,0\n"));
+  TwistSample v;
+  EXPECT_TRUE(twist.next(v));
+  EXPECT_THROW(twist.next(v), InputError);  // the increments' time must increase
+  EXPECT_THROW(TrackerReader(writeTemp("tracker", "t,y,x\n")), InputError);
+  try {
+    OdometryReader(writeTemp("odometry", "t,drive_1,steer_1,drive_2,steer_2\n"), 4);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("columns of 2 modules"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace omniloc::io
