@@ -34,6 +34,7 @@ add_executable(omniloc_tests
   io/csv_test.cpp
   io/csv_reader_test.cpp
   io/text_file_writer_test.cpp
+  io/sensor_files_test.cpp
   io/yaml_config_test.cpp
   io/run_directory_test.cpp
   io/landmark_files_test.cpp
@@ -83,6 +84,23 @@ add_subdirectory(augmented)
 add_test(NAME InstallAndConsume
          COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/test_install.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(InstallAndConsume PROPERTIES TIMEOUT 300)
+
+# The soak's CI version (scripts/soak.py, docs/reliability.md): ten simulated minutes with every
+# sensor, the error bounded and the NEES of each window in its chi-square band.
+set(_omniloc_soak_python python3)
+if(EXISTS /usr/bin/python3)
+  set(_omniloc_soak_python /usr/bin/python3)  # Debian's, with numpy (a pyenv one may lack it)
+endif()
+execute_process(COMMAND ${_omniloc_soak_python} -c "import numpy" RESULT_VARIABLE _omniloc_no_numpy
+                OUTPUT_QUIET ERROR_QUIET)
+if(_omniloc_no_numpy)
+  message(STATUS "omniloc: Soak10Minutes skipped: numpy not importable by ${_omniloc_soak_python}")
+else()
+  add_test(NAME Soak10Minutes
+           COMMAND ${_omniloc_soak_python} ${CMAKE_SOURCE_DIR}/scripts/soak.py --minutes 10
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/soak-10min --cli $<TARGET_FILE:omniloc>)
+  set_tests_properties(Soak10Minutes PROPERTIES TIMEOUT 120)
+endif()
 
 # The layer rule (docs/architecture.md): lower layers never include higher ones.
 add_test(NAME LayerRule COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layers_test.sh

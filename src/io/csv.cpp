@@ -67,22 +67,27 @@ CsvTable readCsv(const std::string& path) {
   return table;
 }
 
-void requireHeader(const CsvTable& table, const std::vector<std::string>& expected) {
+void requireColumns(const std::string& path, int header_line,
+                    const std::vector<std::string>& header,
+                    const std::vector<std::string>& expected) {
   for (std::size_t c = 0; c < expected.size(); ++c) {
-    if (c >= table.header.size()) {
-      throw InputError(table.path, table.header_line, static_cast<int>(c) + 1, expected[c],
-                       "missing column");
+    if (c >= header.size()) {
+      throw InputError(path, header_line, static_cast<int>(c) + 1, expected[c], "missing column");
     }
-    if (table.header[c] != expected[c]) {
+    if (header[c] != expected[c]) {
       throw InputError(
-          table.path, table.header_line, static_cast<int>(c) + 1, expected[c],
-          "header has '" + table.header[c] + "' where '" + expected[c] + "' is expected");
+          path, header_line, static_cast<int>(c) + 1, expected[c],
+          "header has '" + printable(header[c]) + "' where '" + expected[c] + "' is expected");
     }
   }
-  if (table.header.size() > expected.size()) {
-    throw InputError(table.path, table.header_line, static_cast<int>(expected.size()) + 1,
-                     table.header[expected.size()], "unexpected extra column");
+  if (header.size() > expected.size()) {
+    throw InputError(path, header_line, static_cast<int>(expected.size()) + 1,
+                     printable(header[expected.size()]), "unexpected extra column");
   }
+}
+
+void requireHeader(const CsvTable& table, const std::vector<std::string>& expected) {
+  requireColumns(table.path, table.header_line, table.header, expected);
 }
 
 void requireIncreasingTime(const CsvTable& table, int time_column) {

@@ -76,24 +76,6 @@ std::vector<std::string> odometryColumns(int module_count) {
   return columns;
 }
 
-void requireColumns(const CsvReader& csv, const std::vector<std::string>& expected) {
-  const std::vector<std::string>& header = csv.header();
-  for (std::size_t c = 0; c < expected.size(); ++c) {
-    if (c >= header.size()) {
-      throw InputError(csv.path(), csv.headerLine(), static_cast<int>(c) + 1, expected[c],
-                       "missing column");
-    }
-    if (header[c] != expected[c]) {
-      throw InputError(csv.path(), csv.headerLine(), static_cast<int>(c) + 1, expected[c],
-                       "header has '" + header[c] + "' where '" + expected[c] + "' is expected");
-    }
-  }
-  if (header.size() > expected.size()) {
-    throw InputError(csv.path(), csv.headerLine(), static_cast<int>(expected.size()) + 1,
-                     header[expected.size()], "unexpected extra column");
-  }
-}
-
 template <typename Sample>
 SampleReader<Sample>::SampleReader(const std::string& path, int module_count,
                                    SampleReaderOptions options)
@@ -101,7 +83,8 @@ SampleReader<Sample>::SampleReader(const std::string& path, int module_count,
   if constexpr (std::is_same_v<Sample, OdometrySample>) {
     requireModuleCount(csv_, module_count);
   }
-  requireColumns(csv_, FileLayout<Sample>::columns(module_count));
+  requireColumns(csv_.path(), csv_.headerLine(), csv_.header(),
+                 FileLayout<Sample>::columns(module_count));
 }
 
 template <typename Sample>

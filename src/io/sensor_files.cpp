@@ -39,6 +39,13 @@ void writeTracker(const std::string& path, const std::vector<TrackerSample>& sam
   out.commit();
 }
 
+namespace {
+
+/// Far more points than any survey has (the thesis's grid has 49).
+constexpr int kMaxSurveyPoint = 1'000'000;
+
+}  // namespace
+
 SurveyFile readSurvey(const std::string& path) {
   const CsvTable table = readCsv(path);
   requireHeader(table, {"point", "check", "x_true", "y_true", "x", "y"});
@@ -52,11 +59,13 @@ SurveyFile readSurvey(const std::string& path) {
                          "non-finite value in a survey");
       }
     }
-    if (row[0] < 0 || row[0] != std::floor(row[0]) || (row[1] != 0.0 && row[1] != 1.0)) {
-      throw InputError(path, table.line_numbers[r],
-                       row[0] < 0 || row[0] != std::floor(row[0]) ? 1 : 2,
-                       row[0] < 0 || row[0] != std::floor(row[0]) ? "point" : "check",
-                       "point must be an index >= 0 and check 0 or 1");
+    // Range-checked before the conversion to int (3e9 would be undefined behaviour).
+    const bool bad_point = row[0] < 0 || row[0] != std::floor(row[0]) || row[0] > kMaxSurveyPoint;
+    if (bad_point || (row[1] != 0.0 && row[1] != 1.0)) {
+      throw InputError(path, table.line_numbers[r], bad_point ? 1 : 2,
+                       bad_point ? "point" : "check",
+                       "point must be an index from 0 to " + std::to_string(kMaxSurveyPoint) +
+                           " and check 0 or 1");
     }
     SurveyReadings& point = (row[1] == 1.0 ? check : grid)[static_cast<int>(row[0])];
     const Eigen::Vector2d p_true(row[2], row[3]);

@@ -38,7 +38,11 @@ void skipByteOrderMark(std::string& first_line);
 /// Hands the table's row line numbers to a reader's optional `line_numbers` output.
 void keepLines(const CsvTable& table, std::vector<int>* line_numbers);
 
-/// Throws InputError (at the header's line) unless the header is exactly `expected`.
+/// Throws InputError (at the header's line) unless `header` is exactly `expected`.
+void requireColumns(const std::string& path, int header_line,
+                    const std::vector<std::string>& header,
+                    const std::vector<std::string>& expected);
+/// requireColumns on a table's header.
 void requireHeader(const CsvTable& table, const std::vector<std::string>& expected);
 
 /// Throws InputError at the first row whose time column does not increase. Rows with a

@@ -59,9 +59,6 @@ using TwistReader = SampleReader<TwistSample>;
 using GyroReader = SampleReader<GyroSample>;
 using TrackerReader = SampleReader<TrackerSample>;
 
-/// Throws InputError (at the header's line) unless `header` is exactly `expected`.
-void requireColumns(const CsvReader& csv, const std::vector<std::string>& expected);
-
 /// odometry.csv's columns: t, drive_1, steer_1, ..., drive_n, steer_n.
 std::vector<std::string> odometryColumns(int module_count);
 
