@@ -56,9 +56,8 @@ struct Output {
 
 void requireInputs(const CalibrateOptions& o, std::size_t at_least, const char* what) {
   if (o.inputs.size() < at_least) {
-    throw std::invalid_argument("calibrate " + o.what + ": needs at least " +
-                                std::to_string(at_least) + " " + what + ", got " +
-                                std::to_string(o.inputs.size()));
+    throw UsageError("calibrate " + o.what + ": needs at least " + std::to_string(at_least) + " " +
+                     what + ", got " + std::to_string(o.inputs.size()));
   }
 }
 
@@ -109,7 +108,7 @@ Output calibrateOdometryRuns(const CalibrateOptions& o) {
   out.report = r.str();
   const bool correlated = o.model == "correlated";
   if (!correlated && o.model != "independent") {
-    throw std::invalid_argument("--model must be independent or correlated");
+    throw UsageError("--model must be independent or correlated");
   }
   out.yaml["odometry"]["variance_basis"] = correlated ? c.Vo_correlated : c.Vo;
   out.yaml["odometry"]["wheel_correlation"] = correlated ? c.wheel_correlation : 0.0;
@@ -543,7 +542,7 @@ Output calibrateCameraPatterns(const CalibrateOptions& o, const io::EstimatorCon
     recordings.push_back(std::move(source.recording));
   }
   if (!o.pattern.empty() && images == 0) {
-    throw std::invalid_argument(
+    throw UsageError(
         "--pattern gives the markers of pattern images; camera_pattern.csv carries its own "
         "positions (add --from-images to calibrate from the run's pattern_frames.csv)");
   }
@@ -633,9 +632,9 @@ int runCalibrate(const CalibrateOptions& o) {
     } else if (o.what == "camera") {
       out = calibrateCameraPatterns(o, config);
     } else {
-      throw std::invalid_argument("unknown calibration '" + o.what +
-                                  "' (odometry, gyro-static, gyro-scale, gyro-noise, tracker, "
-                                  "tracker-delay, twist, landmark-sensor, camera)");
+      throw UsageError("unknown calibration '" + o.what +
+                       "' (odometry, gyro-static, gyro-scale, gyro-noise, tracker, "
+                       "tracker-delay, twist, landmark-sensor, camera)");
     }
     YAML::Emitter emitter;
     emitter << YAML::Comment("omniloc calibrate " + o.what + ": read by omniloc estimate --config")
@@ -651,9 +650,12 @@ int runCalibrate(const CalibrateOptions& o) {
     }
     std::cerr << "omniloc calibrate " << o.what << " -> " << o.out << "\n";
     return 0;
+  } catch (const UsageError& e) {
+    std::cerr << "omniloc: error: " << e.what() << "\n";
+    return kUsageErrorStatus;
   } catch (const std::exception& e) {
     std::cerr << "omniloc: error: " << e.what() << "\n";
-    return 1;
+    return kInputErrorStatus;
   }
 }
 

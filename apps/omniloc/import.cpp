@@ -13,17 +13,17 @@ namespace {
 io::ImportedRun importDataset(const ImportOptions& o) {
   if (o.dataset == "mrclam") {
     if (!o.robot) {
-      throw std::invalid_argument("import mrclam: --robot N (1 to 5) is required");
+      throw UsageError("import mrclam: --robot N (1 to 5) is required");
     }
     return io::importMrclam(o.input, *o.robot);
   }
   if (o.dataset == "litw") {
     if (o.robot) {
-      throw std::invalid_argument("import litw: the data set has one robot; drop --robot");
+      throw UsageError("import litw: the data set has one robot; drop --robot");
     }
     return io::importLostInTheWoods(o.input);
   }
-  throw std::invalid_argument("import: unknown data set '" + o.dataset + "' (mrclam, litw)");
+  throw UsageError("import: unknown data set '" + o.dataset + "' (mrclam, litw)");
 }
 
 }  // namespace
@@ -35,9 +35,12 @@ int runImport(const ImportOptions& o) {
     io::writeImportedRun(o.out, run);
     std::cout << io::importSummary(run.report) << "  -> " << o.out << "\n";
     return 0;
+  } catch (const UsageError& e) {
+    std::cerr << "omniloc: error: " << e.what() << "\n";
+    return kUsageErrorStatus;
   } catch (const std::exception& e) {
     std::cerr << "omniloc: error: " << e.what() << "\n";
-    return 1;
+    return kInputErrorStatus;
   }
 }
 

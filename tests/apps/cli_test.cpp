@@ -425,6 +425,11 @@ TEST(Cli, ExitStatusIsOneForInputAndTwoForUsageErrors) {
   expectOutcome("simulate --sensors odometry,sonar" + out, 2, {"--sensors", "sonar"});
   expectOutcome("simulate --scenario straight --duration 5" + out, 2, {"--duration"});
   expectOutcome("estimate " + dir.string() + " --kinematics magic" + out, 2, {"--kinematics"});
+  expectOutcome("calibrate magic " + dir.string() + out, 2, {"unknown calibration 'magic'"});
+  expectOutcome("calibrate odometry " + dir.string() + " --model shared" + out, 2,
+                {"needs at least"});
+  expectOutcome("import mrclam " + dir.string() + out, 2, {"--robot N"});
+  expectOutcome("import hovercraft " + dir.string() + out, 2, {"hovercraft"});
   EXPECT_FALSE(fs::exists(dir / "run"));
   // Input errors: the command line is right, the files are not.
   expectOutcome("estimate " + (dir / "missing").string() + out, 1, {"run.yaml"});
