@@ -110,8 +110,8 @@ void BM_FusionPerEvent(benchmark::State& state) {
   const TrackerCalibration table(flatGrid(), 0.01);
   std::vector<double> odometry_ns;
   std::vector<double> fix_ns;
-  odometry_ns.reserve(kOdometry);
-  fix_ns.reserve(kOdometry);
+  odometry_ns.reserve(kOdometrySamples);
+  fix_ns.reserve(kOdometrySamples);
   for (auto _ : state) {
     Estimator e(OdometryModel(thesisPlatform(), KinematicsMethod::kLeastSquares, {}),
                 settings(delay), table, Pose2(2.5, 0.75, 0.0));
@@ -165,7 +165,7 @@ void BM_FusionYardstick60s(benchmark::State& state) {
   for (auto _ : state) {
     Eigen::Vector3d x(2.5, 0.75, 0.0);
     Eigen::Matrix3d P = Eigen::Matrix3d::Identity() * 1e-4;
-    for (int k = 0; k < kOdometry; ++k) {
+    for (int k = 0; k < kOdometrySamples; ++k) {
       const double ds = 0.0024;
       const double dth = 0.0014;
       const double a = x(2) + 0.5 * dth;

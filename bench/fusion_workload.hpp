@@ -12,8 +12,8 @@
 
 namespace omniloc::bench {
 
-inline constexpr int kOdometry = 7500;  // 60 s at 125 Hz
-inline constexpr int kFixEvery = 4;     // 1,800 fixes in 60 s (30 Hz)
+inline constexpr int kOdometrySamples = 7500;  // 60 s at 125 Hz
+inline constexpr int kFixEvery = 4;            // 1,800 fixes in 60 s (30 Hz)
 
 inline TrackerGrid flatGrid() {
   TrackerGrid grid;
@@ -51,7 +51,7 @@ struct Workload {
     const double omega = v / 1.75;
     OdometrySample s;
     s.module_count = 4;
-    for (int k = 0; k < bench::kOdometry; ++k) {
+    for (int k = 0; k < kOdometrySamples; ++k) {
       const double t = 0.008 * k;
       s.t_s = t;
       for (int i = 0; i < 4; ++i) {

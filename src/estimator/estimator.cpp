@@ -103,6 +103,52 @@ bool standing(const OdometryIncrement& step) {
   return step.increment.vector().cwiseAbs().maxCoeff() < kStandstillDistance;
 }
 
+/// The variance of a heading known only to lie on the circle (uniform on (-pi, pi]).
+constexpr double kUniformHeadingVariance = kPi * kPi / 3.0;
+
+/// RecoverySettings::max_gap_s, or the gap over which the unmodelled heading a T^2 / 2 reaches
+/// kLinearisableHeadingRad.
+double resolvedMaxGap(const FusionSettings& settings) {
+  if (settings.recovery.max_gap_s) {
+    return *settings.recovery.max_gap_s;
+  }
+  const double a = settings.absolute.max_acceleration.z();
+  return a > 0.0 ? std::sqrt(2.0 * kLinearisableHeadingRad / a)
+                 : std::numeric_limits<double>::infinity();
+}
+
+void validate(const PlausibilityLimits& limits) {
+  if (!(limits.max_wheel_speed_mps > 0.0) || !(limits.max_steering_rate_radps > 0.0) ||
+      !(limits.gyro_range_radps > 0.0)) {
+    throw std::invalid_argument(
+        "estimator: the wheel speed, steering rate and gyro range limits must be > 0");
+  }
+  if (!(limits.tracker_area_min.array() < limits.tracker_area_max.array()).all()) {
+    throw std::invalid_argument("estimator: the tracker's working area must have min < max");
+  }
+}
+
+void validate(const RecoverySettings& recovery, double gyro_max_gap_s) {
+  if (!(recovery.max_gap_s.value_or(1.0) > 0.0) || !(recovery.max_gated_s >= 0.0) ||
+      recovery.min_gated < 1 || !(recovery.window_s > 0.0) ||
+      !(recovery.max_position_std_m > 0.0) || !(recovery.max_heading_std_rad > 0.0)) {
+    throw std::invalid_argument(
+        "estimator: recovery needs max_gap, window and the std bounds > 0, max_gated >= 0 and "
+        "min_gated >= 1");
+  }
+  if (!(gyro_max_gap_s > 0.0)) {
+    throw std::invalid_argument("estimator: gyro max_gap must be > 0");
+  }
+}
+
+/// The a_max term of (4.16-4.17) over an interval of dt: what the motion may have done that
+/// an increment assuming it uniform does not see.
+void addAccelerationTerm(const Eigen::Vector3d& max_acceleration, double dt,
+                         Eigen::Matrix3d& covariance) {
+  const Eigen::Vector3d sigma_a = 0.5 * max_acceleration * dt * dt;
+  covariance.diagonal() += sigma_a.cwiseAbs2();
+}
+
 }  // namespace
 
 const char* toString(AbsoluteSensor sensor) {
@@ -140,7 +186,10 @@ Estimator::Estimator(const IncrementSource& source, const FusionSettings& settin
       landmark_gate_nis_(chiSquareQuantile(2, settings.landmarks.sensor.gate_probability)),
       initialised_(initial.has_value()),
       drift_radps_(settings.gyro.drift_radps),
-      yaw_rate_(settings.gyro) {
+      yaw_rate_(settings.gyro),
+      max_gap_s_(resolvedMaxGap(settings)) {
+  validate(settings.limits);
+  validate(settings.recovery, settings.gyro_max_gap_s);
   const double drift_std = settings.gyro.drift_std_radps;
   if (!(std::isfinite(drift_std) && drift_std >= 0.0)) {
     throw std::invalid_argument("estimator: gyro drift std must be finite and >= 0");
@@ -234,6 +283,10 @@ SampleOutcome Estimator::addOdometry(const OdometrySample& sample) {
           screenOdometrySample(sample, wheels->model.platform().moduleCount(), last_queued_t_, c)) {
     return *rejected;
   }
+  confirmHeld(sample.t_s);
+  if (const auto rejected = screenWheelMotion(*wheels, sample)) {
+    return *rejected;
+  }
   if (acceptIncrementSample(c, sample.t_s, sample.t_s)) {
     wheels->reference = sample;
     return SampleOutcome::kInitialised;
@@ -246,8 +299,78 @@ SampleOutcome Estimator::addOdometry(const OdometrySample& sample) {
   interval.wheels_fighting = wheelsFighting(*wheels, interval.step);
   interval.misalignment_rad = wheels->admissibility.misalignmentRad(wheels->directions.latest());
   wheels->reference = sample;
+  wheels->last_interval = interval;
   enqueue(interval);
   return SampleOutcome::kPropagated;
+}
+
+std::optional<SampleOutcome> Estimator::screenWheelMotion(WheelSource& wheels,
+                                                          const OdometrySample& sample) {
+  if (!last_queued_t_) {
+    return std::nullopt;  // the first sample: nothing to compare it with
+  }
+  std::uint64_t* reason = implausibleWheelMotion(wheels, wheels.reference, sample);
+  if (reason == nullptr) {
+    wheels.rejected.reset();
+    return std::nullopt;
+  }
+  // Readings are cumulative: a rejected sample loses nothing, the next good one spans it.
+  // Unless the readings stayed where they jumped: then only the last rejected one is a reference
+  // the next samples agree with.
+  if (wheels.rejected && implausibleWheelMotion(wheels, *wheels.rejected, sample) == nullptr) {
+    bridgeJump(wheels);
+    wheels.rejected.reset();
+    return std::nullopt;
+  }
+  ++*reason;
+  wheels.rejected = sample;
+  return SampleOutcome::kRejectedImplausible;
+}
+
+std::uint64_t* Estimator::implausibleWheelMotion(const WheelSource& wheels,
+                                                 const OdometrySample& from,
+                                                 const OdometrySample& to) {
+  const double dt = to.t_s - from.t_s;
+  const PlausibilityLimits& limits = settings_.limits;
+  const Platform& platform = wheels.model.platform();
+  for (int i = 0; i < platform.moduleCount(); ++i) {
+    const WheelModule& module = platform.modules[i];
+    const double rolled = module.wheel_radius_m * (to.drive_rad[i] - from.drive_rad[i]);
+    if (std::abs(rolled) > limits.max_wheel_speed_mps * dt) {
+      return &counters_.implausible.wheel_speed;
+    }
+    const double turned = angleDifference(to.steer_rad[i], from.steer_rad[i]);
+    if (module.steerable && std::abs(turned) > limits.max_steering_rate_radps * dt) {
+      return &counters_.implausible.steering_rate;
+    }
+  }
+  return nullptr;
+}
+
+void Estimator::bridgeJump(WheelSource& wheels) {
+  const OdometrySample& jumped = *wheels.rejected;
+  PendingInterval bridge;
+  bridge.t0_s = wheels.reference.t_s;
+  bridge.t1_s = jumped.t_s;
+  const double dt = bridge.t1_s - bridge.t0_s;
+  if (wheels.last_interval) {
+    const PendingInterval& before = *wheels.last_interval;
+    const double ratio = dt / (before.t1_s - before.t0_s);
+    bridge.step.increment = Increment2::fromVector(before.step.increment.vector() * ratio);
+    bridge.step.covariance = before.step.covariance * ratio;
+    bridge.wheels_fighting = before.wheels_fighting;
+    bridge.misalignment_rad = before.misalignment_rad;
+  }
+  if (!filterCoversAcceleration() || standing(bridge.step)) {
+    addAccelerationTerm(settings_.absolute.max_acceleration, dt, bridge.step.covariance);
+  }
+  ++counters_.implausible.odometry_jumps;
+  last_queued_t_ = jumped.t_s;
+  last_source_stamp_t_ = jumped.t_s;
+  noteTime(jumped.t_s);
+  wheels.reference = jumped;
+  wheels.last_interval = bridge;
+  enqueue(bridge);
 }
 
 SampleOutcome Estimator::addTwist(const TwistSample& sample) {
@@ -267,6 +390,11 @@ SampleOutcome Estimator::addTwist(const TwistSample& sample) {
   if (last_queued_t_ && !(t_motion > *last_queued_t_)) {
     ++c.rejected_time;
     return SampleOutcome::kRejectedTime;
+  }
+  confirmHeld(sample.t_s);
+  if (std::hypot(sample.vx_mps, sample.vy_mps) > settings_.limits.max_wheel_speed_mps) {
+    ++counters_.implausible.twist_speed;  // the twist before it stays held
+    return SampleOutcome::kRejectedImplausible;
   }
   TwistSample held = sample;
   held.t_s = t_motion;
@@ -305,17 +433,100 @@ SampleOutcome Estimator::addGyro(const GyroSample& sample) {
     ++c.rejected_non_finite;
     return SampleOutcome::kRejectedNonFinite;
   }
-  if ((!gyro_.empty() && !(sample.t_s > gyro_.latestTime())) ||
-      (std::isfinite(newest_t_) && sample.t_s > newest_t_ + settings_.max_lead_s)) {
+  if (std::abs(sample.rate_radps) > settings_.limits.gyro_range_radps) {
+    ++c.rejected_range;  // the next reading's rate is held over this one's interval too
+    return SampleOutcome::kRejectedImplausible;
+  }
+  settleHeldGyro(sample.t_s);
+  if (!gyro_.empty() && !(sample.t_s > gyro_.latestTime())) {
     ++c.rejected_time;
     return SampleOutcome::kRejectedTime;
   }
-  ++c.accepted;
+  confirmHeld(sample.t_s);
+  if (aheadOfEverything(sample.t_s)) {
+    held_gyro_ = sample;
+    return SampleOutcome::kHeld;
+  }
+  return acceptGyro(sample);
+}
+
+SampleOutcome Estimator::acceptGyro(const GyroSample& sample) {
+  ++counters_.gyro.accepted;
   const bool first = gyro_.empty();
+  if (!first && sample.t_s - gyro_.latestTime() > settings_.gyro_max_gap_s) {
+    recordGyroGap(gyro_.latestTime(), sample.t_s);
+  }
   gyro_.add(sample);
+  if (first) {
+    standstill_gyro_t_ = sample.t_s;
+  } else if (standstill_gyro_restarted_) {
+    // The first reading after a gap in the standstill: the drift is measured from here.
+    standstill_gyro_theta_ = *gyro_.angleAt(sample.t_s);
+    standstill_gyro_restarted_ = false;
+  }
   noteTime(sample.t_s);
   processPending();
   return first ? SampleOutcome::kInitialised : SampleOutcome::kPropagated;
+}
+
+bool Estimator::aheadOfEverything(double t_s) const {
+  return std::isfinite(newest_t_) && t_s > newest_t_ + settings_.max_lead_s;
+}
+
+void Estimator::confirmHeld(double t_s) {
+  if (held_gyro_ && t_s >= held_gyro_->t_s - settings_.max_lead_s) {
+    const GyroSample held = *held_gyro_;
+    held_gyro_.reset();
+    acceptGyro(held);
+  }
+  if (held_fix_ && t_s >= held_fix_->t_s - settings_.max_lead_s) {
+    const TrackerSample held = *held_fix_;
+    held_fix_.reset();
+    acceptFix(held);
+  }
+}
+
+void Estimator::settleHeldGyro(double t_s) {
+  if (!held_gyro_) {
+    return;
+  }
+  const GyroSample held = *held_gyro_;
+  held_gyro_.reset();
+  if (t_s > held.t_s) {
+    acceptGyro(held);
+  } else {
+    ++counters_.gyro.rejected_time;  // the stream went back before it: its stamp was a glitch
+  }
+}
+
+void Estimator::recordGyroGap(double t0_s, double t1_s) {
+  ++counters_.gyro.gaps;
+  if (!motion_started_) {
+    standstill_gyro_t_ = t1_s;  // the held rate over the gap is not the drift
+    standstill_gyro_restarted_ = true;
+  }
+  if (gyro_gap_count_ == kGyroGaps) {
+    // The oldest lies behind every interval still to come (see kGyroGaps).
+    gyro_gap_head_ = (gyro_gap_head_ + 1) % kGyroGaps;
+    --gyro_gap_count_;
+  }
+  gyro_gaps_[(gyro_gap_head_ + gyro_gap_count_) % kGyroGaps] = TimeSpan{t0_s, t1_s};
+  ++gyro_gap_count_;
+}
+
+bool Estimator::acrossGyroGap(double t0_s, double t1_s) {
+  // Intervals come in time order: a gap that ended before this one started is done with.
+  while (gyro_gap_count_ > 0 && gyro_gaps_[gyro_gap_head_].t1_s <= t0_s) {
+    gyro_gap_head_ = (gyro_gap_head_ + 1) % kGyroGaps;
+    --gyro_gap_count_;
+  }
+  for (std::size_t i = 0; i < gyro_gap_count_; ++i) {
+    const TimeSpan& gap = gyro_gaps_[(gyro_gap_head_ + i) % kGyroGaps];
+    if (gap.t0_s < t1_s && gap.t1_s > t0_s) {
+      return true;
+    }
+  }
+  return false;
 }
 
 void Estimator::processPending() {
@@ -335,6 +546,15 @@ void Estimator::processPending() {
 }
 
 void Estimator::finish() {
+  // Nothing after a held sample confirmed its time.
+  if (held_gyro_) {
+    ++counters_.gyro.rejected_time;
+    held_gyro_.reset();
+  }
+  if (held_fix_) {
+    count(AbsoluteSensor::kTracker, AbsoluteOutcome::kFuture);
+    held_fix_.reset();
+  }
   while (interval_count_ > 0) {
     processInterval(interval_queue_[interval_head_]);
     interval_head_ = (interval_head_ + 1) % kIntervalQueue;
@@ -354,10 +574,11 @@ void Estimator::updateStandstill(const OdometryIncrement& step, double t_s) {
   if (!settings_.use_gyro || !settings_.drift_from_standstill || gyro_.empty()) {
     return;
   }
-  const double duration = standstill_end_t_ - gyro_.firstTime();
+  // From the first reading, or from the first after the standstill's last gap in the readings.
+  const double duration = standstill_end_t_ - standstill_gyro_t_;
   const std::optional<double> theta = gyro_.angleAt(standstill_end_t_);
   if (theta && duration >= settings_.min_standstill_s) {
-    drift_radps_ = *theta / duration;
+    drift_radps_ = (*theta - standstill_gyro_theta_) / duration;
     // The mean of white rate noise over the standstill: var = Vdot_g / T. EKF2 carries it.
     const double variance = settings_.gyro.time_variance_rad2_per_s / duration;
     filter_.setDriftErrorVariance(variance);
@@ -385,38 +606,121 @@ void Estimator::processInterval(const PendingInterval& interval) {
   }
   updateStandstill(step, interval.t1_s);
   if (settings_.use_gyro) {
-    // The angle at the interval's start is the last one's end, unless that went without gyro.
-    const std::optional<double> theta0 = last_gyro_angle_ && last_gyro_angle_->t_s == interval.t0_s
-                                             ? std::optional<double>(last_gyro_angle_->theta_rad)
-                                             : gyro_.angleAt(interval.t0_s);
-    const std::optional<double> theta1 = gyro_.angleAt(interval.t1_s);
-    last_gyro_angle_.reset();
-    if (theta1) {
-      last_gyro_angle_ = GyroAngle{interval.t1_s, *theta1};
-    }
-    if (theta0 && theta1) {
-      const double dt = interval.t1_s - interval.t0_s;
-      const double z = correctedGyroIncrement(settings_.gyro, *theta1 - *theta0, drift_radps_, dt);
-      // (3.16) sized by |rate| from earlier readings only: independent of this one's noise.
-      const double R = gyroIncrementVariance(settings_.gyro, dt, yaw_rate_.value() * dt);
-      if (interval.wheels_fighting) {
-        step = replaceHeadingWithGyro(step, z, R, dt / settings_.gyro.scale);
-        ++counters_.odometry_heading_from_gyro;
-      } else {
-        step = fuseGyroIncrement(step, z, R, nullptr, dt / settings_.gyro.scale);
-      }
-      yaw_rate_.add(z, dt);
-      ++counters_.odometry_with_gyro;
-    } else {
-      ++counters_.odometry_without_gyro;
-    }
+    fuseGyro(interval, step);
+  }
+  const double dt = interval.t1_s - interval.t0_s;
+  // A gap the increment cannot bridge: the platform moved, and over that long its motion need
+  // not have been the uniform one the increment assumes.
+  const bool gap = dt > max_gap_s_ && !standing(step);
+  if (gap && !filterCoversAcceleration()) {
+    addAccelerationTerm(settings_.absolute.max_acceleration, dt, step.covariance);
   }
   filter_.predict(interval.t1_s, step);
+  if (reinitialising_ && anchor_) {
+    // Moving on from the newest fix with a heading this uncertain spreads the position around a
+    // circle, not along the line the linearised propagation gives.
+    const PoseEstimate now = filter_.recent(0);
+    filter_.setPoseCovariance(
+        anchoredCovariance(now.covariance(2, 2), now.T_world_platform.translation()));
+  }
   if (augmented_ && initialised_) {
     augmented_->predict(interval.t1_s, step);
     recordAugmentedOutput();
   }
+  if (gap) {
+    ++counters_.recovery.odometry_gaps;
+    if (canReinitialise()) {
+      startReinitialisation(Reinitialisation::kAfterGap, Eigen::Matrix2d::Zero());
+    }
+  }
   applyPendingMeasurements();
+}
+
+void Estimator::fuseGyro(const PendingInterval& interval, OdometryIncrement& step) {
+  // The angle at the interval's start is the last one's end, unless that went without gyro.
+  const std::optional<double> theta0 = last_gyro_angle_ && last_gyro_angle_->t_s == interval.t0_s
+                                           ? std::optional<double>(last_gyro_angle_->theta_rad)
+                                           : gyro_.angleAt(interval.t0_s);
+  const std::optional<double> theta1 = gyro_.angleAt(interval.t1_s);
+  last_gyro_angle_.reset();
+  if (theta1) {
+    last_gyro_angle_ = GyroAngle{interval.t1_s, *theta1};
+  }
+  // Across a gap in the readings the angle is one reading's rate times the gap: not measured.
+  if (!theta0 || !theta1 || acrossGyroGap(interval.t0_s, interval.t1_s)) {
+    ++counters_.odometry_without_gyro;
+    return;
+  }
+  const double dt = interval.t1_s - interval.t0_s;
+  const double z = correctedGyroIncrement(settings_.gyro, *theta1 - *theta0, drift_radps_, dt);
+  // (3.16) sized by |rate| from earlier readings only: independent of this one's noise.
+  const double R = gyroIncrementVariance(settings_.gyro, dt, yaw_rate_.value() * dt);
+  if (interval.wheels_fighting) {
+    step = replaceHeadingWithGyro(step, z, R, dt / settings_.gyro.scale);
+    ++counters_.odometry_heading_from_gyro;
+  } else {
+    step = fuseGyroIncrement(step, z, R, nullptr, dt / settings_.gyro.scale);
+  }
+  yaw_rate_.add(z, dt);
+  ++counters_.odometry_with_gyro;
+}
+
+bool Estimator::filterCoversAcceleration() const {
+  return settings_.absolute.acceleration_noise && (settings_.use_tracker || settings_.stereo.use);
+}
+
+bool Estimator::canReinitialise() const {
+  return initialised_ && !augmented_ && (settings_.use_tracker || settings_.landmarks.use);
+}
+
+void Estimator::startReinitialisation(Reinitialisation why, const Eigen::Matrix2d& position_miss) {
+  if (reinitialising_) {
+    return;  // already waiting for the sensor
+  }
+  reinitialising_ = true;
+  reinitialisation_t_ = time();
+  anchor_.reset();
+  initial_count_ = 0;
+  gated_run_ = 0;
+  Eigen::Matrix3d P = filter_.covariance();
+  P.topLeftCorner<2, 2>() += position_miss;
+  if (why == Reinitialisation::kAfterGap) {
+    ++counters_.recovery.reinitialised_after_gap;
+    P(2, 2) = std::min(P(2, 2), kUniformHeadingVariance);  // no heading is off by more
+  } else {
+    ++counters_.recovery.reinitialised_after_divergence;
+    P(2, 2) = std::max(P(2, 2), kUniformHeadingVariance);  // it may be anywhere
+  }
+  P.row(2).head<2>().setZero();
+  P.col(2).head<2>().setZero();
+  filter_.setPoseCovariance(P);
+}
+
+void Estimator::watchForDivergence(const Measurement& m, const MeasurementResult& result) {
+  if (result.outcome == MeasurementOutcome::kApplied ||
+      result.outcome == MeasurementOutcome::kDownweighted) {
+    gated_run_ = 0;
+    return;
+  }
+  if (result.outcome != MeasurementOutcome::kGated ||
+      m.sensor == static_cast<std::uint8_t>(AbsoluteSensor::kStereo)) {
+    return;
+  }
+  if (gated_run_++ == 0) {
+    gated_since_t_ = time();
+  }
+  const RecoverySettings& recovery = settings_.recovery;
+  if (gated_run_ < recovery.min_gated || time() - gated_since_t_ < recovery.max_gated_s ||
+      !canReinitialise()) {
+    return;
+  }
+  // A fix's innovation is the position's miss; a sighting's range innovation its size.
+  const Eigen::Matrix2d miss =
+      m.kind == MeasurementKind::kPositionFix
+          ? Eigen::Matrix2d(result.innovation * result.innovation.transpose())
+          : Eigen::Matrix2d(Eigen::Matrix2d::Identity() * result.innovation.x() *
+                            result.innovation.x());
+  startReinitialisation(Reinitialisation::kAfterDivergence, miss);
 }
 
 AbsoluteOutcome Estimator::count(AbsoluteSensor sensor, AbsoluteOutcome outcome) {
@@ -464,6 +768,9 @@ AbsoluteOutcome Estimator::count(AbsoluteSensor sensor, AbsoluteOutcome outcome)
     case AbsoluteOutcome::kRejectedRange:
       ++c.rejected_range;
       break;
+    case AbsoluteOutcome::kImplausible:
+      ++c.implausible;
+      break;
     case AbsoluteOutcome::kStepFull:
       ++c.step_full;
       break;
@@ -488,9 +795,41 @@ AbsoluteOutcome Estimator::addTracker(const TrackerSample& sample) {
   if (!std::isfinite(sample.t_s) || !sample.p_raw.allFinite()) {
     return count(kSensor, AbsoluteOutcome::kRejectedNonFinite);
   }
-  if (sample.t_s > newest_t_ + settings_.max_lead_s) {
-    return count(kSensor, AbsoluteOutcome::kFuture);
+  const PlausibilityLimits& limits = settings_.limits;
+  if (!(sample.p_raw.array() >= limits.tracker_area_min.array()).all() ||
+      !(sample.p_raw.array() <= limits.tracker_area_max.array()).all()) {
+    return count(kSensor, AbsoluteOutcome::kImplausible);  // outside its working area
   }
+  if (!std::isfinite(newest_t_)) {
+    return count(kSensor, AbsoluteOutcome::kFuture);  // ahead of every other sensor, all unseen
+  }
+  if (held_fix_ && sample.t_s == held_fix_->t_s && sample.p_raw == held_fix_->p_raw) {
+    return count(kSensor, AbsoluteOutcome::kDuplicate);
+  }
+  settleHeldFix(sample);
+  confirmHeld(sample.t_s);
+  if (aheadOfEverything(sample.t_s)) {
+    held_fix_ = sample;
+    return AbsoluteOutcome::kPending;
+  }
+  return acceptFix(sample);
+}
+
+void Estimator::settleHeldFix(const TrackerSample& next) {
+  if (!held_fix_) {
+    return;
+  }
+  const TrackerSample held = *held_fix_;
+  held_fix_.reset();
+  if (next.t_s > held.t_s) {
+    acceptFix(held);
+  } else {
+    count(AbsoluteSensor::kTracker, AbsoluteOutcome::kFuture);  // a glitch: the stream went back
+  }
+}
+
+AbsoluteOutcome Estimator::acceptFix(const TrackerSample& sample) {
+  constexpr AbsoluteSensor kSensor = AbsoluteSensor::kTracker;
   if (last_fix_ && sample.t_s == last_fix_->t_s && sample.p_raw == last_fix_->p_raw) {
     return count(kSensor, AbsoluteOutcome::kDuplicate);  // a row written twice: used once
   }
@@ -544,6 +883,7 @@ AbsoluteOutcome Estimator::addLandmark(const LandmarkObservation& sighting) {
   if (!(sighting.range_m > 0.0)) {
     return count(kSensor, AbsoluteOutcome::kRejectedRange);
   }
+  confirmHeld(sighting.t_s);
   // No lead test: a sighting stamped past the odometry (a gap in the twist log) waits in the
   // queue for the odometry to get there.
   const std::optional<Eigen::Vector2d> p_landmark = landmarks.map.find(sighting.id);
@@ -581,6 +921,9 @@ std::size_t Estimator::addStereoFrame(const StereoReading* readings, std::size_t
       this->count(kSensor, AbsoluteOutcome::kIgnored);
     }
     return 0;
+  }
+  if (count > 0) {
+    confirmHeld(readings[0].t_s);
   }
   if (!last_queued_t_) {
     for (std::size_t i = 0; i < count; ++i) {
@@ -858,38 +1201,97 @@ AbsoluteOutcome Estimator::submit(const Measurement& m) {
 }
 
 AbsoluteOutcome Estimator::holdForInitialisation(const Measurement& m) {
+  if (reinitialising_ && m.t_s < reinitialisation_t_ - filter_.halfStep()) {
+    return AbsoluteOutcome::kTooOld;  // measured before the fault ended: nothing carries it to now
+  }
   // The provisional frame's pose at the sighting: the filter dead-reckons from wherever it
   // started until the pose is known.
-  const std::optional<PoseEstimate> then = filter_.estimateAt(m.t_s);
+  std::optional<PoseEstimate> then = filter_.estimateAt(m.t_s);
   if (!then) {
     return m.t_s > time() ? AbsoluteOutcome::kFuture : AbsoluteOutcome::kTooOld;
   }
+  if (reinitialising_ && m.kind == MeasurementKind::kPositionFix) {
+    anchorToFix(m, *then);
+    then = filter_.estimateAt(m.t_s);
+  }
+  if (!holdSighting(m, *then) || !enoughSightings()) {
+    return AbsoluteOutcome::kInitialisation;
+  }
+  const std::optional<InitialPose> pose = poseFromHeld();
+  if (!pose) {
+    return AbsoluteOutcome::kInitialisation;  // inconsistent or too uncertain: wait for more
+  }
+  const PoseEstimate now = filter_.recent(0);
+  filter_.rebase(pose->T_world_platform * now.T_world_platform.inverse(), pose->covariance,
+                 /*restart_step_count=*/!reinitialising_);
+  initial_count_ = 0;
+  if (reinitialising_) {
+    reinitialising_ = false;
+    anchor_.reset();
+    measurable_from_t_ = time() - filter_.halfStep();
+    ++counters_.recovery.reinitialisations_completed;
+  } else {
+    initialised_ = true;
+    measurement_count_ = 0;  // none queued before the pose was known applies to this frame
+  }
+  return AbsoluteOutcome::kInitialisation;
+}
+
+namespace {
+
+/// Where a held measurement's target is in the world: the landmark, or the fix itself.
+const Eigen::Vector2d& worldPoint(const Measurement& m) {
+  return m.kind == MeasurementKind::kPositionFix ? m.z : m.p_target_world;
+}
+
+}  // namespace
+
+bool Estimator::holdSighting(const Measurement& m, const PoseEstimate& then) {
+  const double window =
+      reinitialising_ ? settings_.recovery.window_s : settings_.landmarks.init_window_s;
   // Keep only the sightings within the window before this one (the oldest drop out first).
   std::size_t kept = 0;
   for (std::size_t i = 0; i < initial_count_; ++i) {
-    if (m.t_s - initial_sightings_[i].measurement.t_s <= settings_.landmarks.init_window_s) {
+    if (m.t_s - initial_sightings_[i].measurement.t_s <= window) {
       initial_sightings_[kept++] = initial_sightings_[i];
     }
   }
   initial_count_ = kept;
+  const bool fix = m.kind == MeasurementKind::kPositionFix;
+  if (fix && initial_count_ > 0 &&
+      m.t_s - initial_sightings_[initial_count_ - 1].measurement.t_s <
+          window / static_cast<double>(kInitialSightings)) {
+    return false;  // fixes come fast: spread the ones held over the window, for the heading
+  }
   if (initial_count_ == kInitialSightings) {
     std::copy(initial_sightings_.begin() + 1, initial_sightings_.end(), initial_sightings_.begin());
     --initial_count_;
   }
-  // Stored with T_now_then relative to the provisional frame's origin; re-based below.
-  initial_sightings_[initial_count_++] = InitialSighting{m, then->T_world_platform};
+  Measurement held = m;
+  if (fix) {
+    // The table's residual there, taken as white noise over the short window (poseFromHeld adds
+    // it once more as the error the fixes share).
+    held.R += Eigen::Matrix2d::Identity() * m.systematic_std_m * m.systematic_std_m;
+  }
+  // Stored with T_now_then relative to the provisional frame's origin; re-based in poseFromHeld.
+  initial_sightings_[initial_count_++] = InitialSighting{held, then.T_world_platform};
+  return true;
+}
+
+bool Estimator::enoughSightings() const {
   int distinct = 0;
   for (std::size_t i = 0; i < initial_count_; ++i) {
     bool seen_before = false;
     for (std::size_t j = 0; j < i; ++j) {
-      seen_before = seen_before || initial_sightings_[j].measurement.p_target_world ==
-                                       initial_sightings_[i].measurement.p_target_world;
+      seen_before = seen_before || worldPoint(initial_sightings_[j].measurement) ==
+                                       worldPoint(initial_sightings_[i].measurement);
     }
     distinct += seen_before ? 0 : 1;
   }
-  if (distinct < settings_.landmarks.init_min_landmarks) {
-    return AbsoluteOutcome::kInitialisation;
-  }
+  return distinct >= settings_.landmarks.init_min_landmarks;
+}
+
+std::optional<InitialPose> Estimator::poseFromHeld() const {
   const PoseEstimate now = filter_.recent(0);
   std::array<InitialSighting, kInitialSightings> relative{};
   for (std::size_t i = 0; i < initial_count_; ++i) {
@@ -898,19 +1300,80 @@ AbsoluteOutcome Estimator::holdForInitialisation(const Measurement& m) {
     relative[i].relative_covariance =
         filter_.relativeCovariance(relative[i].measurement.t_s).value_or(Eigen::Matrix3d::Zero());
   }
-  const std::optional<InitialPose> pose = poseFromSightings(relative.data(), initial_count_);
-  const LandmarkSettings& settings = settings_.landmarks;
+  std::optional<InitialPose> pose = poseFromSightings(relative.data(), initial_count_);
+  const double max_position_std = reinitialising_ ? settings_.recovery.max_position_std_m
+                                                  : settings_.landmarks.init_max_position_std_m;
+  const double max_heading_std = reinitialising_ ? settings_.recovery.max_heading_std_rad
+                                                 : settings_.landmarks.init_max_heading_std_rad;
   const auto square = [](double v) { return v * v; };
-  if (!pose || pose->covariance(0, 0) > square(settings.init_max_position_std_m) ||
-      pose->covariance(1, 1) > square(settings.init_max_position_std_m) ||
-      pose->covariance(2, 2) > square(settings.init_max_heading_std_rad)) {
-    return AbsoluteOutcome::kInitialisation;  // inconsistent or too uncertain: wait for more
+  if (!pose || pose->covariance(0, 0) > square(max_position_std) ||
+      pose->covariance(1, 1) > square(max_position_std) ||
+      pose->covariance(2, 2) > square(max_heading_std)) {
+    return std::nullopt;
   }
-  filter_.rebase(pose->T_world_platform * now.T_world_platform.inverse(), pose->covariance);
-  initialised_ = true;
-  initial_count_ = 0;
-  measurement_count_ = 0;  // none queued before the pose was known applies to this frame
-  return AbsoluteOutcome::kInitialisation;
+  const Measurement& newest = initial_sightings_[initial_count_ - 1].measurement;
+  if (newest.kind == MeasurementKind::kPositionFix) {
+    pose->covariance.topLeftCorner<2, 2>() +=
+        Eigen::Matrix2d::Identity() * newest.systematic_std_m * newest.systematic_std_m;
+  }
+  return pose;
+}
+
+namespace {
+
+/// Second moments of (R(d) - I) o for a heading error d ~ N(0, var): what a vector o carried at
+/// a heading that uncertain is off by. Linearised, it would be o_perp o_perp^T var, a line, which
+/// a heading off by a radian or more leaves far behind; with the heading uniform on the circle
+/// it is |o|^2 / 2 I + o o^T. `cross` gets E[(R(d) - I) o d].
+Eigen::Matrix2d carriedVectorMoments(const Eigen::Vector2d& o, double var, Eigen::Vector2d& cross) {
+  const double e1 = std::exp(-0.5 * var);
+  const double e4 = std::exp(-2.0 * var);
+  const double along = 0.5 * (1.0 + e4) - 2.0 * e1 + 1.0;  // E[(cos d - 1)^2]
+  const double across = 0.5 * (1.0 - e4);                  // E[sin^2 d]
+  const Eigen::Vector2d o_perp(-o.y(), o.x());
+  cross = o_perp * var * e1;  // E[sin(d) d] = var e^(-var / 2)
+  return along * o * o.transpose() + across * o_perp * o_perp.transpose();
+}
+
+}  // namespace
+
+void Estimator::anchorToFix(const Measurement& m, const PoseEstimate& then) {
+  // The fix says where the sensor was then; the dead reckoning since carries the platform from
+  // there to now: p_now = z + R(psi_then) (d - l), d the motion since in the frame then. Only
+  // the heading of that vector is still the dead reckoning's.
+  const PoseEstimate now = filter_.recent(0);
+  const Pose2 motion = then.T_world_platform.between(now.T_world_platform);
+  const Eigen::Vector2d p_now =
+      m.z +
+      then.T_world_platform.rotation() * (motion.translation() - m.T_platform_sensor.translation());
+  const Pose2 shift(p_now - now.T_world_platform.translation(), Rotation2());
+  anchor_ = FixAnchor{m.t_s, m.z,
+                      m.R + Eigen::Matrix2d::Identity() * m.systematic_std_m * m.systematic_std_m};
+  filter_.rebase(shift, anchoredCovariance(now.covariance(2, 2), p_now),
+                 /*restart_step_count=*/false);
+  // The held sightings' poses are in the filter's frame: they move with it.
+  for (std::size_t i = 0; i < initial_count_; ++i) {
+    initial_sightings_[i].T_now_then = shift * initial_sightings_[i].T_now_then;
+  }
+}
+
+Eigen::Matrix3d Estimator::anchoredCovariance(double heading_variance,
+                                              const Eigen::Vector2d& p_now) const {
+  const FixAnchor& a = *anchor_;
+  const PoseEstimate now = filter_.recent(0);
+  Eigen::Matrix3d to_world = Eigen::Matrix3d::Identity();
+  to_world.topLeftCorner<2, 2>() = now.T_world_platform.rotation().matrix();
+  const Eigen::Matrix3d relative =
+      to_world * filter_.relativeCovariance(a.t_s).value_or(Eigen::Matrix3d::Zero()) *
+      to_world.transpose();
+  Eigen::Vector2d cross;
+  const Eigen::Matrix2d carried = carriedVectorMoments(p_now - a.z, heading_variance, cross);
+  Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+  P.topLeftCorner<2, 2>() = a.R + carried + relative.topLeftCorner<2, 2>();
+  P.col(2).head<2>() = cross;
+  P.row(2).head<2>() = cross.transpose();
+  P(2, 2) = heading_variance;
+  return P;
 }
 
 AbsoluteOutcome Estimator::offMeshOutcome(const Eigen::Vector2d& p_raw, double t_measured) const {
@@ -937,7 +1400,18 @@ AbsoluteOutcome Estimator::offMeshOutcome(const Eigen::Vector2d& p_raw, double t
 }
 
 AbsoluteOutcome Estimator::apply(const Measurement& m) {
-  return outcomeOf(filter_.applyMeasurement(m).outcome);
+  if (reinitialising_ && m.sensor != static_cast<std::uint8_t>(AbsoluteSensor::kStereo)) {
+    return holdForInitialisation(m);
+  }
+  if (m.t_s < measurable_from_t_) {
+    // Measured before a re-initialisation's new start: the steps there hold its covariance,
+    // not one the dead reckoning since would grow into it, and an update there (carried to now
+    // through their transition) could leave the covariance indefinite.
+    return AbsoluteOutcome::kTooOld;
+  }
+  const MeasurementResult result = filter_.applyMeasurement(m);
+  watchForDivergence(m, result);
+  return outcomeOf(result.outcome);
 }
 
 void Estimator::applyPendingMeasurements() {
@@ -960,6 +1434,9 @@ EstimatorCounters Estimator::counters() const {
   }
   for (std::size_t i = 0; i < measurement_count_; ++i) {
     ++out.absolute[measurement_queue_[i].sensor].pending;
+  }
+  if (held_fix_) {
+    ++out.of(AbsoluteSensor::kTracker).pending;
   }
   return out;
 }

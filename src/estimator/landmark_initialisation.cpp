@@ -11,22 +11,31 @@ namespace omniloc {
 
 namespace {
 
-/// The landmark's position in the frame of the platform now, as the sighting says it.
+/// The point the sighting relates to the world, in the frame of the platform now: the landmark
+/// as its range and bearing place it, or for a position fix the sensor itself (its lever arm).
 Eigen::Vector2d seenInNowFrame(const InitialSighting& s) {
   const Measurement& m = s.measurement;
+  if (m.kind == MeasurementKind::kPositionFix) {
+    return s.T_now_then * m.T_platform_sensor.translation();
+  }
   const Eigen::Vector2d p_sensor(m.z.x() * std::cos(m.z.y()), m.z.x() * std::sin(m.z.y()));
   return s.T_now_then * (m.T_platform_sensor * p_sensor);
 }
 
+/// That point in the world: the landmark's surveyed position, or the fix.
+const Eigen::Vector2d& inWorld(const InitialSighting& s) {
+  const Measurement& m = s.measurement;
+  return m.kind == MeasurementKind::kPositionFix ? m.z : m.p_target_world;
+}
+
 std::optional<Pose2> closedFormStart(const InitialSighting* s, std::size_t n) {
-  // The two sightings whose landmarks lie farthest apart fix the heading best.
+  // The two sightings whose points lie farthest apart fix the heading best.
   std::size_t a = 0;
   std::size_t b = 0;
   double widest = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
-      const double d =
-          (s[i].measurement.p_target_world - s[j].measurement.p_target_world).squaredNorm();
+      const double d = (inWorld(s[i]) - inWorld(s[j])).squaredNorm();
       if (d > widest) {
         widest = d;
         a = i;
@@ -35,14 +44,14 @@ std::optional<Pose2> closedFormStart(const InitialSighting* s, std::size_t n) {
     }
   }
   if (widest < 1e-6) {
-    return std::nullopt;  // one landmark only: the heading is free
+    return std::nullopt;  // one landmark only (or fixes at one spot): the heading is free
   }
-  const Eigen::Vector2d world = s[b].measurement.p_target_world - s[a].measurement.p_target_world;
+  const Eigen::Vector2d world = inWorld(s[b]) - inWorld(s[a]);
   const Eigen::Vector2d seen = seenInNowFrame(s[b]) - seenInNowFrame(s[a]);
   const Rotation2 R(std::atan2(world.y(), world.x()) - std::atan2(seen.y(), seen.x()));
   Eigen::Vector2d p = Eigen::Vector2d::Zero();
   for (std::size_t i = 0; i < n; ++i) {
-    p += s[i].measurement.p_target_world - R * seenInNowFrame(s[i]);
+    p += inWorld(s[i]) - R * seenInNowFrame(s[i]);
   }
   return Pose2(p / static_cast<double>(n), R);
 }

@@ -417,8 +417,8 @@ void replay(Estimator& estimator, Stream<Odometry>& odometry, Stream<Twist>& twi
          !landmarks.done() || !stereo.done()) {
     // At equal times: the increment source, then the gyro (the interval waits for it, so it is
     // covered either way), then the absolute sensors. The first stream with the smallest key
-    // goes. Odometry first: after a pause of every sensor, its sample moves the estimator's
-    // clock, and the gyro's that follows passes the lead test (first, it failed it).
+    // goes (the estimator holds a sample that leads every sensor until another confirms it, so
+    // the order at equal times changes no estimate; this one is kept for reproducible files).
     const std::array<double, 6> keys{keyOf(odometry), keyOf(twist),     keyOf(gyro),
                                      keyOf(tracker),  keyOf(landmarks), keyOf(stereo)};
     std::size_t next = 0;

@@ -6,9 +6,23 @@
 #include <stdexcept>
 
 #include "omniloc/filters/chi_square.hpp"
+#include "omniloc/geometry/increment2.hpp"
 #include "omniloc/odometry/pose_propagation.hpp"
 
 namespace omniloc {
+
+namespace {
+
+/// Where a constant-twist motion over `increment` is at fraction s of it, less where it is at
+/// fraction s0, in the frame of its start.
+Eigen::Vector2d arcMotion(const Increment2& increment, double s, double s0) {
+  const auto at = [&increment](double fraction) {
+    return exp(Increment2::fromVector(increment.vector() * fraction)).translation();
+  };
+  return at(s) - at(s0);
+}
+
+}  // namespace
 
 namespace {
 
@@ -83,7 +97,8 @@ void AbsoluteFilter::reset(double t0_s, const Pose2& T_world_platform,
   }
 }
 
-void AbsoluteFilter::rebase(const Pose2& T_world_provisional, const Eigen::Matrix3d& covariance) {
+void AbsoluteFilter::rebase(const Pose2& T_world_provisional, const Eigen::Matrix3d& covariance,
+                            bool restart_step_count) {
   // Pending late corrections and the transition's terms are in the old frame: apply the former
   // there, turn the latter (u and c's position part are world-frame vectors), and sum anew.
   flushCorrections();
@@ -97,7 +112,17 @@ void AbsoluteFilter::rebase(const Pose2& T_world_provisional, const Eigen::Matri
     step.P.leftCols<3>().setZero();
     step.P.topLeftCorner<3, 3>() = covariance;
   }
-  step_count_ = 0;
+  if (restart_step_count) {
+    step_count_ = 0;
+  }
+}
+
+void AbsoluteFilter::setPoseCovariance(const Eigen::Matrix3d& covariance) {
+  flushCorrections();  // none may later add to the replaced covariance
+  Step& step = entry(count_ - 1);
+  step.P.topRows<3>().setZero();
+  step.P.leftCols<3>().setZero();
+  step.P.topLeftCorner<3, 3>() = covariance;
 }
 
 std::optional<Eigen::Matrix3d> AbsoluteFilter::relativeCovariance(double t_s) const {
@@ -446,6 +471,9 @@ MeasurementResult AbsoluteFilter::applyMeasurement(const Measurement& measuremen
                                        ? index + 1
                                        : std::max<std::size_t>(index, 1);
   double yaw_rate = 0.0;
+  // The fix's motion from the step to its time along the interval's arc (world frame).
+  Eigen::Vector2d fix_motion = Eigen::Vector2d::Zero();
+  const double lead = measurement.t_s - step.t_s;
   if (count_ > 1) {
     const Step& from = entry(interval_end - 1);
     const Step& to = entry(interval_end);
@@ -460,14 +488,24 @@ MeasurementResult AbsoluteFilter::applyMeasurement(const Measurement& measuremen
     }
     result.velocity_world = heading * Eigen::Vector2d(to.increment.dx_m, to.increment.dy_m) / dt;
     yaw_rate = to.increment.dpsi_rad / dt;
+    if (measurement.kind == MeasurementKind::kPositionFix && lead != 0.0) {
+      fix_motion = heading * arcMotion(to.increment, (measurement.t_s - from.t_s) / dt,
+                                       (step.t_s - from.t_s) / dt);
+    }
   }
   // Written into the step's next slot, which counts only once the update is accepted.
   Measurement& stored = step.measurements[step.measurement_count];
   stored = measurement;
-  const double lead = measurement.t_s - step.t_s;
   if (stored.kind == MeasurementKind::kPositionFix) {
-    // A fix moves with the platform's position: carry z back to the step (the thesis's path).
-    stored.z = measurement.z + result.velocity_world * (step.t_s - measurement.t_s);
+    // A fix moves with the platform's position: carry z back to the step (the thesis's path),
+    // along the arc (2.8) integrates the interval on. Within an interval far longer than the
+    // usual (a gap in the odometry) the motion need not have been that uniform one: the a_max
+    // term of (4.16-4.17) over the time carried covers it (negligible over half of 8 ms).
+    stored.z = measurement.z - fix_motion;
+    if (config_.acceleration_noise) {
+      const double sigma = 0.5 * config_.max_acceleration.head<2>().maxCoeff() * lead * lead;
+      stored.R += Eigen::Matrix2d::Identity() * sigma * sigma;
+    }
   } else if (lead != 0.0) {
     stored.step_offset << result.velocity_world * lead, yaw_rate * lead;
   }

@@ -32,7 +32,13 @@ class MapReader {
     }
     std::set<std::string> allowed(known.begin(), known.end());
     for (const auto& entry : node_) {
-      const std::string key = entry.first.as<std::string>();
+      // A list or mapping as a key (YAML's "? [a, b]") is no name: as<std::string> would throw
+      // yaml-cpp's own exception, which names no key.
+      if (!entry.first.IsScalar()) {
+        throw ConfigError(source_, path_.empty() ? "(root)" : path_,
+                          "a key must be a name, not a list or mapping");
+      }
+      const std::string key = entry.first.Scalar();
       if (!allowed.count(key)) {
         std::string list;
         for (const std::string& k : allowed) {
@@ -451,8 +457,10 @@ YAML::Node stereoCameraToYaml(const StereoCamera& c) {
 }
 
 YAML::Node loadYamlFile(const std::string& path) {
-  if (!std::filesystem::exists(path)) {
-    throw InputError(path, 0, 0, "", "no such file");
+  // The non-throwing exists: a path from a file (tracker.calibration) may be too long to stat.
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) {
+    throw InputError(path, 0, 0, "", error ? "cannot be read: " + error.message() : "no such file");
   }
   try {
     YAML::Node node = YAML::LoadFile(path);
@@ -714,10 +722,62 @@ void applyLandmarkSensorSection(const EstimatorConfig& config, RangeBearingSenso
   }
 }
 
+namespace {
+
+/// A number that must be > 0 (a plausibility limit, a recovery time or bound).
+void readPositive(const MapReader& r, const char* key, double& value, const char* unit) {
+  r.read(key, value);
+  if (r.has(key) && !(value > 0.0)) {
+    throw ConfigError(r.source(), r.keyPath(key), std::string("must be > 0 ") + unit);
+  }
+}
+
+/// The plausibility limits in the odometry, gyro and tracker sections, and the `recovery`
+/// section (docs/reliability.md, "Faults and recovery").
+void readLimitsAndRecovery(const MapReader& root, FusionSettings& f) {
+  const MapReader odo = root.map("odometry");
+  readPositive(odo, "max_wheel_speed", f.limits.max_wheel_speed_mps, "[m/s]");
+  readPositive(odo, "max_steering_rate", f.limits.max_steering_rate_radps, "[rad/s]");
+  const MapReader gyro = root.map("gyro");
+  readPositive(gyro, "range", f.limits.gyro_range_radps, "[rad/s]");
+  readPositive(gyro, "max_gap", f.gyro_max_gap_s, "[s]");
+  const MapReader tracker = root.map("tracker");
+  if (tracker.has("working_area")) {
+    const std::vector<double> a = tracker.numbers("working_area", 4);
+    if (!(a[0] < a[2] && a[1] < a[3])) {
+      throw ConfigError(tracker.source(), tracker.keyPath("working_area"),
+                        "expected [x_min, y_min, x_max, y_max] with min < max [m]");
+    }
+    f.limits.tracker_area_min = {a[0], a[1]};
+    f.limits.tracker_area_max = {a[2], a[3]};
+  }
+  const MapReader recovery = root.map("recovery");
+  recovery.requireOnly(
+      {"max_gap", "max_gated", "min_gated", "window", "max_position_std", "max_heading_std"});
+  if (recovery.has("max_gap")) {
+    double gap = 0.0;
+    readPositive(recovery, "max_gap", gap, "[s]");
+    f.recovery.max_gap_s = gap;
+  }
+  recovery.read("max_gated", f.recovery.max_gated_s);
+  if (!(f.recovery.max_gated_s >= 0.0)) {
+    throw ConfigError(recovery.source(), recovery.keyPath("max_gated"), "must be >= 0 [s]");
+  }
+  recovery.read("min_gated", f.recovery.min_gated);
+  if (f.recovery.min_gated < 1) {
+    throw ConfigError(recovery.source(), recovery.keyPath("min_gated"), "must be >= 1");
+  }
+  readPositive(recovery, "window", f.recovery.window_s, "[s]");
+  readPositive(recovery, "max_position_std", f.recovery.max_position_std_m, "[m]");
+  readPositive(recovery, "max_heading_std", f.recovery.max_heading_std_rad, "[rad]");
+}
+
+}  // namespace
+
 EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::string& source) {
   const MapReader r(root, source, "");
   r.requireOnly({"platform", "kinematics", "odometry", "initial_pose", "initial_covariance", "gyro",
-                 "tracker", "absolute", "twist", "landmark_sensor", "stereo"});
+                 "tracker", "absolute", "twist", "landmark_sensor", "stereo", "recovery"});
   EstimatorConfig config;
   config.source = source;
   if (r.has("stereo")) {
@@ -738,7 +798,7 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   FusionSettings& f = config.fusion;
   const MapReader gyro = r.map("gyro");
   gyro.requireOnly({"scale", "drift", "drift_std", "time_variance", "rate_variance",
-                    "drift_from_standstill", "min_standstill", "max_wait"});
+                    "drift_from_standstill", "min_standstill", "max_wait", "max_gap", "range"});
   gyro.read("scale", f.gyro.scale);
   gyro.read("drift", f.gyro.drift_radps);
   gyro.read("drift_std", f.gyro.drift_std_radps);
@@ -757,7 +817,7 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   const MapReader tracker = r.map("tracker");
   tracker.requireOnly({"delay", "delay_compensation", "rate", "systematic_std", "uncalibrated_std",
                        "lever_arm", "max_lead", "calibration", "residual_correlated",
-                       "residual_length", "residual_shape"});
+                       "residual_length", "residual_shape", "working_area"});
   if (tracker.has("residual_shape")) {
     std::string shape;
     tracker.read("residual_shape", shape);
@@ -831,7 +891,8 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
     }
   }
   const MapReader odo = r.map("odometry");
-  odo.requireOnly({"variance_basis", "wheel_correlation", "max_misalignment", "fighting_slip"});
+  odo.requireOnly({"variance_basis", "wheel_correlation", "max_misalignment", "fighting_slip",
+                   "max_wheel_speed", "max_steering_rate"});
   odo.read("wheel_correlation", config.odometry.wheel_correlation);
   odo.read("max_misalignment", f.max_wheel_misalignment_rad);
   if (!(f.max_wheel_misalignment_rad >= 0.0)) {
@@ -845,6 +906,7 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   if (config.odometry.variance_basis_m2_per_m < 0.0) {
     throw ConfigError(source, "odometry.variance_basis", "must be >= 0");
   }
+  readLimitsAndRecovery(r, f);
   if (r.has("initial_pose")) {
     const std::vector<double> p = r.numbers("initial_pose", 3);
     config.initial_pose = Pose2(p[0], p[1], p[2]);
@@ -901,7 +963,12 @@ void mergeYaml(YAML::Node& base, const YAML::Node& overlay) {
     return;
   }
   for (const auto& entry : overlay) {
-    const std::string key = entry.first.as<std::string>();
+    if (!entry.first.IsScalar()) {
+      // Not a key name (YAML's "? [a, b]"): kept, for the config's reader to reject by place.
+      base[entry.first] = YAML::Clone(entry.second);
+      continue;
+    }
+    const std::string key = entry.first.Scalar();
     if (base[key] && base[key].IsMap() && entry.second.IsMap()) {
       YAML::Node child = base[key];
       mergeYaml(child, entry.second);

@@ -84,7 +84,8 @@ OdometryIncrement OdometryModel::compute(const OdometrySample& previous,
       common.noalias() += std::sqrt(v_i) * J_i;
     }
     if constexpr (kSmoothed) {
-      const double g_i = noise_.variance_basis_m2_per_m * smoother->value(i);
+      const double g_i =
+          noise_.variance_basis_m2_per_m * smoother->value(i, current.t_s - previous.t_s);
       C_gain.noalias() += g_i * J_i * J_i.transpose();
       if (rho != 0.0) {
         common_gain.noalias() += std::sqrt(g_i) * J_i;

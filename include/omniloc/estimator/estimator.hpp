@@ -5,14 +5,16 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <variant>
 
-#include "omniloc/estimator/landmark_initialisation.hpp"
 #include "omniloc/camera/stereo_reading.hpp"
+#include "omniloc/estimator/landmark_initialisation.hpp"
 #include "omniloc/estimator/stereo_settings.hpp"
 #include "omniloc/filters/absolute_filter.hpp"
 #include "omniloc/filters/augmented_filter.hpp"
+#include "omniloc/geometry/angle.hpp"
 #include "omniloc/kinematics/wheel_admissibility.hpp"
 #include "omniloc/odometry/dead_reckoning.hpp"
 #include "omniloc/odometry/twist_odometry_model.hpp"
@@ -43,6 +45,61 @@ struct LandmarkSettings {
   double init_max_heading_std_rad = 0.05;
 };
 
+/// What the platform and its sensors can physically do (docs/reliability.md, "Faults and
+/// recovery"). A sample beyond these limits is a reading error, not motion: it is rejected and
+/// counted before it reaches the filter, and never integrated. The defaults are generous
+/// physical bounds, not any one platform's numbers; a platform's own are tighter.
+struct PlausibilityLimits {
+  /// No wheel rolls faster [m/s]: 10 m/s is ten times the thesis's fastest run (1 m/s, Table
+  /// 3.1) and faster than any indoor wheeled platform. A twist's speed is held to it too (the
+  /// platform's centre, inside its wheels, moves no faster than its fastest wheel).
+  double max_wheel_speed_mps = 10.0;
+  /// No steering joint turns faster [rad/s]. Unbounded by default: a steering module's servo
+  /// sets it, and only its builder knows it (a geared servo such as the thesis's, 127.5:1,
+  /// turns a few rad/s; the simulator's admissible wheels are steered instantly, at up to
+  /// 200 rad/s). A steering reading's wrap-around is no turn (angles are differenced modulo 2 pi).
+  double max_steering_rate_radps = std::numeric_limits<double>::infinity();
+  /// The gyro's measuring range [rad/s]: 2000 deg/s, the widest full scale of common rate gyros
+  /// (a fibre-optic one's is smaller). A reading beyond any gyro's full scale was not measured.
+  double gyro_range_radps = degToRad(2000.0);
+  /// The tracker's working area, in its raw (reading) frame [m]: a fix outside it is not a
+  /// reading. Unbounded by default: only the user knows where the transmitter reaches (with a
+  /// calibration table, fixes off its mesh are not used anyway).
+  Eigen::Vector2d tracker_area_min{-std::numeric_limits<double>::infinity(),
+                                   -std::numeric_limits<double>::infinity()};
+  Eigen::Vector2d tracker_area_max{std::numeric_limits<double>::infinity(),
+                                   std::numeric_limits<double>::infinity()};
+};
+
+/// When dead reckoning stops being trustworthy, and how the filter starts again from the
+/// absolute sensor (tracker fixes or landmark sightings; docs/reliability.md).
+struct RecoverySettings {
+  /// An odometry interval longer than this in which a wheel turned is a gap the dead reckoning
+  /// cannot bridge: the increment assumes the platform's motion over it was uniform, and at the
+  /// platform's angular acceleration a (absolute.max_acceleration's heading entry) it departs
+  /// from that by a T^2 / 2. nullopt: the gap at which that reaches kLinearisableHeadingRad,
+  /// sqrt(2 * 0.5 / a), 1.41 s with the thesis's a = 0.5 rad/s^2. After it the filter
+  /// re-initialises from the absolute sensor if one is in use; without one it dead-reckons across
+  /// with the a_max term (4.16-4.17), which then counts the gap's unmodelled motion.
+  std::optional<double> max_gap_s;
+  /// Every absolute measurement gated for this long (and at least min_gated of them): the
+  /// estimate is wrong, not the sensor (a consistent filter gates one fix in a thousand), and the
+  /// filter re-initialises from the sensor.
+  double max_gated_s = 1.0;
+  int min_gated = 5;
+  /// A re-initialisation holds the measurements of the last window_s and takes the pose they
+  /// give (poseFromSightings) once its std is at most max_position_std_m per axis and
+  /// max_heading_std_rad: the landmark initialisation's bounds for a pose good enough to
+  /// linearise about.
+  double window_s = 2.0;
+  double max_position_std_m = 0.25;
+  double max_heading_std_rad = 0.05;
+};
+
+/// The heading error up to which the filter linearises about a dead-reckoned heading: sin d
+/// departs from d by 4 % at 0.5 rad (RecoverySettings::max_gap_s).
+inline constexpr double kLinearisableHeadingRad = 0.5;
+
 struct FusionSettings {
   bool use_gyro = true;
   bool use_tracker = true;
@@ -54,6 +111,11 @@ struct FusionSettings {
   double min_standstill_s = 5.0;
   /// An odometry sample waits at most this long for the gyro to cover it, then goes alone.
   double gyro_max_wait_s = 0.05;
+  /// A gyro reading more than this after the previous one follows lost readings: its rate held
+  /// over the whole interval is not the angle turned (one reading's noise times the gap), so no
+  /// odometry interval overlapping it takes the gyro. The same 0.05 s as gyro_max_wait_s: a gyro
+  /// that slow is already taken as absent.
+  double gyro_max_gap_s = 0.05;
   /// Wheels misaligned by more than this (RMS, WheelAdmissibility) fight and slip: the
   /// odometry's heading then carries a systematic error the model (3.4) does not describe, and
   /// EKF1 takes the heading of such an interval from the gyro alone. Infinity: always fuse.
@@ -74,10 +136,15 @@ struct FusionSettings {
   /// Without a calibration table the raw fix is used with this std per axis [m].
   double uncalibrated_std_m = 0.05;
   Eigen::Vector2d tracker_lever_arm = Eigen::Vector2d::Zero();  ///< in the platform frame [m]
-  /// A sample stamped more than this after the newest time seen is rejected as future [s].
+  /// A gyro reading or fix stamped more than this after the newest sample of every sensor is
+  /// held until a later sample tells a pause of every sensor (then it is used) from a time
+  /// glitch (then it is rejected: gyro time, tracker future) [s].
   double max_lead_s = 0.5;
 
   AbsoluteFilterConfig absolute;  ///< a_max applies only when the tracker is used
+
+  PlausibilityLimits limits;
+  RecoverySettings recovery;
 
   LandmarkSettings landmarks;
   StereoSettings stereo;
@@ -87,7 +154,30 @@ struct GyroCounters {
   std::uint64_t accepted = 0;
   std::uint64_t rejected_non_finite = 0;
   std::uint64_t rejected_time = 0;
-  std::uint64_t ignored = 0;  ///< gyro disabled
+  std::uint64_t rejected_range = 0;  ///< beyond PlausibilityLimits::gyro_range_radps
+  std::uint64_t ignored = 0;         ///< gyro disabled
+  /// Intervals between accepted readings longer than gyro_max_gap_s (no angle across them).
+  std::uint64_t gaps = 0;
+};
+
+/// Wheel and twist samples beyond PlausibilityLimits, per reason (rejected, never integrated).
+struct ImplausibleCounters {
+  std::uint64_t wheel_speed = 0;    ///< odometry: a wheel faster than max_wheel_speed
+  std::uint64_t steering_rate = 0;  ///< odometry: a joint faster than max_steering_rate
+  /// Odometry readings that jumped and stayed (plausible only against the rejected sample before
+  /// them): the readings are taken from there on, and the interval of the jump is bridged at the
+  /// velocity before it.
+  std::uint64_t odometry_jumps = 0;
+  std::uint64_t twist_speed = 0;  ///< twist: faster than max_wheel_speed
+};
+
+/// Gaps the dead reckoning could not bridge, and the re-initialisations (RecoverySettings).
+struct RecoveryCounters {
+  std::uint64_t odometry_gaps = 0;  ///< intervals longer than max_gap in which a wheel turned
+  std::uint64_t reinitialised_after_gap = 0;
+  std::uint64_t reinitialised_after_divergence = 0;  ///< every measurement gated for max_gated
+  /// Re-initialisations the absolute sensor completed (the others are still waiting at the end).
+  std::uint64_t reinitialisations_completed = 0;
 };
 
 /// The sensors that measure the pose (each a MeasurementKind with its settings); they index
@@ -108,13 +198,14 @@ struct MeasurementCounters {
   std::uint64_t ambiguous = 0;
   /// stereo, augmented filter: readings that entered the state as a newly tracked landmark
   std::uint64_t entered = 0;
-  std::uint64_t initialisation = 0;       ///< used to find the initial pose
+  std::uint64_t initialisation = 0;  ///< used to find the initial pose
   std::uint64_t too_old = 0;
   std::uint64_t future = 0;
   std::uint64_t duplicate = 0;  ///< tracker: the fix before it again (time and place), dropped
   std::uint64_t skipped_rate = 0;
   std::uint64_t rejected_non_finite = 0;
   std::uint64_t rejected_range = 0;  ///< landmarks: a range <= 0
+  std::uint64_t implausible = 0;     ///< tracker: outside its working area (PlausibilityLimits)
   std::uint64_t step_full = 0;       ///< more measurements at one step than it can keep
   std::uint64_t queue_full = 0;      ///< measured ahead of the odometry, no room to wait
   std::uint64_t degenerate = 0;
@@ -129,8 +220,10 @@ struct EstimatorCounters {
   std::uint64_t odometry_without_gyro = 0;  ///< gyro enabled but not covering the interval
   /// Of odometry_with_gyro: intervals whose heading came from the gyro alone (wheels fighting).
   std::uint64_t odometry_heading_from_gyro = 0;
-  SampleCounters twist;  ///< twist samples (rejected_module_count unused)
+  SampleCounters twist;             ///< twist samples (rejected_module_count unused)
+  ImplausibleCounters implausible;  ///< wheel and twist samples beyond the limits
   GyroCounters gyro;
+  RecoveryCounters recovery;
   std::array<MeasurementCounters, kAbsoluteSensorCount> absolute{};
   MeasurementCounters& of(AbsoluteSensor s) { return absolute[static_cast<std::size_t>(s)]; }
   const MeasurementCounters& of(AbsoluteSensor s) const {
@@ -158,6 +251,7 @@ enum class AbsoluteOutcome : std::uint8_t {
   kSkippedRate,
   kRejectedNonFinite,
   kRejectedRange,
+  kImplausible,  ///< beyond the sensor's plausibility limits (the tracker's working area)
   kStepFull,
   kQueueFull,
   kDegenerate,
@@ -215,12 +309,12 @@ class Estimator {
   std::uint64_t stepCount() const { return filter_.stepCount(); }
   PoseEstimate recentStep(std::size_t age) const;
   /// The augmented stereo filter, when in use (its landmarks and counters).
-  const AugmentedFilter* augmentedFilter() const {
-    return augmented_ ? &*augmented_ : nullptr;
-  }
+  const AugmentedFilter* augmentedFilter() const { return augmented_ ? &*augmented_ : nullptr; }
   /// The increment source has had its first sample and the pose is known.
   bool started() const { return last_queued_t_.has_value() && initialised_; }
   bool initialised() const { return initialised_; }
+  /// Waiting for the absolute sensor to give the pose anew (RecoverySettings).
+  bool reinitialising() const { return reinitialising_; }
 
   /// Counters, with pending fixes counted as pending.
   EstimatorCounters counters() const;
@@ -228,25 +322,16 @@ class Estimator {
 
  private:
   static constexpr std::size_t kIntervalQueue = 64;
-  static constexpr std::size_t kMeasurementQueue = 32;
+  /// Measurements waiting for the odometry: two seconds of a 30 Hz tracker (an odometry gap).
+  static constexpr std::size_t kMeasurementQueue = 64;
   static constexpr std::size_t kInitialSightings = 32;
+  /// Gyro gaps remembered for the odometry intervals still to come (they lie at most a queue's
+  /// length behind the gyro, and each gap is longer than gyro_max_gap_s).
+  static constexpr std::size_t kGyroGaps = 16;
   /// The augmented filter's estimates of the newest steps (recentStep); more than the interval
   /// queue can release at once.
   static constexpr std::size_t kAugmentedOutputs = 256;
 
-  /// The wheel modules' increment model and the state it keeps between samples.
-  struct WheelSource {
-    explicit WheelSource(const OdometryModel& m) : model(m), admissibility(m.platform()) {}
-    OdometryModel model;
-    SteeringDirectionCache directions;
-    WheelAdmissibility admissibility;
-    RolledDistanceSmoother distances;
-    OdometrySample reference{};
-  };
-  struct TwistSource {
-    TwistParameters parameters;
-    TwistSample reference{};  ///< held; its t_s is the motion's time (stamp + latency)
-  };
   /// One odometry interval, its increment computed on arrival, waiting for the gyro to cover it.
   struct PendingInterval {
     double t0_s = 0.0;
@@ -255,10 +340,87 @@ class Estimator {
     bool wheels_fighting = false;
     double misalignment_rad = 0.0;  ///< the wheels' RMS misalignment (WheelAdmissibility)
   };
+  /// The wheel modules' increment model and the state it keeps between samples.
+  struct WheelSource {
+    explicit WheelSource(const OdometryModel& m) : model(m), admissibility(m.platform()) {}
+    OdometryModel model;
+    SteeringDirectionCache directions;
+    WheelAdmissibility admissibility;
+    RolledDistanceSmoother distances;
+    OdometrySample reference{};
+    /// The newest sample rejected as implausible against the reference (see bridgeJump).
+    std::optional<OdometrySample> rejected;
+    std::optional<PendingInterval> last_interval;  ///< the velocity a jump is bridged at
+  };
+  struct TwistSource {
+    TwistParameters parameters;
+    TwistSample reference{};  ///< held; its t_s is the motion's time (stamp + latency)
+  };
+  struct TimeSpan {
+    double t0_s = 0.0;
+    double t1_s = 0.0;
+  };
+  enum class Reinitialisation : std::uint8_t { kAfterGap, kAfterDivergence };
 
   void enqueue(const PendingInterval& interval);
   void processPending();
   void processInterval(const PendingInterval& interval);
+  /// EKF1: the gyro's increment fused into the interval's (when the gyro covers it, and no gap
+  /// in its readings lies within it).
+  void fuseGyro(const PendingInterval& interval, OdometryIncrement& step);
+
+  // Plausibility (PlausibilityLimits) and time glitches.
+  /// The rejection of a wheel sample beyond the limits (counted), or nullopt to use it (after
+  /// bridging a jump in the readings, when it is one).
+  std::optional<SampleOutcome> screenWheelMotion(WheelSource& wheels, const OdometrySample& sample);
+  /// The counter of the first limit the wheels' motion from `from` to `to` breaks, or nullptr.
+  std::uint64_t* implausibleWheelMotion(const WheelSource& wheels, const OdometrySample& from,
+                                        const OdometrySample& to);
+  /// The readings jumped at the rejected sample and stayed (the sample after it is plausible
+  /// against it): that sample becomes the reference, and the interval up to it, whose motion the
+  /// jump hides, is bridged at the velocity of the interval before, with the a_max term of
+  /// (4.16-4.17) for what the velocity may have done meanwhile.
+  void bridgeJump(WheelSource& wheels);
+  /// More than max_lead after the newest sample of every sensor: a time glitch, or the first
+  /// sample after every sensor paused. Such a gyro reading or fix is held (one of each) until a
+  /// later sample tells which.
+  bool aheadOfEverything(double t_s) const;
+  /// A sample of another sensor at t_s: a held one no more than max_lead after it was no glitch.
+  void confirmHeld(double t_s);
+  /// The gyro's (or the tracker's) own next sample at t_s: later than the held one, it confirms
+  /// it; earlier, it shows the held one was a time glitch (counted rejected, or future).
+  void settleHeldGyro(double t_s);
+  void settleHeldFix(const TrackerSample& next);
+  SampleOutcome acceptGyro(const GyroSample& sample);
+  AbsoluteOutcome acceptFix(const TrackerSample& sample);
+  void recordGyroGap(double t0_s, double t1_s);
+  /// Whether a gap in the gyro's readings overlaps (t0, t1); forgets the gaps before t0.
+  bool acrossGyroGap(double t0_s, double t1_s);
+
+  // Recovery (RecoverySettings).
+  /// EKF2 adds the a_max term itself (with the tracker or the stereo camera).
+  bool filterCoversAcceleration() const;
+  bool canReinitialise() const;
+  /// The estimate is no longer trusted: its covariance becomes what is known without it (the
+  /// heading at most uniform on the circle; after a divergence, at least that, and the position
+  /// off by the innovation that showed it), and the next measurements are held for
+  /// holdForInitialisation instead of applied.
+  void startReinitialisation(Reinitialisation why, const Eigen::Matrix2d& position_miss);
+  /// Every measurement gated for max_gated: the estimate, not the sensor, is wrong.
+  void watchForDivergence(const Measurement& m, const MeasurementResult& result);
+  /// Each fix of a re-initialisation moves the position there at once (carried to now by the
+  /// dead reckoning since), before the heading is known.
+  void anchorToFix(const Measurement& m, const PoseEstimate& then);
+  /// The pose covariance while the position hangs on the newest fix (anchor_) and the heading
+  /// is uncertain by heading_variance, the platform at p_now.
+  Eigen::Matrix3d anchoredCovariance(double heading_variance, const Eigen::Vector2d& p_now) const;
+  /// Holds a measurement for the pose to start from; true when it was kept.
+  bool holdSighting(const Measurement& m, const PoseEstimate& then);
+  /// Whether the held measurements can fix the whole pose (landmarks: enough distinct ones;
+  /// position fixes: three, for a heading).
+  bool enoughSightings() const;
+  /// The pose the held measurements give, if it is good enough to start from.
+  std::optional<InitialPose> poseFromHeld() const;
   void updateStandstill(const OdometryIncrement& step, double t_s);
   bool wheelsFighting(const WheelSource& wheels, const OdometryIncrement& step) const;
   void start(double t_s);
@@ -281,7 +443,7 @@ class Estimator {
   /// Which mapped landmark an unidentified triangulated point is (Mahalanobis nearest within
   /// the association gate, no rival inside it).
   std::variant<std::int64_t, AbsoluteOutcome> associateStereo(const TriangulatedPoint& point,
-                                                               const PoseEstimate& at) const;
+                                                              const PoseEstimate& at) const;
   /// 5.8.3: the frame's motion-solved pose starts (or restarts) the filter.
   enum class StereoStart : std::uint8_t { kNotYet, kKept, kRestarted };
   StereoStart initialiseFromStereo(const StereoReading* readings, std::size_t count);
@@ -332,6 +494,30 @@ class Estimator {
   std::optional<GyroAngle> last_gyro_angle_;
   std::optional<double> next_fix_due_t_;
   std::optional<TrackerSample> last_fix_;  ///< the newest tracker fix (duplicates)
+  std::optional<GyroSample> held_gyro_;    ///< see aheadOfEverything
+  std::optional<TrackerSample> held_fix_;
+  std::array<TimeSpan, kGyroGaps> gyro_gaps_{};
+  std::size_t gyro_gap_head_ = 0;
+  std::size_t gyro_gap_count_ = 0;
+  /// Where the standstill's gyro readings are continuous from (after any gap in them), and the
+  /// raw angle there: the drift is measured from there on.
+  double standstill_gyro_t_ = 0.0;
+  double standstill_gyro_theta_ = 0.0;
+  bool standstill_gyro_restarted_ = false;
+  double max_gap_s_ = 0.0;           ///< RecoverySettings::max_gap_s, resolved
+  bool reinitialising_ = false;      ///< measurements are held for a new start (recovery)
+  double reinitialisation_t_ = 0.0;  ///< when it began; measurements before it are not held
+  /// Measurements before this are too old: the steps there were set by a re-initialisation.
+  double measurable_from_t_ = -std::numeric_limits<double>::infinity();
+  /// The newest fix of a re-initialisation, which the position hangs on until the pose is found.
+  struct FixAnchor {
+    double t_s;
+    Eigen::Vector2d z;
+    Eigen::Matrix2d R;  ///< with the table's residual
+  };
+  std::optional<FixAnchor> anchor_;
+  int gated_run_ = 0;           ///< consecutive gated measurements
+  double gated_since_t_ = 0.0;  ///< the filter's time at the first of them
   double stereo_gate_nis_ = 0.0;
   double stereo_association_nis_ = 0.0;
   bool stereo_initialisation_done_ = false;  ///< the first frame's check (5.8.3) was made

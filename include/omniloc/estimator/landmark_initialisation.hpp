@@ -14,7 +14,7 @@ namespace omniloc {
 /// sighting relative to where it is now (dead reckoned over the short window):
 /// T_now_then = T_world_now^-1 T_world_then.
 struct InitialSighting {
-  Measurement measurement;  ///< kRangeBearing
+  Measurement measurement;  ///< kRangeBearing or kPositionFix
   Pose2 T_now_then;
   /// Covariance of T_now_then's error (the dead reckoning between the two times) over
   /// (x, y, psi), in the frame of the platform now: it adds to the sighting's noise.
@@ -29,8 +29,9 @@ struct InitialPose {
 };
 
 /// The least-squares pose X = T_world_now that explains every sighting (range and bearing of
-/// its landmark from X T_now_then), by Gauss-Newton from a closed-form start (the heading from
-/// the pair of landmarks farthest apart, the position from their mean). Each sighting's noise
+/// its landmark from X T_now_then, or a position fix of the sensor there), by Gauss-Newton from
+/// a closed-form start (the heading from the pair of landmarks, or fixes, farthest apart, the
+/// position from their mean). Each sighting's noise
 /// is its R plus its relative_covariance seen through the measurement's Jacobian. The
 /// covariance is (J^T W J)^-1 at the solution; nullopt also when Gauss-Newton does not
 /// converge. nullopt when fewer than two distinct landmarks are seen,

@@ -153,8 +153,14 @@ class AbsoluteFilter {
   /// Moves every stored step into another frame, T_world_platform = T_world_provisional *
   /// T_provisional_platform, with `covariance` as each one's pose covariance (no cross terms):
   /// for an initial pose found after the first samples, so that a measurement stamped a little
-  /// before that moment still finds its step. Step counting starts again at the newest.
-  void rebase(const Pose2& T_world_provisional, const Eigen::Matrix3d& covariance);
+  /// before that moment still finds its step. Step counting starts again at the newest, unless
+  /// restart_step_count is false (a pose found anew in the middle of a run, whose steps go on).
+  void rebase(const Pose2& T_world_provisional, const Eigen::Matrix3d& covariance,
+              bool restart_step_count = true);
+  /// Replaces the newest step's pose covariance (its cross terms with the bias and the drift
+  /// error dropped): for an estimate no longer trusted, whose covariance is then what is known
+  /// without it. The stored steps before it keep theirs.
+  void setPoseCovariance(const Eigen::Matrix3d& covariance);
   /// Covariance of the dead-reckoned motion from the step nearest t_s to the newest (the
   /// increments' own covariance only), in the frame of the platform at the newest step.
   std::optional<Eigen::Matrix3d> relativeCovariance(double t_s) const;

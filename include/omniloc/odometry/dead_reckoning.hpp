@@ -11,11 +11,17 @@ namespace omniloc {
 
 /// What happened to one sample given to DeadReckoning::addOdometry.
 enum class SampleOutcome {
-  kInitialised,         ///< first valid sample: sets the reference reading, pose unchanged
-  kPropagated,          ///< pose and covariance moved forward
-  kRejectedNonFinite,   ///< a NaN or infinite time or reading; state unchanged
-  kRejectedTime,        ///< time not after the last accepted sample; state unchanged
-  kRejectedModuleCount  ///< sample has a different module count than the platform
+  kInitialised,          ///< first valid sample: sets the reference reading, pose unchanged
+  kPropagated,           ///< pose and covariance moved forward
+  kRejectedNonFinite,    ///< a NaN or infinite time or reading; state unchanged
+  kRejectedTime,         ///< time not after the last accepted sample; state unchanged
+  kRejectedModuleCount,  ///< sample has a different module count than the platform
+  /// beyond a plausibility limit (Estimator: wheel speed, steering rate, gyro range); state
+  /// unchanged
+  kRejectedImplausible,
+  /// stamped far ahead of every other sensor: held until a later sample tells a pause (then it is
+  /// used) from a time glitch (then it is rejected as time); see Estimator
+  kHeld,
 };
 
 struct SampleCounters {

@@ -37,18 +37,27 @@ struct OdometryIncrement {
 /// from it weighs the odometry less exactly when its reading came out large, which biases a
 /// fused heading (by about 1 % of the turn with the thesis's gyro). The smoothed value, updated
 /// only after use, is independent of the current sample's noise.
+/// It smooths the rolling speed |ds_i| / dt and gives it back times the interval asked for: an
+/// interval longer than the earlier ones (a gap in the odometry) rolled correspondingly farther.
+/// (Smoothing |ds_i| itself gave a 2 s interval the variance of one 8 ms interval, and its gain
+/// trusted the odometry 250 times too much.)
 class RolledDistanceSmoother {
  public:
   explicit RolledDistanceSmoother(double time_constant_s = 0.25) : tau_s_(time_constant_s) {}
-  double value(int i) const { return smoothed_m_[i]; }
+  /// The smoothed |ds_i| over an interval of dt_s [m].
+  double value(int i, double dt_s) const { return smoothed_mps_[i] * dt_s; }
   void update(int i, double rolled_m, double dt_s) {
+    if (!(dt_s > 0.0)) {
+      return;
+    }
     const double alpha = dt_s >= tau_s_ ? 1.0 : dt_s / tau_s_;
-    smoothed_m_[i] += alpha * ((rolled_m < 0.0 ? -rolled_m : rolled_m) - smoothed_m_[i]);
+    const double speed = (rolled_m < 0.0 ? -rolled_m : rolled_m) / dt_s;
+    smoothed_mps_[i] += alpha * (speed - smoothed_mps_[i]);
   }
 
  private:
   double tau_s_;
-  std::array<double, kMaxModules> smoothed_m_{};
+  std::array<double, kMaxModules> smoothed_mps_{};  ///< smoothed |ds_i| / dt [m/s]
 };
 
 /// Eqs. (2.6) and (3.4)-(3.7). The chord of each wheel is linear in its rolled distance, and
