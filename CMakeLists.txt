@@ -134,6 +134,7 @@ add_subdirectory(src/vision)
 add_library(omniloc_experiments
   src/experiments/scenario.cpp
   src/experiments/run_pipeline.cpp
+  src/experiments/run_options.cpp
   src/experiments/table_2_1.cpp
   src/experiments/chapter_6.cpp
   src/experiments/chapter_5.cpp

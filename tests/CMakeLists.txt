@@ -61,6 +61,26 @@ add_executable(omniloc_streaming_tests apps/streaming_memory_test.cpp)
 target_link_libraries(omniloc_streaming_tests PRIVATE omniloc_cli omniloc_warnings GTest::gtest_main)
 gtest_discover_tests(omniloc_streaming_tests DISCOVERY_TIMEOUT 60)
 
+# Faults injected into simulated runs: recovery and honesty (docs/reliability.md). One process
+# for the suite: its clean runs (a lab survey each, most of the cost) are simulated once for all.
+add_executable(omniloc_fault_tests estimator/fault_test.cpp)
+target_include_directories(omniloc_fault_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(omniloc_fault_tests PRIVATE omniloc_experiments omniloc_warnings
+                      GTest::gtest_main)
+add_test(NAME Faults COMMAND omniloc_fault_tests)
+set_tests_properties(Faults PROPERTIES TIMEOUT 120)
+add_executable(omniloc_plausibility_tests estimator/plausibility_test.cpp)
+target_include_directories(omniloc_plausibility_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(omniloc_plausibility_tests PRIVATE omniloc_core omniloc_warnings
+                      GTest::gtest_main)
+gtest_discover_tests(omniloc_plausibility_tests)
+# The fault paths without allocation (operator new counted: a binary of its own).
+add_executable(omniloc_fault_allocation_tests estimator/fault_no_allocation_test.cpp)
+target_include_directories(omniloc_fault_allocation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(omniloc_fault_allocation_tests PRIVATE omniloc_core omniloc_warnings
+                      GTest::gtest_main)
+gtest_discover_tests(omniloc_fault_allocation_tests)
+
 # Drives the built CLI as a user would.
 add_executable(omniloc_cli_tests apps/cli_test.cpp apps/cli_damaged_input_test.cpp
                                  apps/recorded_data_test.cpp apps/json_output_test.cpp)

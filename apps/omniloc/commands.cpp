@@ -9,7 +9,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "omniloc/calibration/tracker_survey_calibration.hpp"
+#include "omniloc/experiments/run_options.hpp"
 #include "omniloc/experiments/table_2_1.hpp"
 #include "omniloc/geometry/angle.hpp"
 #include "omniloc/io/camera_pattern_file.hpp"
@@ -17,7 +17,6 @@
 #include "omniloc/io/input_error.hpp"
 #include "omniloc/io/landmark_files.hpp"
 #include "omniloc/io/stereo_files.hpp"
-#include "omniloc/io/tracker_calibration_file.hpp"
 #include "omniloc/io/trajectory_files.hpp"
 #include "omniloc/json_output.hpp"
 
@@ -59,51 +58,37 @@ int guarded(Fn&& fn) {
   }
 }
 
+/// `build()` with the OptionError of a library builder (a value it refuses, named as the CLI
+/// spells it) turned into a UsageError; what else it throws is the input's fault.
+template <typename Build>
+auto usage(Build&& build) {
+  try {
+    return build();
+  } catch (const OptionError& e) {
+    throw UsageError(e.what());
+  }
+}
+
 /// `parse()` of an option's value, with its std::invalid_argument turned into a UsageError
 /// that names the option (the library's parsers know the value, not the option).
 template <typename Parse>
 auto usage(const std::string& option, Parse&& parse) {
-  try {
-    return parse();
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    throw UsageError(what.rfind(option, 0) == 0 ? what : option + ": " + what);
-  }
+  return usage([&] { return parseOption(option, parse); });
 }
 
-SimulatorConfig simulatorConfig(const SimulateOptions& o) {
-  // Only what the user gives is parsed, over the built-in defaults, so a `platform:` in the
-  // file replaces the default platform instead of merging into it.
-  YAML::Node tree(YAML::NodeType::Map);
-  std::string source = "simulator defaults";
+/// The simulator's options as the library takes them (omniloc::simulatorConfig).
+SimulatorChoices simulatorChoices(const SimulateOptions& o) {
+  SimulatorChoices choices;
   if (!o.config.empty()) {
-    tree = io::loadYamlFile(o.config);
-    source = o.config;
+    choices.config = io::loadYamlFile(o.config);
+    choices.config_source = o.config;
   }
-  for (const std::string& assignment : o.sets) {
-    io::applySet(tree, assignment);
-    source = o.config.empty() ? "--set" : o.config + " with --set";
-  }
-  SimulatorConfig config = io::simulatorConfigFromYaml(tree, source);
-  const std::vector<std::string> sensors =
-      usage("--sensors", [&] { return parseSensorList(o.sensors, "--sensors"); });
-  const auto has = [&](const char* s) {
-    return std::find(sensors.begin(), sensors.end(), s) != sensors.end();
-  };
-  if (has("twist") || has("landmarks")) {
-    throw UsageError(
-        "--sensors: the simulator has the thesis's sensors only (odometry, gyro, tracker, stereo, "
-        "images)");
-  }
-  config.simulate_odometry = has("odometry");
-  config.simulate_gyro = has("gyro");
-  config.simulate_tracker = has("tracker");
-  config.simulate_stereo = has("stereo") || has("images");
-  config.simulate_images = has("images");
-  config.wheels = usage("--wheels", [&] { return parseWheelMode(o.wheels); });
-  config.noise = usage("--noise", [&] { return parseNoiseLevel(o.noise); });
-  config.seed = o.seed;
-  return config;
+  choices.sets = o.sets;
+  choices.sensors = o.sensors;
+  choices.wheels = o.wheels;
+  choices.noise = o.noise;
+  choices.seed = o.seed;
+  return choices;
 }
 
 /// A finite number, the whole of `text`; else an error naming the option.
@@ -139,38 +124,21 @@ std::vector<Eigen::Vector2d> parseWaypoints(const std::string& text) {
   return points;
 }
 
-ScenarioSpec scenarioSpec(const SimulateOptions& o) {
-  ScenarioSpec spec;
-  spec.kind = o.scenario;
-  if (o.direction != "ccw" && o.direction != "cw") {
-    throw UsageError("--direction must be ccw or cw, not '" + o.direction + "'");
-  }
-  spec.ccw = o.direction == "ccw";
-  spec.length_m = o.length.value_or(spec.length_m);
-  spec.radius_m = o.radius.value_or(spec.radius_m);
-  spec.turns = o.turns.value_or(spec.turns);
-  spec.speed_mps = o.speed.value_or(spec.speed_mps);
-  if (o.standstill) {
-    spec.standstill_s = *o.standstill;
-  }
-  if (o.duration) {
-    if (o.scenario != "standstill") {
-      throw UsageError("--duration applies to --scenario standstill");
-    }
-    spec.standstill_s = *o.duration;
-  }
-  if ((o.scenario == "waypoints") != o.waypoints.has_value()) {
-    throw UsageError("--scenario waypoints and --waypoints go together");
-  }
+/// The scenario's options as the library takes them (omniloc::scenarioSpec), --waypoints read.
+ScenarioChoices scenarioChoices(const SimulateOptions& o) {
+  ScenarioChoices choices;
+  choices.scenario = o.scenario;
+  choices.length_m = o.length;
+  choices.radius_m = o.radius;
+  choices.turns = o.turns;
+  choices.speed_mps = o.speed;
+  choices.standstill_s = o.standstill;
+  choices.duration_s = o.duration;
+  choices.direction = o.direction;
   if (o.waypoints) {
-    spec.waypoints = parseWaypoints(*o.waypoints);
+    choices.waypoints = parseWaypoints(*o.waypoints);
   }
-  // The plan depends on these options alone, so whatever it refuses is the command line's
-  // fault. The survey is planned by the simulator itself.
-  if (spec.kind != "grid-survey") {
-    usage("--scenario", [&] { return scenarioPlan(spec); });
-  }
-  return spec;
+  return choices;
 }
 
 Pose2 parsePose(const std::string& text) {
@@ -320,8 +288,8 @@ int runSimulate(const SimulateOptions& o) {
       return fail(o.out + ": holds the files of an earlier run (" + earlier.front().string() +
                   more + "); give --force to replace them, or another --out");
     }
-    const ScenarioSpec spec = scenarioSpec(o);
-    const SimulatorConfig config = simulatorConfig(o);
+    const ScenarioSpec spec = usage([&] { return scenarioSpec(scenarioChoices(o)); });
+    const SimulatorConfig config = usage([&] { return simulatorConfig(simulatorChoices(o)); });
     warnIneffectiveOptions(o, config);
     const SimulatedRunFiles files = simulateScenario(spec, config);
     if (!earlier.empty()) {
@@ -361,14 +329,22 @@ void rejectNonFiniteRows(const std::string& path, const std::vector<Sample>& sam
 void printCounters(const EstimatorCounters& c, KinematicsMethod kinematics,
                    const std::string& out) {
   std::cerr << "omniloc estimate -> " << out << "\n";
-  if (c.odometry.accepted + c.odometry.rejected_non_finite + c.odometry.rejected_time > 0) {
+  if (c.odometry.accepted + c.odometry.rejected_non_finite + c.odometry.rejected_time +
+          c.implausible.wheel_speed + c.implausible.steering_rate >
+      0) {
     std::cerr << "  kinematics " << toString(kinematics) << "\n  odometry " << c.odometry.accepted
               << " used, " << c.odometry.rejected_non_finite << " rejected (non-finite), "
-              << c.odometry.rejected_time << " rejected (time)\n";
+              << c.odometry.rejected_time << " rejected (time), " << c.implausible.wheel_speed
+              << " rejected (wheel speed), " << c.implausible.steering_rate
+              << " rejected (steering rate), " << c.implausible.odometry_jumps
+              << " jumps in the readings bridged\n";
   }
-  if (c.gyro.accepted + c.gyro.rejected_non_finite + c.gyro.rejected_time > 0) {
+  if (c.gyro.accepted + c.gyro.rejected_non_finite + c.gyro.rejected_time + c.gyro.rejected_range >
+      0) {
     std::cerr << "  gyro " << c.gyro.accepted << " used, " << c.gyro.rejected_non_finite
-              << " rejected (non-finite), " << c.gyro.rejected_time << " rejected (time); drift "
+              << " rejected (non-finite), " << c.gyro.rejected_time << " rejected (time), "
+              << c.gyro.rejected_range << " rejected (range), " << c.gyro.gaps
+              << " gaps in the readings; drift "
               << io::formatForReading(radToDeg(c.drift_radps) * 3600.0) << " deg/h "
               << (c.drift_measured ? "(measured over " + io::formatForReading(c.standstill_s) +
                                          " s of standstill"
@@ -377,22 +353,35 @@ void printCounters(const EstimatorCounters& c, KinematicsMethod kinematics,
               << " deg/h); " << c.odometry_heading_from_gyro
               << " intervals with the heading from the gyro alone (wheels fighting)\n";
   }
-  if (c.twist.accepted + c.twist.rejected_non_finite + c.twist.rejected_time > 0) {
+  if (c.twist.accepted + c.twist.rejected_non_finite + c.twist.rejected_time +
+          c.implausible.twist_speed >
+      0) {
     std::cerr << "  twist " << c.twist.accepted << " used, " << c.twist.rejected_non_finite
-              << " rejected (non-finite), " << c.twist.rejected_time << " rejected (time)\n";
+              << " rejected (non-finite), " << c.twist.rejected_time << " rejected (time), "
+              << c.implausible.twist_speed << " rejected (speed)\n";
+  }
+  if (c.odometry.accepted + c.twist.accepted > 0) {
+    const RecoveryCounters& r = c.recovery;
+    std::cerr << "  recovery " << r.odometry_gaps << " odometry gaps past max_gap, "
+              << r.reinitialised_after_gap << " re-initialisations after a gap, "
+              << r.reinitialised_after_divergence << " after a divergence, "
+              << r.reinitialisations_completed << " completed\n";
   }
   for (std::size_t k = 0; k < kAbsoluteSensorCount; ++k) {
     const auto sensor = static_cast<AbsoluteSensor>(k);
     const MeasurementCounters& t = c.of(sensor);
     if (t.applied + t.gated + t.outside_calibration + t.unknown_landmark + t.ambiguous + t.entered +
             t.initialisation + t.too_old + t.future + t.skipped_rate + t.rejected_non_finite +
-            t.rejected_range + t.step_full + t.queue_full + t.degenerate + t.pending ==
+            t.rejected_range + t.implausible + t.duplicate + t.step_full + t.queue_full +
+            t.degenerate + t.pending ==
         0) {
       continue;
     }
     std::cerr << "  " << toString(sensor) << " " << t.applied << " used, ";
     if (sensor == AbsoluteSensor::kTracker) {
-      std::cerr << t.gated << " gated, " << t.outside_calibration << " outside calibration, ";
+      std::cerr << t.gated << " gated, " << t.outside_calibration << " outside calibration, "
+                << t.implausible << " outside the working area, " << t.duplicate << " duplicate, "
+                << t.initialisation << " for a re-initialisation, ";
     } else {
       std::cerr << t.downweighted << " of them downweighted, " << t.gated << " gated, "
                 << t.unknown_landmark << " not on the map, " << t.initialisation
@@ -424,52 +413,29 @@ namespace {
 /// The options of estimate that need no file, parsed before any file is read so that a wrong
 /// command line is a usage error whatever the run holds.
 struct EstimateArguments {
-  std::optional<std::vector<std::string>> sensors;  ///< nullopt: every sensor of the run
-  std::optional<KinematicsMethod> kinematics;
-  std::optional<Pose2> initial_pose;
-  std::optional<StereoLandmarkFilter> landmarks;
+  EstimateChoices choices;
   io::EstimateFormat format = io::EstimateFormat::kCsv;
 };
 
 EstimateArguments parseEstimateArguments(const EstimateCliOptions& o) {
   EstimateArguments a;
+  EstimateChoices& c = a.choices;
   if (!o.sensors.empty()) {
-    a.sensors = usage("--sensors", [&] { return parseSensorList(o.sensors, "--sensors"); });
+    c.sensors = usage("--sensors", [&] { return parseSensorList(o.sensors, "--sensors"); });
   }
   if (!o.kinematics.empty()) {
-    a.kinematics = usage("--kinematics", [&] { return parseKinematicsMethod(o.kinematics); });
+    c.kinematics = usage("--kinematics", [&] { return parseKinematicsMethod(o.kinematics); });
   }
   if (!o.initial_pose.empty()) {
-    a.initial_pose = parsePose(o.initial_pose);
+    c.initial_pose = parsePose(o.initial_pose);
   }
   if (!o.landmarks.empty()) {
-    a.landmarks = usage("--landmarks", [&] { return parseStereoLandmarkFilter(o.landmarks); });
+    c.landmarks = usage("--landmarks", [&] { return parseStereoLandmarkFilter(o.landmarks); });
   }
+  c.tracker_rate_hz = o.tracker_rate;
+  c.delay_compensation = !o.no_delay_compensation;
   a.format = usage("--format", [&] { return io::parseEstimateFormat(o.format); });
   return a;
-}
-
-/// --sensors, or every sensor of the run; each must be one the run has, and the increments
-/// (odometry or twist) must be among them.
-std::vector<std::string> sensorsUsed(const io::RunInfo& run, const EstimateArguments& a) {
-  const std::vector<std::string> sensors = a.sensors.value_or(run.sensors);
-  for (const std::string& s : sensors) {
-    if (!contains(run.sensors, s.c_str())) {
-      throw std::invalid_argument("--sensors: the run has no '" + s +
-                                  "' (it has: " + listed(run.sensors) + ")");
-    }
-  }
-  const char* increments = run.odometry == "twist" ? "twist" : "odometry";
-  if (!contains(sensors, increments)) {
-    const std::string what =
-        std::string("--sensors: ") + increments + " is required (it drives the filter)";
-    // Given on the command line it is a usage error; from run.yaml, the run's.
-    if (a.sensors) {
-      throw UsageError(what);
-    }
-    throw std::invalid_argument(what);
-  }
-  return sensors;
 }
 
 /// The --config files merged in order (later keys win): e.g. one per calibration.
@@ -503,77 +469,6 @@ void warnIneffectiveOptions(const EstimateCliOptions& o, const std::vector<std::
   if (!o.kinematics.empty() && twist_run) {
     warn("estimate", "--kinematics: a twist run has no wheel modules to solve; ignored");
   }
-}
-
-/// Which sensors the fusion takes and how, from the run, the config and the command line.
-void fusionOptions(const EstimateCliOptions& o, const EstimateArguments& a, const io::RunInfo& run,
-                   const io::EstimatorConfig& config, const std::vector<std::string>& sensors,
-                   bool pose_given, EstimateOptions& options) {
-  options.fusion = config.fusion;
-  options.fusion.use_gyro = contains(sensors, "gyro");
-  options.fusion.use_tracker = contains(sensors, "tracker");
-  options.fusion.landmarks.use = contains(sensors, "landmarks");
-  StereoSettings& stereo = options.fusion.stereo;
-  stereo.use = contains(sensors, "stereo");
-  const bool filter_configured =
-      config.stereo_section.IsMap() && static_cast<bool>(config.stereo_section["landmarks"]);
-  if (stereo.use && !filter_configured && !a.landmarks &&
-      (options.fusion.use_tracker || options.fusion.landmarks.use)) {
-    stereo.filter = StereoLandmarkFilter::kMap;  // the augmented filter takes no other sensor
-  }
-  if (a.landmarks) {
-    if (!stereo.use) {
-      throw UsageError("--landmarks " + o.landmarks +
-                       " chooses the filter of the stereo landmarks, and the sensors used have "
-                       "no stereo camera");
-    }
-    stereo.filter = *a.landmarks;
-  }
-  options.initial_pose_from_landmarks =
-      (options.fusion.landmarks.use || (stereo.use && stereo.initialise_from_landmarks)) &&
-      !pose_given;
-  if (stereo.use) {
-    stereo.camera = run.stereo_camera.value_or(StereoCamera{});
-    io::applyStereoSection(config, stereo.camera);
-  }
-  if (options.fusion.landmarks.use) {
-    RangeBearingSensor& sensor = options.fusion.landmarks.sensor;
-    sensor = run.landmark_sensor.value_or(RangeBearingSensor{});
-    io::applyLandmarkSensorSection(config, sensor);
-  }
-  if (o.tracker_rate) {
-    if (!(*o.tracker_rate > 0.0)) {
-      throw UsageError("--tracker-rate must be > 0 [Hz]");
-    }
-    options.fusion.tracker_min_interval_s = 1.0 / *o.tracker_rate;
-  }
-  if (o.no_delay_compensation) {
-    options.fusion.delay_compensation = false;
-  }
-}
-
-EstimateOptions estimateOptions(const EstimateCliOptions& o, const EstimateArguments& a,
-                                const io::RunInfo& run, const io::EstimatorConfig& config,
-                                const std::vector<std::string>& sensors) {
-  EstimateOptions options;
-  options.kinematics = config.kinematics;
-  if (a.kinematics) {
-    options.kinematics = *a.kinematics;
-  }
-  options.odometry = config.odometry;
-  options.initial_pose = a.initial_pose.value_or(config.initial_pose.value_or(run.initial_pose));
-  // Without a pose from the command line, the config or run.yaml, landmarks give it.
-  const bool pose_given =
-      a.initial_pose.has_value() || config.initial_pose || run.initial_pose_known;
-  options.initial_covariance = config.initial_covariance;
-  fusionOptions(o, a, run, config, sensors, pose_given, options);
-  if (run.odometry == "twist") {
-    // run.yaml's figures (the recording's), then the config's keys over them.
-    TwistParameters twist = run.twist.value_or(TwistParameters{});
-    io::applyTwistSection(config, twist);
-    options.twist = twist;
-  }
-  return options;
 }
 
 /// The increments' file: odometry.csv, or twist.csv for a twist run.
@@ -653,12 +548,13 @@ std::string failNoRowsReason(const EstimateCliOptions& o, const EstimateOptions&
 EstimateSetup prepareEstimate(const EstimateCliOptions& o) {
   const EstimateArguments arguments = parseEstimateArguments(o);
   const io::RunInfo run = io::readRunInfo(o.run_dir);
-  const std::vector<std::string> sensors = sensorsUsed(run, arguments);
+  const std::vector<std::string> sensors =
+      usage([&] { return estimateSensors(run, arguments.choices); });
   warnIneffectiveOptions(o, sensors, run.odometry == "twist");
   const io::EstimatorConfig config = estimatorConfig(o.config);
   EstimateSetup setup;
   setup.platform = config.platform.value_or(run.platform);
-  setup.options = estimateOptions(o, arguments, run, config, sensors);
+  setup.options = usage([&] { return estimateOptions(run, config, sensors, arguments.choices); });
   setup.format = arguments.format;
   setup.files = runFiles(o, run, setup.options);
   const RunSamples landmarks = readLandmarkSamples(o, setup.options);
@@ -837,24 +733,6 @@ int runExportTum(const ExportOptions& o) {
     io::writeTumTrajectory(o.out, poses);
     return 0;
   });
-}
-
-std::optional<TrackerCalibration> loadTrackerCalibration(const std::string& run_dir,
-                                                         const io::EstimatorConfig& config) {
-  const fs::path path = fs::path(run_dir) / "tracker_calibration.yaml";
-  if (!config.tracker_calibration && !fs::exists(path)) {
-    return std::nullopt;
-  }
-  const io::TrackerCalibrationFile file = config.tracker_calibration
-                                              ? *config.tracker_calibration
-                                              : io::readTrackerCalibration(path.string());
-  // A configured std replaces the table's own (and, measured nowhere, is the same everywhere).
-  const TableResidual residual =
-      config.tracker_systematic_std_m
-          ? TableResidual{*config.tracker_systematic_std_m, ResidualShape::kUniform}
-          : defaultTableResidual(file.residual_std_m);
-  const ResidualShape shape = config.tracker_residual_shape.value_or(residual.shape);
-  return TrackerCalibration(file.grid, residual.std_m, {shape, file.interpolation});
 }
 
 }  // namespace omniloc::cli

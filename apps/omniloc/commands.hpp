@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "omniloc/experiments/run_options.hpp"
 #include "omniloc/experiments/run_pipeline.hpp"
 #include "omniloc/io/yaml_config.hpp"
 
@@ -134,10 +135,8 @@ struct ImportOptions {
 
 int runImport(const ImportOptions& options);
 
-/// The tracker table an estimate of `run_dir` uses: the config's tracker.calibration, else the
-/// run's tracker_calibration.yaml (none: nullopt). Its residual systematic std: the config's
-/// tracker.systematic_std, else the table's residual_std, else the thesis's 3 cm.
-std::optional<TrackerCalibration> loadTrackerCalibration(const std::string& run_dir,
-                                                         const io::EstimatorConfig& config);
+/// The tracker table an estimate of `run_dir` uses (omniloc::loadTrackerCalibration, shared
+/// with the Python bindings), under the name the CLI's callers know.
+using omniloc::loadTrackerCalibration;
 
 }  // namespace omniloc::cli

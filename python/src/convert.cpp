@@ -1,5 +1,6 @@
 #include "convert.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <regex>
 #include <stdexcept>
@@ -177,14 +178,6 @@ YAML::Node configTree(const py::handle& config, std::string& source) {
 
 namespace {
 
-std::string layout(const std::vector<std::string>& columns) {
-  std::string text;
-  for (const std::string& c : columns) {
-    text += (text.empty() ? "" : ", ") + c;
-  }
-  return text;
-}
-
 std::string shapeText(const py::array& a) {
   std::string text = "(";
   for (py::ssize_t i = 0; i < a.ndim(); ++i) {
@@ -198,8 +191,8 @@ std::string shapeText(const py::array& a) {
 DoubleArray table(const py::handle& value, const std::string& name,
                   const std::vector<std::string>& columns) {
   const auto k = static_cast<py::ssize_t>(columns.size());
-  const std::string expected =
-      "expected an array of shape (N, " + std::to_string(k) + ") with columns " + layout(columns);
+  const std::string expected = "expected an array of shape (N, " + std::to_string(k) +
+                               ") with columns " + joined(columns, ", ");
   py::object object = py::reinterpret_borrow<py::object>(value);
   if (!py::isinstance<py::array>(object)) {
     // A list of rows, or anything numpy can read; strings and ragged lists are refused below.
@@ -272,8 +265,7 @@ std::int64_t integerField(double value, const std::string& name, py::ssize_t row
 }
 
 Pose2 poseArgument(const py::handle& value, const std::string& name) {
-  const DoubleArray a = DoubleArray::ensure(py::module_::import("numpy").attr("asarray")(
-      py::reinterpret_borrow<py::object>(value), "float64"));
+  const DoubleArray a = floatArray(value);
   if (!a || a.ndim() != 1 || a.shape(0) != 3) {
     throw py::value_error(name + ": expected (x, y, psi), three numbers [m, m, rad]");
   }
@@ -329,7 +321,7 @@ double numberArgument(const py::handle& value, const std::string& name) {
   return v;
 }
 
-std::optional<std::vector<std::string>> sensorList(const py::handle& value, const char* what) {
+std::optional<std::string> sensorList(const py::handle& value, const char* what) {
   if (value.is_none()) {
     return std::nullopt;
   }
@@ -355,7 +347,69 @@ std::optional<std::vector<std::string>> sensorList(const py::handle& value, cons
       names.push_back(item.cast<std::string>());
     }
   }
-  return names;
+  return joined(names, ",");
+}
+
+DoubleArray floatArray(const py::handle& value) {
+  return DoubleArray::ensure(py::module_::import("numpy").attr("asarray")(
+      py::reinterpret_borrow<py::object>(value), "float64"));
+}
+
+py::dict estimateRowsDict(const std::vector<EstimateRow>& rows) {
+  const auto n = static_cast<py::ssize_t>(rows.size());
+  py::array_t<double> t(n);
+  py::array_t<double> pose({n, py::ssize_t{3}});
+  py::array_t<double> covariance({n, py::ssize_t{3}, py::ssize_t{3}});
+  auto tm = t.mutable_unchecked<1>();
+  auto pm = pose.mutable_unchecked<2>();
+  auto cm = covariance.mutable_unchecked<3>();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const EstimateRow& row = rows[static_cast<std::size_t>(i)];
+    tm(i) = row.t_s;
+    pm(i, 0) = row.T_world_platform.x();
+    pm(i, 1) = row.T_world_platform.y();
+    pm(i, 2) = row.T_world_platform.heading();
+    for (py::ssize_t r = 0; r < 3; ++r) {
+      for (py::ssize_t c = 0; c < 3; ++c) {
+        cm(i, r, c) = row.covariance(r, c);
+      }
+    }
+  }
+  py::dict d;
+  d["t"] = t;
+  d["pose"] = pose;
+  d["covariance"] = covariance;
+  return d;
+}
+
+bool contains(const std::vector<std::string>& list, const std::string& item) {
+  return std::find(list.begin(), list.end(), item) != list.end();
+}
+
+std::string joined(const std::vector<std::string>& list, const std::string& separator) {
+  std::string text;
+  for (const std::string& s : list) {
+    text += (text.empty() ? "" : separator) + s;
+  }
+  return text;
+}
+
+std::string KeywordSpelling::name(const std::string& option) const {
+  if (option == "landmarks") {
+    return "landmark_filter";  // `landmarks` is the map's keyword
+  }
+  std::string keyword = option;
+  std::replace(keyword.begin(), keyword.end(), '-', '_');
+  return keyword;
+}
+
+std::string KeywordSpelling::withValue(const std::string& option, const std::string& value) const {
+  return name(option) + " '" + value + "'";
+}
+
+std::string KeywordSpelling::missingSensor(const std::string& sensor,
+                                           const std::vector<std::string>& available) const {
+  return "no '" + sensor + "' in the inputs (they have: " + joined(available, ", ") + ")";
 }
 
 }  // namespace omniloc::python

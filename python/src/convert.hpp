@@ -1,6 +1,7 @@
 #pragma once
 // Conversions between Python values and what the omniloc libraries take: YAML trees for
-// configuration, (N, k) numpy arrays for sample streams, dicts for counters. Binding code only.
+// configuration, (N, k) numpy arrays for sample streams, dicts for counters and estimates, and
+// the keywords' spelling of the option messages. Binding code only, shared by every *_bindings.cpp.
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -11,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "omniloc/eval/trajectory_metrics.hpp"
+#include "omniloc/experiments/run_options.hpp"
 #include "omniloc/geometry/pose2.hpp"
 
 namespace omniloc::python {
@@ -71,7 +74,30 @@ py::array_t<double> matrixArray(const Eigen::Matrix3d& m);
 std::string stringArgument(const py::handle& value, const std::string& name);
 double numberArgument(const py::handle& value, const std::string& name);
 
-/// A sensor list: None (nullopt), "a,b" or a sequence of names.
-std::optional<std::vector<std::string>> sensorList(const py::handle& value, const char* what);
+/// A sensor list, None (nullopt), "a,b" or a sequence of names, as the CLI's --sensors takes
+/// it ("a,b": parseSensorList reads it, with the CLI's names and messages).
+std::optional<std::string> sensorList(const py::handle& value, const char* what);
+
+/// `value` as numpy converts it to an array of doubles (any shape); an empty handle when it
+/// cannot.
+DoubleArray floatArray(const py::handle& value);
+
+/// Estimate rows as a dict t (N,), pose (N, 3), covariance (N, 3, 3): read_estimate's and
+/// estimate()'s layout.
+py::dict estimateRowsDict(const std::vector<EstimateRow>& rows);
+
+bool contains(const std::vector<std::string>& list, const std::string& item);
+std::string joined(const std::vector<std::string>& list, const std::string& separator);
+
+/// The option messages of the library's builders (run_options.hpp) in the keywords' words:
+/// `tracker_rate` for --tracker-rate, `landmark_filter` for --landmarks, a value quoted
+/// (`scenario 'standstill'`), and the sensors taken from the inputs given, not from a run.
+class KeywordSpelling : public OptionSpelling {
+ public:
+  std::string name(const std::string& option) const override;
+  std::string withValue(const std::string& option, const std::string& value) const override;
+  std::string missingSensor(const std::string& sensor,
+                            const std::vector<std::string>& available) const override;
+};
 
 }  // namespace omniloc::python

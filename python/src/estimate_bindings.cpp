@@ -1,17 +1,16 @@
 // omniloc.estimate (a whole run from arrays, through estimateRun) and omniloc.Estimator (sample
-// by sample). Both build their settings the way `omniloc estimate` does from a run and its
-// --config files (apps/omniloc/commands.cpp, runEstimate), so the same inputs give the same
-// numbers as the CLI.
+// by sample). Both build their settings with the functions `omniloc estimate` builds its own
+// with from a run and its --config files (omniloc/experiments/run_options.hpp), so the same
+// inputs give the same numbers as the CLI.
 
 #include <pybind11/stl.h>
 
-#include <algorithm>
 #include <cmath>
 #include <memory>
 
 #include "bindings.hpp"
 #include "convert.hpp"
-#include "omniloc/calibration/tracker_survey_calibration.hpp"
+#include "omniloc/experiments/run_options.hpp"
 #include "omniloc/experiments/run_pipeline.hpp"
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
@@ -20,18 +19,6 @@
 namespace omniloc::python {
 
 namespace {
-
-bool contains(const std::vector<std::string>& list, const std::string& item) {
-  return std::find(list.begin(), list.end(), item) != list.end();
-}
-
-std::string joined(const std::vector<std::string>& list) {
-  std::string text;
-  for (const std::string& s : list) {
-    text += (text.empty() ? "" : ", ") + s;
-  }
-  return text;
-}
 
 /// What the settings are built from: a run's description (platform, initial pose, its
 /// sections) and what `omniloc estimate` takes as options.
@@ -75,150 +62,114 @@ Platform platformArgument(const py::handle& value) {
   return io::platformFromYaml(node, "platform argument");
 }
 
-/// The table an estimate uses: the config's tracker.calibration, else the run's; its residual
-/// as `omniloc estimate` takes it (the CLI's loadTrackerCalibration).
-std::optional<TrackerCalibration> trackerCalibration(const py::handle& table,
-                                                     const io::EstimatorConfig& config) {
-  std::optional<io::TrackerCalibrationFile> file = config.tracker_calibration;
-  if (!file && !table.is_none()) {
-    if (py::isinstance<py::str>(table) || py::hasattr(table, "__fspath__")) {
-      file = io::readTrackerCalibration(pathString(table, "tracker_calibration"));
-    } else {
-      file = io::trackerCalibrationFromYaml(toYaml(table, "tracker_calibration"),
-                                            "tracker_calibration argument");
-    }
-  }
-  if (!file) {
+/// The run's tracker table: None, a dict (as read_run gives it) or a tracker_calibration.yaml
+/// path.
+std::optional<io::TrackerCalibrationFile> trackerTable(const py::handle& table) {
+  if (table.is_none()) {
     return std::nullopt;
   }
-  const TableResidual residual =
-      config.tracker_systematic_std_m
-          ? TableResidual{*config.tracker_systematic_std_m, ResidualShape::kUniform}
-          : defaultTableResidual(file->residual_std_m);
-  const ResidualShape shape = config.tracker_residual_shape.value_or(residual.shape);
-  return TrackerCalibration(file->grid, residual.std_m, {shape, file->interpolation});
+  if (py::isinstance<py::str>(table) || py::hasattr(table, "__fspath__")) {
+    return io::readTrackerCalibration(pathString(table, "tracker_calibration"));
+  }
+  return io::trackerCalibrationFromYaml(toYaml(table, "tracker_calibration"),
+                                        "tracker_calibration argument");
+}
+
+/// What the arguments say of the run, as run.yaml says it of a run directory: the sensors the
+/// inputs have, the platform, the initial pose (its sections: readSections).
+io::RunInfo runInfo(const SetupArgs& a) {
+  io::RunInfo run;
+  run.sensors = a.available;
+  run.odometry = a.twist ? "twist" : "wheels";
+  run.platform = platformArgument(a.platform);
+  run.initial_pose_known = !a.run_initial_pose.is_none();
+  if (run.initial_pose_known) {
+    run.initial_pose = poseArgument(a.run_initial_pose, "run initial_pose");
+  }
+  return run;
+}
+
+/// run.yaml's sections of the sensors used, from their dicts (read over the defaults, as
+/// io::readRunInfo reads them), so that a section of a sensor not used is not read.
+void readSections(const SetupArgs& a, const std::vector<std::string>& sensors, io::RunInfo& run) {
+  if (a.twist && !a.twist_parameters.is_none()) {
+    TwistParameters& twist = run.twist.emplace();
+    io::twistParametersFromYaml(toYaml(a.twist_parameters, "twist_parameters"),
+                                "twist_parameters argument", twist);
+  }
+  if (contains(sensors, "landmarks") && !a.landmark_sensor.is_none()) {
+    RangeBearingSensor& sensor = run.landmark_sensor.emplace();
+    io::rangeBearingSensorFromYaml(toYaml(a.landmark_sensor, "landmark_sensor"),
+                                   "landmark_sensor argument", sensor);
+  }
+  if (contains(sensors, "stereo") && !a.stereo_camera.is_none()) {
+    StereoCamera& camera = run.stereo_camera.emplace();
+    io::stereoCameraFromYaml(toYaml(a.stereo_camera, "stereo_camera"), "stereo_camera argument",
+                             camera);
+  }
+}
+
+/// The arguments that are the user's choices (the CLI's options), parsed as the CLI parses them.
+EstimateChoices estimateChoices(const SetupArgs& a, const OptionSpelling& spelling) {
+  EstimateChoices c;
+  if (const std::optional<std::string> asked = sensorList(a.sensors, "sensors")) {
+    c.sensors = parseSensorList(*asked, "sensors");  // the CLI's names and message
+  }
+  if (!a.kinematics.is_none()) {
+    const std::string text = stringArgument(a.kinematics, "kinematics");
+    c.kinematics =
+        parseOption(spelling.name("kinematics"), [&] { return parseKinematicsMethod(text); });
+  }
+  if (!a.initial_pose.is_none()) {
+    c.initial_pose = poseArgument(a.initial_pose, "initial_pose");
+  }
+  if (!a.landmark_filter.is_none()) {
+    const std::string text = stringArgument(a.landmark_filter, "landmark_filter");
+    c.landmarks =
+        parseOption(spelling.name("landmarks"), [&] { return parseStereoLandmarkFilter(text); });
+  }
+  if (!a.tracker_rate.is_none()) {
+    c.tracker_rate_hz = numberArgument(a.tracker_rate, "tracker_rate");
+  }
+  c.delay_compensation = a.delay_compensation;
+  return c;
 }
 
 /// runEstimate's settings, from arguments instead of a run directory and command line.
 Setup buildSetup(const SetupArgs& a) {
+  const KeywordSpelling keywords;
+  const EstimateChoices choices = estimateChoices(a, keywords);
+  io::RunInfo run = runInfo(a);
   Setup s;
-  const std::optional<std::vector<std::string>> asked = sensorList(a.sensors, "sensors");
-  if (asked) {
-    std::string text;
-    for (const std::string& name : *asked) {
-      text += (text.empty() ? "" : ",") + name;
-    }
-    s.sensors = parseSensorList(text, "sensors");  // the CLI's names and message
-  } else {
-    s.sensors = a.available;
-  }
-  for (const std::string& sensor : s.sensors) {
-    if (!contains(a.available, sensor)) {
-      throw py::value_error("sensors: no '" + sensor +
-                            "' in the inputs (they have: " + joined(a.available) + ")");
-    }
-  }
-  const char* increments = a.twist ? "twist" : "odometry";
-  if (!contains(s.sensors, increments)) {
-    throw py::value_error(std::string("sensors: ") + increments +
-                          " is required (it drives the filter)");
-  }
+  s.sensors = estimateSensors(run, choices, keywords);
+  readSections(a, s.sensors, run);
   io::EstimatorConfig config;
   if (!a.config.is_none()) {
     std::string source;
     const YAML::Node tree = configTree(a.config, source);
     config = io::estimatorConfigFromYaml(tree, source);
   }
-  s.platform = config.platform.value_or(platformArgument(a.platform));
-  EstimateOptions& options = s.options;
-  options.kinematics = config.kinematics;
-  if (!a.kinematics.is_none()) {
-    options.kinematics = parseKinematicsMethod(stringArgument(a.kinematics, "kinematics"));
-  }
-  options.odometry = config.odometry;
-  const bool run_pose_known = !a.run_initial_pose.is_none();
-  options.initial_pose = config.initial_pose.value_or(
-      run_pose_known ? poseArgument(a.run_initial_pose, "run initial_pose") : Pose2());
-  const bool pose_given = !a.initial_pose.is_none() || config.initial_pose || run_pose_known;
-  if (!a.initial_pose.is_none()) {
-    options.initial_pose = poseArgument(a.initial_pose, "initial_pose");
-  }
-  options.initial_covariance = config.initial_covariance;
-  options.fusion = config.fusion;
-  options.fusion.use_gyro = contains(s.sensors, "gyro");
-  options.fusion.use_tracker = contains(s.sensors, "tracker");
-  options.fusion.landmarks.use = contains(s.sensors, "landmarks");
-  StereoSettings& stereo = options.fusion.stereo;
-  stereo.use = contains(s.sensors, "stereo");
-  if (stereo.use && config.stereo_section["landmarks"].IsNull() && a.landmark_filter.is_none() &&
-      (options.fusion.use_tracker || options.fusion.landmarks.use)) {
-    stereo.filter = StereoLandmarkFilter::kMap;  // the augmented filter takes no other sensor
-  }
-  if (!a.landmark_filter.is_none()) {
-    stereo.filter = parseStereoLandmarkFilter(stringArgument(a.landmark_filter, "landmark_filter"));
-    if (!stereo.use) {
-      throw py::value_error(
-          "landmark_filter chooses the filter of the stereo landmarks, and the "
-          "sensors used have no stereo camera");
-    }
-  }
-  options.initial_pose_from_landmarks =
-      (options.fusion.landmarks.use || (stereo.use && stereo.initialise_from_landmarks)) &&
-      !pose_given;
-  if (stereo.use) {
-    stereo.camera = StereoCamera{};
-    if (!a.stereo_camera.is_none()) {
-      io::stereoCameraFromYaml(toYaml(a.stereo_camera, "stereo_camera"), "stereo_camera argument",
-                               stereo.camera);
-    }
-    io::applyStereoSection(config, stereo.camera);
-  }
-  if (a.twist) {
-    TwistParameters twist;
-    if (!a.twist_parameters.is_none()) {
-      io::twistParametersFromYaml(toYaml(a.twist_parameters, "twist_parameters"),
-                                  "twist_parameters argument", twist);
-    }
-    io::applyTwistSection(config, twist);
-    options.twist = twist;
-  }
-  if (options.fusion.landmarks.use) {
-    RangeBearingSensor& sensor = options.fusion.landmarks.sensor;
-    sensor = RangeBearingSensor{};
-    if (!a.landmark_sensor.is_none()) {
-      io::rangeBearingSensorFromYaml(toYaml(a.landmark_sensor, "landmark_sensor"),
-                                     "landmark_sensor argument", sensor);
-    }
-    io::applyLandmarkSensorSection(config, sensor);
-  }
-  if (!a.tracker_rate.is_none()) {
-    const double rate = numberArgument(a.tracker_rate, "tracker_rate");
-    if (!(rate > 0.0)) {
-      throw py::value_error("tracker_rate must be > 0 [Hz]");
-    }
-    options.fusion.tracker_min_interval_s = 1.0 / rate;
-  }
-  if (!a.delay_compensation) {
-    options.fusion.delay_compensation = false;
-  }
-  if (options.fusion.landmarks.use || stereo.use) {
+  s.platform = config.platform.value_or(run.platform);
+  s.options = estimateOptions(run, config, s.sensors, choices, keywords);
+  FusionSettings& fusion = s.options.fusion;
+  if (fusion.landmarks.use || fusion.stereo.use) {
     if (!a.map) {
       throw py::value_error(std::string("landmarks: the map (an (N, 3) array of id, x, y) is "
                                         "needed with the ") +
-                            (stereo.use ? "stereo" : "landmarks") + " sensor");
+                            (fusion.stereo.use ? "stereo" : "landmarks") + " sensor");
     }
     const LandmarkMap map(*a.map);
-    if (options.fusion.landmarks.use) {
-      options.fusion.landmarks.map = map;
+    if (fusion.landmarks.use) {
+      fusion.landmarks.map = map;
     }
-    if (stereo.use) {
-      stereo.map = map;
+    if (fusion.stereo.use) {
+      fusion.stereo.map = map;
     }
   }
-  if (options.fusion.use_tracker) {
-    s.calibration = trackerCalibration(a.tracker_calibration, config);
+  if (fusion.use_tracker) {
+    s.calibration = trackerCalibration(config, [&] { return trackerTable(a.tracker_calibration); });
   }
-  s.kinematics = options.kinematics.value_or(defaultKinematics(s.platform));
+  s.kinematics = s.options.kinematics.value_or(defaultKinematics(s.platform));
   return s;
 }
 
@@ -405,6 +356,7 @@ py::dict measurementCountersDict(const MeasurementCounters& c) {
   d["ignored"] = c.ignored;
   d["pending"] = c.pending;
   d["duplicate"] = c.duplicate;
+  d["implausible"] = c.implausible;
   return d;
 }
 
@@ -420,6 +372,10 @@ const char* outcomeName(SampleOutcome o) {
       return "rejected_time";
     case SampleOutcome::kRejectedModuleCount:
       return "rejected_module_count";
+    case SampleOutcome::kRejectedImplausible:
+      return "rejected_implausible";
+    case SampleOutcome::kHeld:
+      return "held";
   }
   return "unknown";
 }
@@ -462,6 +418,8 @@ const char* outcomeName(AbsoluteOutcome o) {
       return "ignored";
     case AbsoluteOutcome::kDuplicate:
       return "duplicate";
+    case AbsoluteOutcome::kImplausible:
+      return "implausible";
   }
   return "unknown";
 }
@@ -537,29 +495,7 @@ py::dict estimateArrays(const py::object& odometry, const py::object& gyro,
     }
     throw py::value_error(std::string(args.twist ? "twist" : "odometry") + ": no usable sample");
   }
-  const auto n = static_cast<py::ssize_t>(result.rows.size());
-  py::array_t<double> t(n);
-  py::array_t<double> pose({n, py::ssize_t{3}});
-  py::array_t<double> covariance({n, py::ssize_t{3}, py::ssize_t{3}});
-  auto tm = t.mutable_unchecked<1>();
-  auto pm = pose.mutable_unchecked<2>();
-  auto cm = covariance.mutable_unchecked<3>();
-  for (py::ssize_t i = 0; i < n; ++i) {
-    const EstimateRow& row = result.rows[static_cast<std::size_t>(i)];
-    tm(i) = row.t_s;
-    pm(i, 0) = row.T_world_platform.x();
-    pm(i, 1) = row.T_world_platform.y();
-    pm(i, 2) = row.T_world_platform.heading();
-    for (py::ssize_t r = 0; r < 3; ++r) {
-      for (py::ssize_t c = 0; c < 3; ++c) {
-        cm(i, r, c) = row.covariance(r, c);
-      }
-    }
-  }
-  py::dict out;
-  out["t"] = t;
-  out["pose"] = pose;
-  out["covariance"] = covariance;
+  py::dict out = estimateRowsDict(result.rows);
   out["counters"] = countersDict(result.counters);
   out["kinematics"] = std::string(toString(result.kinematics));
   out["sensors"] = setup.sensors;
@@ -604,8 +540,7 @@ class PyEstimator {
     s.t_s = t;
     s.module_count = modules;
     const auto fill = [&](const py::handle& values, const char* name, auto& into) {
-      const DoubleArray a = DoubleArray::ensure(py::module_::import("numpy").attr("asarray")(
-          py::reinterpret_borrow<py::object>(values), "float64"));
+      const DoubleArray a = floatArray(values);
       if (!a || a.ndim() != 1 || a.shape(0) != modules) {
         throw py::value_error(std::string(name) + ": expected " + std::to_string(modules) +
                               " values (one per module of the platform) [rad]");
@@ -684,7 +619,21 @@ py::dict countersDict(const EstimatorCounters& c) {
   gyro["rejected_non_finite"] = c.gyro.rejected_non_finite;
   gyro["rejected_time"] = c.gyro.rejected_time;
   gyro["ignored"] = c.gyro.ignored;
+  gyro["rejected_range"] = c.gyro.rejected_range;
+  gyro["gaps"] = c.gyro.gaps;
   d["gyro"] = gyro;
+  py::dict implausible;
+  implausible["wheel_speed"] = c.implausible.wheel_speed;
+  implausible["steering_rate"] = c.implausible.steering_rate;
+  implausible["odometry_jumps"] = c.implausible.odometry_jumps;
+  implausible["twist_speed"] = c.implausible.twist_speed;
+  d["implausible"] = implausible;
+  py::dict recovery;
+  recovery["odometry_gaps"] = c.recovery.odometry_gaps;
+  recovery["reinitialised_after_gap"] = c.recovery.reinitialised_after_gap;
+  recovery["reinitialised_after_divergence"] = c.recovery.reinitialised_after_divergence;
+  recovery["reinitialisations_completed"] = c.recovery.reinitialisations_completed;
+  d["recovery"] = recovery;
   for (std::size_t k = 0; k < kAbsoluteSensorCount; ++k) {
     const auto sensor = static_cast<AbsoluteSensor>(k);
     d[toString(sensor)] = measurementCountersDict(c.of(sensor));

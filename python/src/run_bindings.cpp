@@ -4,13 +4,13 @@
 
 #include <pybind11/stl.h>
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "omniloc/eval/trajectory_metrics.hpp"
+#include "omniloc/experiments/run_options.hpp"
 #include "omniloc/experiments/run_pipeline.hpp"
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/landmark_files.hpp"
@@ -169,103 +169,41 @@ void fillInfo(py::dict& run, const io::RunInfo& info, const YAML::Node& yaml) {
   run["stereo_camera"] = section("stereo");
 }
 
-ScenarioSpec scenarioSpec(const std::string& scenario, const py::object& length,
-                          const py::object& radius, const py::object& turns,
-                          const py::object& speed, const std::string& direction,
-                          const py::object& waypoints, const py::object& standstill,
-                          const py::object& duration) {
-  // The CLI's scenarioSpec (apps/omniloc/commands.cpp), from keyword arguments.
-  ScenarioSpec spec;
-  spec.kind = scenario;
-  if (direction != "ccw" && direction != "cw") {
-    throw py::value_error("direction must be ccw or cw, not '" + direction + "'");
-  }
-  spec.ccw = direction == "ccw";
-  const auto number = [](const py::object& value, double fallback, const char* name) {
+/// omniloc.simulate's scenario keywords as scenarioSpec takes them (the CLI's options do too).
+ScenarioChoices scenarioChoices(const std::string& scenario, const py::object& length,
+                                const py::object& radius, const py::object& turns,
+                                const py::object& speed, const std::string& direction,
+                                const py::object& waypoints, const py::object& standstill,
+                                const py::object& duration) {
+  ScenarioChoices c;
+  c.scenario = scenario;
+  c.direction = direction;
+  const auto number = [](const py::object& value, const char* name) -> std::optional<double> {
     if (value.is_none()) {
-      return fallback;
+      return std::nullopt;
     }
     return numberArgument(value, name);
   };
-  spec.length_m = number(length, spec.length_m, "length");
-  spec.radius_m = number(radius, spec.radius_m, "radius");
-  spec.turns = number(turns, spec.turns, "turns");
-  spec.speed_mps = number(speed, spec.speed_mps, "speed");
-  spec.standstill_s = number(standstill, spec.standstill_s, "standstill");
-  if (!duration.is_none()) {
-    if (scenario != "standstill") {
-      throw py::value_error("duration applies to scenario 'standstill'");
-    }
-    spec.standstill_s = number(duration, 0.0, "duration");
-  }
-  if ((scenario == "waypoints") == waypoints.is_none()) {
-    throw py::value_error("scenario 'waypoints' and waypoints go together");
-  }
+  c.length_m = number(length, "length");
+  c.radius_m = number(radius, "radius");
+  c.turns = number(turns, "turns");
+  c.speed_mps = number(speed, "speed");
+  c.standstill_s = number(standstill, "standstill");
+  c.duration_s = number(duration, "duration");
   if (!waypoints.is_none()) {
     const DoubleArray points = table(waypoints, "waypoints", {"x", "y"});
     rejectNonFinite(points, "waypoints", {"x", "y"});
     const auto p = points.unchecked<2>();
+    c.waypoints.emplace();
     for (py::ssize_t i = 0; i < p.shape(0); ++i) {
-      spec.waypoints.emplace_back(p(i, 0), p(i, 1));
-    }
-    if (spec.waypoints.empty()) {
-      throw py::value_error("waypoints: no points");
+      c.waypoints->emplace_back(p(i, 0), p(i, 1));
     }
   }
-  return spec;
+  return c;
 }
 
-SimulatorConfig simulatorConfig(const py::object& config, const py::object& sets,
-                                const py::object& sensors_arg, const std::string& wheels,
-                                const std::string& noise, const py::object& seed) {
-  // The CLI's simulatorConfig: only what is given is parsed, over the built-in defaults.
-  std::string source;
-  YAML::Node tree = configTree(config, source);
-  if (!sets.is_none()) {
-    std::vector<std::string> assignments;
-    if (py::isinstance<py::str>(sets)) {
-      assignments.push_back(sets.cast<std::string>());
-    } else if (py::isinstance<py::dict>(sets)) {
-      for (const auto& [key, value] : py::reinterpret_borrow<py::dict>(sets)) {
-        YAML::Emitter text;
-        text << YAML::Flow << toYaml(value, py::str(key).cast<std::string>());
-        assignments.push_back(py::str(key).cast<std::string>() + "=" + text.c_str());
-      }
-    } else {
-      for (const py::handle item : sets) {
-        assignments.push_back(stringArgument(item, "set"));
-      }
-    }
-    for (const std::string& assignment : assignments) {
-      io::applySet(tree, assignment);
-    }
-    source = source.empty() ? "set" : source + " with set";
-  }
-  SimulatorConfig c =
-      io::simulatorConfigFromYaml(tree, source.empty() ? "simulator defaults" : source);
-  std::vector<std::string> names =
-      sensorList(sensors_arg, "sensors").value_or(std::vector<std::string>{"odometry"});
-  std::string text;
-  for (const std::string& n : names) {
-    text += (text.empty() ? "" : ",") + n;
-  }
-  const std::vector<std::string> list = parseSensorList(text, "sensors");
-  const auto has = [&](const char* s) {
-    return std::find(list.begin(), list.end(), s) != list.end();
-  };
-  if (has("twist") || has("landmarks")) {
-    throw py::value_error(
-        "sensors: the simulator has the thesis's sensors only (odometry, gyro, tracker, stereo, "
-        "images)");
-  }
-  c.simulate_odometry = has("odometry");
-  c.simulate_gyro = has("gyro");
-  c.simulate_tracker = has("tracker");
-  c.simulate_stereo = has("stereo") || has("images");
-  c.simulate_images = has("images");
-  c.wheels = parseWheelMode(wheels);
-  c.noise = parseNoiseLevel(noise);
-  // An integer (numpy's too) in [0, 2^64): `--seed -5` must not wrap around.
+/// An integer (numpy's too) in [0, 2^64), as the CLI's --seed: -5 must not wrap around.
+unsigned long long seedArgument(const py::object& seed) {
   const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(seed.ptr()));
   if (!index) {
     PyErr_Clear();
@@ -277,7 +215,33 @@ SimulatorConfig simulatorConfig(const py::object& config, const py::object& sets
     throw py::value_error("seed must be an integer in [0, 2^64), not " +
                           py::str(index).cast<std::string>());
   }
-  c.seed = value;
+  return value;
+}
+
+/// omniloc.simulate's simulator keywords as simulatorConfig takes them: config a dict, a path
+/// or a list of them; set a "PATH=VALUE", a list of them or a dict {PATH: value}.
+SimulatorChoices simulatorChoices(const py::object& config, const py::object& sets,
+                                  const py::object& sensors, const std::string& wheels,
+                                  const std::string& noise, const py::object& seed) {
+  SimulatorChoices c;
+  c.config = configTree(config, c.config_source);
+  if (py::isinstance<py::str>(sets)) {
+    c.sets.push_back(sets.cast<std::string>());
+  } else if (py::isinstance<py::dict>(sets)) {
+    for (const auto& [key, value] : py::reinterpret_borrow<py::dict>(sets)) {
+      YAML::Emitter text;
+      text << YAML::Flow << toYaml(value, py::str(key).cast<std::string>());
+      c.sets.push_back(py::str(key).cast<std::string>() + "=" + text.c_str());
+    }
+  } else if (!sets.is_none()) {
+    for (const py::handle item : sets) {
+      c.sets.push_back(stringArgument(item, "set"));
+    }
+  }
+  c.sensors = sensorList(sensors, "sensors").value_or("odometry");
+  c.wheels = wheels;
+  c.noise = noise;
+  c.seed = seedArgument(seed);
   return c;
 }
 
@@ -288,9 +252,13 @@ py::dict simulateRun(const std::string& scenario, const py::object& length,
                      const std::string& wheels, const py::object& sensors, const std::string& noise,
                      const py::object& seed, const py::object& config, const py::object& sets,
                      const py::object& out) {
-  const ScenarioSpec spec = scenarioSpec(scenario, length, radius, turns, speed, direction,
-                                         waypoints, standstill, duration);
-  const SimulatorConfig c = simulatorConfig(config, sets, sensors, wheels, noise, seed);
+  const KeywordSpelling keywords;
+  const ScenarioSpec spec =
+      scenarioSpec(scenarioChoices(scenario, length, radius, turns, speed, direction, waypoints,
+                                   standstill, duration),
+                   keywords);
+  const SimulatorConfig c =
+      simulatorConfig(simulatorChoices(config, sets, sensors, wheels, noise, seed), keywords);
   SimulatedRunFiles files;
   {
     const py::gil_scoped_release unlocked;
@@ -306,10 +274,7 @@ py::dict simulateRun(const std::string& scenario, const py::object& length,
     run["dir"] = dir;
   }
   fillInfo(run, files.info, runYaml(files.info));
-  const auto has = [&](const char* s) {
-    return std::find(files.info.sensors.begin(), files.info.sensors.end(), s) !=
-           files.info.sensors.end();
-  };
+  const auto has = [&](const char* s) { return contains(files.info.sensors, s); };
   if (!files.run.odometry.empty()) {
     run["odometry"] = odometryArray(files.run.odometry, files.info.platform.moduleCount());
     run["groundtruth"] = posesArray(files.run.groundtruth);
@@ -378,39 +343,11 @@ py::dict readRun(const py::object& run_dir) {
   return run;
 }
 
-py::dict estimateRowsDict(const std::vector<EstimateRow>& rows) {
-  const auto n = static_cast<py::ssize_t>(rows.size());
-  py::array_t<double> t(n);
-  py::array_t<double> pose({n, py::ssize_t{3}});
-  py::array_t<double> covariance({n, py::ssize_t{3}, py::ssize_t{3}});
-  auto tm = t.mutable_unchecked<1>();
-  auto pm = pose.mutable_unchecked<2>();
-  auto cm = covariance.mutable_unchecked<3>();
-  for (py::ssize_t i = 0; i < n; ++i) {
-    const EstimateRow& row = rows[static_cast<std::size_t>(i)];
-    tm(i) = row.t_s;
-    pm(i, 0) = row.T_world_platform.x();
-    pm(i, 1) = row.T_world_platform.y();
-    pm(i, 2) = row.T_world_platform.heading();
-    for (py::ssize_t r = 0; r < 3; ++r) {
-      for (py::ssize_t c = 0; c < 3; ++c) {
-        cm(i, r, c) = row.covariance(r, c);
-      }
-    }
-  }
-  py::dict d;
-  d["t"] = t;
-  d["pose"] = pose;
-  d["covariance"] = covariance;
-  return d;
-}
-
 /// Estimate rows from t (N,), pose (N, 3) and covariance (N, 3, 3) or None (zeros: no NEES),
 /// with the estimate file's rules: finite values, increasing time.
 std::vector<EstimateRow> estimateRows(const py::object& t_arg, const py::object& pose_arg,
                                       const py::object& covariance_arg) {
-  const DoubleArray t =
-      DoubleArray::ensure(py::module_::import("numpy").attr("asarray")(t_arg, "float64"));
+  const DoubleArray t = floatArray(t_arg);
   if (!t || t.ndim() != 1) {
     throw py::value_error("estimate t: expected an array of shape (N,) [s]");
   }
@@ -422,8 +359,7 @@ std::vector<EstimateRow> estimateRows(const py::object& t_arg, const py::object&
   }
   std::optional<DoubleArray> covariance;
   if (!covariance_arg.is_none()) {
-    covariance = DoubleArray::ensure(
-        py::module_::import("numpy").attr("asarray")(covariance_arg, "float64"));
+    covariance = floatArray(covariance_arg);
     if (!*covariance || covariance->ndim() != 3 || covariance->shape(0) != n ||
         covariance->shape(1) != 3 || covariance->shape(2) != 3) {
       throw py::value_error("estimate covariance: expected an array of shape (" +

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import omniloc
-from conftest import cli_estimate, load_csv, max_difference
+from conftest import cli_estimate, load_csv, max_difference, run_cli
 
 TOLERANCE = 1e-12  # issue 16; the two paths run the same code, so the difference is 0
 
@@ -103,6 +103,19 @@ def test_stereo_run_matches_the_cli(stereo_run, tmp_path):
         assert result["sensors"] == ["odometry", "gyro", "stereo"]
         assert result["counters"]["stereo"]["applied"] > 0
         assert max_difference(omniloc.estimate_columns(result), cli) <= TOLERANCE
+
+
+def test_stereo_with_a_tracker_takes_the_map_filter_as_the_cli(tmp_path):
+    # The augmented filter takes no other sensor: with a tracker and no filter chosen (nor
+    # configured) both take the map filter, as configuration.md says.
+    run_dir = tmp_path / "run"
+    run_cli("simulate", "--scenario", "stereo-demo", "--sensors", "odometry,gyro,tracker,stereo",
+            "--seed", "2", "--out", run_dir)
+    cli = cli_estimate(run_dir, tmp_path / "estimate.csv")
+    result = omniloc.estimate(omniloc.read_run(run_dir))
+    assert sorted(result["sensors"]) == ["gyro", "odometry", "stereo", "tracker"]
+    assert result["counters"]["stereo"]["entered"] == 0  # no landmark in an augmented state
+    assert max_difference(omniloc.estimate_columns(result), cli) <= TOLERANCE
 
 
 def test_twist_and_landmarks_run_matches_the_cli(twist_run, tmp_path):

@@ -243,10 +243,10 @@ TEST(CameraCalibrationFromImages, APatternFileGivesTheMarkersInAnyOrder) {
   EXPECT_EQ(malformed.status, 1);
   EXPECT_NE(malformed.output.find(bad + ": key 'markers[1]'"), std::string::npos)
       << malformed.output;
-  // --pattern with only readings to calibrate from is refused, not ignored.
+  // --pattern with only readings to calibrate from is refused, not ignored: a usage error.
   const test::CliResult readings = test::runCli("calibrate camera " + run.string() + " --pattern " +
                                                 pattern + " --out " + (run / "e.yaml").string());
-  EXPECT_EQ(readings.status, 1);
+  EXPECT_EQ(readings.status, 2);
   EXPECT_NE(readings.output.find("--pattern"), std::string::npos) << readings.output;
 }
 
