@@ -5,7 +5,8 @@ set -euo pipefail
 packages=(build-essential cmake libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
           libgtest-dev libgmock-dev googletest libbenchmark-dev
           libopencv-core-dev libopencv-imgproc-dev libpng-dev
-          python3-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib)
+          python3-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib
+          clang libclang-rt-dev)  # clang and its libFuzzer: scripts/fuzz.sh
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

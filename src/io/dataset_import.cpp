@@ -101,19 +101,21 @@ double parseFinite(const std::string& text, const std::string& path, int line, i
 /// MRCLAM times are Unix epoch seconds to the millisecond (1.2e9 s). Read as a double they are
 /// off by up to 1.2e-7 s, and the offset would show in every written time (12.052999973 s).
 /// Read as integer nanoseconds, the difference to the origin is exact, and so is its text.
+/// Epoch times are not negative, and at most kMaxSeconds: then any two of them differ by less
+/// than int64 nanoseconds hold (9.2e9 s), so the difference to the origin cannot overflow.
 std::optional<std::int64_t> decimalNanoseconds(const std::string& text) {
-  std::size_t i = 0;
-  const bool negative = !text.empty() && text[0] == '-';
-  if (!text.empty() && (text[0] == '-' || text[0] == '+')) {
-    ++i;
-  }
+  std::size_t i = !text.empty() && text[0] == '+' ? 1 : 0;
+  constexpr std::size_t kMaxDigits = 10;
   std::int64_t seconds = 0;
   std::size_t digits = 0;
   for (; i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])); ++i, ++digits) {
+    if (digits == kMaxDigits) {
+      return std::nullopt;  // checked digit by digit: more would overflow `seconds`
+    }
     seconds = seconds * 10 + (text[i] - '0');
   }
-  constexpr std::int64_t kMaxSeconds = 9000000000;  // int64 nanoseconds end at 9.2e9 s
-  if (digits == 0 || digits > 10 || seconds > kMaxSeconds) {
+  constexpr std::int64_t kMaxSeconds = 9000000000;
+  if (digits == 0 || seconds > kMaxSeconds) {
     return std::nullopt;
   }
   std::int64_t fraction_ns = 0;
@@ -130,8 +132,7 @@ std::optional<std::int64_t> decimalNanoseconds(const std::string& text) {
   if (i != text.size()) {
     return std::nullopt;
   }
-  const std::int64_t ns = seconds * 1000000000 + fraction_ns;
-  return negative ? -ns : ns;
+  return seconds * 1000000000 + fraction_ns;
 }
 
 std::vector<std::string> splitWhitespace(const std::string& line) {
@@ -183,7 +184,8 @@ Table readDat(const std::string& path, std::vector<std::string> columns,
       if (!ns) {
         throw InputError(
             path, line_number, 1, table.columns[0],
-            "expected a time in decimal seconds (at most 9 decimals), got '" + fields[0] + "'");
+            "expected a time in decimal seconds, 0 to 9e9 with at most 9 decimals, got '" +
+                fields[0] + "'");
       }
       time_ns->push_back(*ns);
     }
@@ -206,11 +208,15 @@ std::optional<std::int64_t> firstTimeNs(const std::string& path) {
     if (blankOrComment(line)) {
       continue;
     }
+    // A line of blanks that blankOrComment keeps (form feeds, vertical tabs) has no field.
     const std::vector<std::string> fields = splitWhitespace(line);
-    const std::optional<std::int64_t> ns = decimalNanoseconds(fields.front());
+    const std::optional<std::int64_t> ns =
+        fields.empty() ? std::nullopt : decimalNanoseconds(fields.front());
     if (!ns) {
-      throw InputError(path, line_number, 1, "time",
-                       "expected a time in decimal seconds, got '" + fields.front() + "'");
+      throw InputError(
+          path, line_number, 1, "time",
+          "expected a time in decimal seconds, 0 to 9e9 with at most 9 decimals, got '" +
+              (fields.empty() ? std::string() : fields.front()) + "'");
     }
     return ns;
   }

@@ -101,6 +101,10 @@ std::string fileField(const std::string& path, int line, int column, const std::
   if (text.empty()) {
     throw InputError(path, line, column, name, "empty file name");
   }
+  // What writeStereoFrames refuses to write (a comma cannot get here: it splits the field).
+  if (text.find_first_of("\"\r") != std::string::npos) {
+    throw InputError(path, line, column, name, "a file name must hold no quote or line break");
+  }
   if (std::filesystem::path(text).is_absolute()) {
     throw InputError(path, line, column, name,
                      "'" + text + "' must be relative to the run directory");

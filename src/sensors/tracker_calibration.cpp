@@ -55,7 +55,9 @@ void TrackerGrid::validate() const {
       throw std::invalid_argument("tracker grid: fewer than 1 reading" + where);
     }
     const Eigen::Matrix2d& C = covariance[k];
-    if (std::abs(C(0, 1) - C(1, 0)) > 1e-12 * (1.0 + C.norm()) || C(0, 0) < 0.0 ||
+    // Both diagonal entries: with C(0, 0) = 0 the determinant is -C(0, 1)^2 <= 0 whatever
+    // C(1, 1) is, so it alone does not tell a negative variance.
+    if (std::abs(C(0, 1) - C(1, 0)) > 1e-12 * (1.0 + C.norm()) || C(0, 0) < 0.0 || C(1, 1) < 0.0 ||
         C.determinant() < -1e-18) {
       throw std::invalid_argument("tracker grid: covariance not symmetric PSD" + where);
     }
@@ -165,7 +167,9 @@ TrackerCalibration::Corners TrackerCalibration::corners(int i, int j, double s, 
 Eigen::Vector2d TrackerCalibration::interpolationError(int i, int j, double s, double t,
                                                        Eigen::Matrix2d* dE_dst) const {
   const Corners q = corners(i, j, s, t);
-  const auto [k00, k10, k01, k11] = q.k;
+  // Named copies rather than a structured binding: the lambdas below capture them, which
+  // clang before 16 rejects for bindings (C++20 allows it).
+  const std::size_t k00 = q.k[0], k10 = q.k[1], k01 = q.k[2], k11 = q.k[3];
   // The curvatures blended over the cell, and their slopes in s and t.
   const auto slopeS = [&](const std::vector<Eigen::Vector2d>& v) {
     return ((1 - t) * (v[k10] - v[k00]) + t * (v[k11] - v[k01])).eval();
@@ -308,7 +312,9 @@ std::optional<CorrectedFix> TrackerCalibration::correct(const Eigen::Vector2d& r
     const Eigen::Matrix2d J_inverse = Eigen::Vector2d(hx, hy).asDiagonal() * dm_dst.inverse();
     const double s = cell.s;
     const double t = cell.t;
-    const Corners q = corners(i, j, s, t);
+    // The covariances are blended inside the cell: (s, t) may lie just outside it (kEdge, the
+    // curvature steps), where a weight turns negative and the blend of PSD corners need not be.
+    const Corners q = corners(i, j, std::clamp(s, 0.0, 1.0), std::clamp(t, 0.0, 1.0));
     const Eigen::Matrix2d C_measured = q.blend(grid_.covariance);
     fix.covariance = J_inverse * C_measured * J_inverse.transpose();
     fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose());

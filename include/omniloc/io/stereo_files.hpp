@@ -31,8 +31,8 @@ struct StereoFrameFiles {
 };
 
 /// `t,frame,left_file,right_file`. Times must be finite and increase, frames be integers >= 0
-/// that increase, file names be non-empty, relative, and hold no comma; an InputError names the
-/// file, line and column otherwise.
+/// that increase, file names be non-empty, relative, and hold no comma, quote or line break; an
+/// InputError names the file, line and column otherwise.
 std::vector<StereoFrameFiles> readStereoFrames(const std::string& path);
 /// Throws std::invalid_argument for a file name the reader would refuse (empty, or with a comma,
 /// quote or line break).

@@ -1,0 +1,4 @@
+odometry: twist
+sensors: [odometry]
+twist: {scale: [1, -1]}
+landing_sensor: {}

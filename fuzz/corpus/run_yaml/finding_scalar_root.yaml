@@ -1,0 +1,3 @@
+foprincipal_poin1
+odometry:ls
+plhesisnan,ÿ1]

@@ -1,0 +1,2 @@
+odometry: [wheels
+platform: {preset: thesis

@@ -1,0 +1,3 @@
+format_version: 1
+odometry: wheels
+initial_pose: [0.5, .nan, 0]

@@ -1,0 +1,211 @@
+#include "fuzz_support.hpp"
+
+#include <cxxabi.h>
+#include <unistd.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <typeinfo>
+
+namespace omniloc::fuzz {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Owns the scratch folder; its destructor (at exit) removes it. A crash leaves it behind, with
+/// the input that crashed, which is what one wants then.
+class ScratchDir {
+ public:
+  ScratchDir()
+      : path_(
+            (fs::temp_directory_path() / ("omniloc-fuzz-" + std::to_string(::getpid()))).string()) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ignored;
+    fs::remove_all(path_, ignored);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+}  // namespace
+
+const std::string& scratchDir() {
+  static const ScratchDir dir;
+  return dir.path();
+}
+
+std::string writeScratchFile(const std::string& name, std::string_view bytes) {
+  const std::string path = scratchDir() + "/" + name;
+  fs::create_directories(fs::path(path).parent_path());
+  std::FILE* file = std::fopen(path.c_str(), "wb");
+  if (file == nullptr ||
+      (!bytes.empty() && std::fwrite(bytes.data(), 1, bytes.size(), file) != bytes.size()) ||
+      std::fclose(file) != 0) {
+    // Not a finding of the reader: the harness cannot run.
+    std::perror(path.c_str());
+    std::abort();
+  }
+  return path;
+}
+
+void removeScratchFile(const std::string& name) {
+  std::error_code ignored;
+  fs::remove(scratchDir() + "/" + name, ignored);
+}
+
+std::vector<std::optional<std::string_view>> splitParts(std::string_view input, std::size_t count) {
+  std::vector<std::optional<std::string_view>> parts(count);
+  std::size_t part = 0;
+  std::size_t begin = 0;  // of the current part
+  std::size_t at = 0;     // of the current line
+  while (part < count && at <= input.size()) {
+    const std::size_t end = std::min(input.find('\n', at), input.size());
+    if (input.substr(at, end - at) == "%%") {
+      parts[part++] = input.substr(begin, at - begin);
+      begin = end + 1;
+    } else if (end == input.size()) {
+      parts[part++] = input.substr(begin);
+      break;
+    }
+    at = end + 1;
+  }
+  return parts;
+}
+
+bool validUtf8(std::string_view text) {
+  std::size_t k = 0;
+  while (k < text.size()) {
+    const auto lead = static_cast<unsigned char>(text[k]);
+    std::size_t more = 0;        // continuation bytes after the lead byte
+    std::uint32_t smallest = 0;  // a smaller code point in this length is an overlong form
+    if (lead >= 0xC2 && lead < 0xE0) {
+      more = 1;
+      smallest = 0x80;
+    } else if (lead >= 0xE0 && lead < 0xF0) {
+      more = 2;
+      smallest = 0x800;
+    } else if (lead >= 0xF0 && lead < 0xF5) {
+      more = 3;
+      smallest = 0x10000;
+    } else if (lead >= 0x80) {
+      return false;
+    }
+    if (k + more >= text.size() && more > 0) {
+      return false;
+    }
+    std::uint32_t code = more == 0 ? lead : lead & (0x7Fu >> (more + 1));
+    for (std::size_t c = 1; c <= more; ++c) {
+      const auto next = static_cast<unsigned char>(text[k + c]);
+      if ((next & 0xC0) != 0x80) {
+        return false;
+      }
+      code = (code << 6) | (next & 0x3Fu);
+    }
+    if (code < smallest || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) {
+      return false;
+    }
+    k += more + 1;
+  }
+  return true;
+}
+
+bool yamlPrintable(std::string_view text) {
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    const auto c = static_cast<unsigned char>(text[k]);
+    const bool c0 = (c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F;
+    // C1 controls, U+0080 to U+009F, are C2 80 to C2 9F in UTF-8 (U+0085, next line, is allowed).
+    const bool c1 = c == 0xC2 && k + 1 < text.size() &&
+                    static_cast<unsigned char>(text[k + 1]) >= 0x80 &&
+                    static_cast<unsigned char>(text[k + 1]) <= 0x9F &&
+                    static_cast<unsigned char>(text[k + 1]) != 0x85;
+    if (c0 || c1) {
+      return false;
+    }
+  }
+  return validUtf8(text);
+}
+
+void finding(const std::string& what) {
+  std::fprintf(stderr, "\n==omniloc-fuzz== FINDING: %s\n==omniloc-fuzz== scratch folder: %s\n",
+               what.c_str(), scratchDir().c_str());
+  std::fflush(stderr);
+  std::abort();
+}
+
+std::string typeName(const std::exception& e) {
+  const char* mangled = typeid(e).name();
+  int status = 0;
+  const std::unique_ptr<char, decltype(&std::free)> demangled(
+      abi::__cxa_demangle(mangled, nullptr, nullptr, &status), &std::free);
+  return status == 0 && demangled ? demangled.get() : mangled;
+}
+
+void requireFinite(double value, const std::string& what) {
+  if (!std::isfinite(value)) {
+    finding(what + " is not finite (" + std::to_string(value) + ")");
+  }
+}
+
+void requireFinite(const Eigen::MatrixXd& value, const std::string& what) {
+  if (!value.allFinite()) {
+    finding(what + " has a non-finite entry");
+  }
+}
+
+void requirePsd(const Eigen::MatrixXd& covariance, const std::string& what) {
+  requireFinite(covariance, what);
+  const double scale = 1.0 + covariance.cwiseAbs().maxCoeff();
+  if ((covariance - covariance.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale) {
+    finding(what + " is not symmetric");
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(covariance, Eigen::EigenvaluesOnly);
+  const double smallest = solver.eigenvalues().minCoeff();
+  if (smallest < -1e-9 * scale) {
+    finding(what + " is not positive semi-definite (eigenvalue " + std::to_string(smallest) + ")");
+  }
+}
+
+void requireOrderedTimes(const std::vector<double>& times, bool allow_equal,
+                         const std::string& what) {
+  bool have_previous = false;
+  double previous = 0.0;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    if (!std::isfinite(times[k])) {
+      continue;
+    }
+    if (have_previous && (times[k] < previous || (!allow_equal && times[k] == previous))) {
+      finding(what + ": time " + std::to_string(times[k]) + " of row " + std::to_string(k) +
+              " after " + std::to_string(previous));
+    }
+    previous = times[k];
+    have_previous = true;
+  }
+}
+
+void requireLineNumbers(const std::vector<int>& lines, std::size_t rows, const std::string& what) {
+  if (lines.size() != rows) {
+    finding(what + ": " + std::to_string(lines.size()) + " line numbers for " +
+            std::to_string(rows) + " rows");
+  }
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    if (lines[k] < 1 || (k > 0 && lines[k] <= lines[k - 1])) {
+      finding(what + ": line numbers out of order at row " + std::to_string(k));
+    }
+  }
+}
+
+}  // namespace omniloc::fuzz

@@ -1,0 +1,22 @@
+// libFuzzer target: tracker.csv (readTracker, docs/run-format.md). Rows are kept as read, bad
+// times included (the estimator rejects them), so only the line numbers are checked.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fuzz_support.hpp"
+#include "omniloc/io/input_error.hpp"
+#include "omniloc/io/sensor_files.hpp"
+
+using namespace omniloc;
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string path = fuzz::writeScratchFile("tracker.csv", fuzz::asText(data, size));
+  fuzz::expectOnly<io::InputError>([&] {
+    std::vector<int> lines;
+    const std::vector<TrackerSample> samples = io::readTracker(path, &lines);
+    fuzz::requireLineNumbers(lines, samples.size(), "readTracker");
+  });
+  return 0;
+}
