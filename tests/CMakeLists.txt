@@ -58,6 +58,7 @@ gtest_discover_tests(omniloc_allocation_tests)
 
 # estimate's streaming replay: allocations counted (operator new replaced) over runs of two lengths.
 add_executable(omniloc_streaming_tests apps/streaming_memory_test.cpp)
+target_include_directories(omniloc_streaming_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(omniloc_streaming_tests PRIVATE omniloc_cli omniloc_warnings GTest::gtest_main)
 gtest_discover_tests(omniloc_streaming_tests DISCOVERY_TIMEOUT 60)
 

@@ -9,24 +9,9 @@
 #include <new>
 
 #include "omniloc/filters/augmented_filter.hpp"
+#include "support/counted_allocations.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
+using omniloc::testing::g_allocations;
 
 namespace omniloc {
 

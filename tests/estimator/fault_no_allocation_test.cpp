@@ -9,25 +9,10 @@
 #include <new>
 
 #include "omniloc/estimator/estimator.hpp"
+#include "support/counted_allocations.hpp"
 #include "support/tracker_fixtures.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
+using omniloc::testing::g_allocations;
 
 namespace omniloc {
 
