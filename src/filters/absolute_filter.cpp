@@ -358,10 +358,12 @@ void AbsoluteFilter::applyCorrection(const LateCorrection& c, const TransitionSu
   pose = Pose2(pose.translation() + X.col(0).head<2>(), pose.rotation().turnedBy(X(2, 0)));
   bias += X.col(0).segment<2>(3);
   drift_error += X(5, 0);
-  // P - (Phi F)(Phi F)^T: each entry is the same two products in the same order as its mirror,
-  // so the result stays exactly symmetric.
+  // P - (Phi F)(Phi F)^T. Each entry is the same two products as its mirror, but a compiler may
+  // order the sums differently for the two halves (clang 14 did, by 1 ulp), so the result is
+  // made symmetric explicitly: a no-op where it already is.
   const Eigen::Matrix<double, 6, 2> G = X.rightCols<2>();
   P.noalias() -= G * G.transpose();
+  P = (0.5 * (P + P.transpose())).eval();
 }
 
 template <typename F>
