@@ -1,6 +1,7 @@
 #include "fuzz_support.hpp"
 
 #include <cxxabi.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <Eigen/Eigenvalues>
@@ -152,6 +153,25 @@ std::string typeName(const std::exception& e) {
   const std::unique_ptr<char, decltype(&std::free)> demangled(
       abi::__cxa_demangle(mangled, nullptr, nullptr, &status), &std::free);
   return status == 0 && demangled ? demangled.get() : mangled;
+}
+
+int lowestFreeDescriptor() {
+  const int fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    ::close(fd);
+  }
+  return fd;
+}
+
+void requireNoDescriptorLeak(int free_before) {
+  const int free_now = lowestFreeDescriptor();
+  if (free_before < 0 || free_now <= free_before) {
+    return;
+  }
+  std::error_code ignored;
+  const fs::path target = fs::read_symlink("/proc/self/fd/" + std::to_string(free_before), ignored);
+  finding("file descriptor " + std::to_string(free_before) + " left open (on '" + target.string() +
+          "')");
 }
 
 void requireFinite(double value, const std::string& what) {

@@ -52,18 +52,26 @@ std::vector<std::optional<std::string_view>> splitParts(std::string_view input, 
 /// The name of the exception's dynamic type, demangled.
 std::string typeName(const std::exception& e);
 
+/// The lowest file descriptor free now (a reader that leaves one open takes it).
+int lowestFreeDescriptor();
+
+/// A finding when a descriptor that was free before a call (the lowest, `free_before`) is open
+/// after it: the call leaked it. Names the file it is open on.
+void requireNoDescriptorLeak(int free_before);
+
 /// Runs `read`; an exception of one of the `Documented` types is an expected outcome of a bad
-/// input, any other exception is a finding.
+/// input, any other exception is a finding, and so is a file left open either way.
 template <typename... Documented, typename Read>
 void expectOnly(Read&& read) {
+  const int free_before = lowestFreeDescriptor();
   try {
     read();
   } catch (const std::exception& e) {
-    if ((... || (dynamic_cast<const Documented*>(&e) != nullptr))) {
-      return;
+    if (!(... || (dynamic_cast<const Documented*>(&e) != nullptr))) {
+      finding("undocumented exception " + typeName(e) + ": " + e.what());
     }
-    finding("undocumented exception " + typeName(e) + ": " + e.what());
   }
+  requireNoDescriptorLeak(free_before);
 }
 
 void requireFinite(double value, const std::string& what);

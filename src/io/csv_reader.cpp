@@ -87,7 +87,7 @@ CsvReader::CsvReader(std::string path) : path_(std::move(path)), buffer_(kChunk)
   if (std::filesystem::is_directory(path_, ec)) {
     throw InputError(path_, 0, 0, "", "is a directory, expected a CSV file");
   }
-  file_ = std::fopen(path_.c_str(), "rb");
+  file_.reset(std::fopen(path_.c_str(), "rb"));
   if (file_ == nullptr) {
     throw InputError(path_, 0, 0, "",
                      std::filesystem::exists(path_, ec) ? "cannot be read" : "no such file");
@@ -107,25 +107,6 @@ CsvReader::CsvReader(std::string path) : path_(std::move(path)), buffer_(kChunk)
   throw InputError(path_, 0, 0, "", "empty file: no header line");
 }
 
-CsvReader::~CsvReader() {
-  if (file_ != nullptr) {
-    std::fclose(file_);
-  }
-}
-
-CsvReader::CsvReader(CsvReader&& other) noexcept
-    : path_(std::move(other.path_)),
-      file_(other.file_),
-      buffer_(std::move(other.buffer_)),
-      begin_(other.begin_),
-      end_(other.end_),
-      eof_(other.eof_),
-      line_(other.line_),
-      header_(std::move(other.header_)),
-      header_line_(other.header_line_) {
-  other.file_ = nullptr;
-}
-
 bool CsvReader::refill() {
   if (eof_) {
     return false;
@@ -138,9 +119,9 @@ bool CsvReader::refill() {
   if (end_ == buffer_.size()) {
     buffer_.resize(2 * buffer_.size());  // a line longer than the buffer
   }
-  const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
+  const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_.get());
   if (got == 0) {
-    if (std::ferror(file_) != 0) {
+    if (std::ferror(file_.get()) != 0) {
       throw InputError(path_, line_ + 1, 0, "", "read error");
     }
     eof_ = true;

@@ -1,5 +1,6 @@
 #include "omniloc/io/csv_reader.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -105,6 +106,22 @@ TEST(CsvReader, MissingEmptyAndDirectory) {
   EXPECT_THROW(CsvReader("/nonexistent/omniloc.csv"), InputError);
   EXPECT_THROW(CsvReader(writeTemp("blank", "\n# only a comment\n")), InputError);
   EXPECT_THROW(CsvReader(std::filesystem::temp_directory_path().string()), InputError);
+}
+
+/// The lowest descriptor free now: a reader that leaves a file open takes it.
+int lowestFreeDescriptor() {
+  const int fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  ::close(fd);
+  return fd;
+}
+
+TEST(CsvReader, AFileWithoutAHeaderIsClosedWhenTheConstructorThrows) {
+  const std::string path = writeTemp("headerless", "# no header\n\n");
+  const int free_before = lowestFreeDescriptor();
+  for (int i = 0; i < 100; ++i) {
+    EXPECT_THROW(CsvReader{path}, InputError);
+  }
+  EXPECT_EQ(lowestFreeDescriptor(), free_before);  // found by the odometry_csv fuzz target
 }
 
 TEST(CsvReader, ReadCsvGivesTheSameRowsAndLines) {

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdio>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -20,10 +21,7 @@ class CsvReader {
   /// Opens `path` and reads its header. Throws InputError for a missing or unreadable file and
   /// for a file without a header line.
   explicit CsvReader(std::string path);
-  ~CsvReader();
-  CsvReader(const CsvReader&) = delete;
-  CsvReader& operator=(const CsvReader&) = delete;
-  CsvReader(CsvReader&& other) noexcept;
+  CsvReader(CsvReader&&) noexcept = default;
   CsvReader& operator=(CsvReader&&) = delete;
 
   const std::string& path() const { return path_; }
@@ -45,8 +43,13 @@ class CsvReader {
   void parseRowCarefully(std::string_view line, std::span<double> values) const;
   double parseNumber(std::string_view text, int column_index) const;
 
+  struct FileCloser {
+    void operator()(std::FILE* file) const { std::fclose(file); }
+  };
+
   std::string path_;
-  std::FILE* file_ = nullptr;
+  /// Owned, so that a constructor that throws after opening (no header line) still closes it.
+  std::unique_ptr<std::FILE, FileCloser> file_;
   std::vector<char> buffer_;
   std::size_t begin_ = 0;  ///< first unread byte in buffer_
   std::size_t end_ = 0;    ///< one past the last valid byte
