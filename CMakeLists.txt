@@ -154,6 +154,10 @@ target_link_libraries(omniloc_all INTERFACE omniloc_core omniloc_io)
 add_library(omniloc_cli STATIC
   apps/omniloc/commands.cpp
   apps/omniloc/report.cpp
+  apps/omniloc/report_data.cpp
+  apps/omniloc/report_json.cpp
+  apps/omniloc/report_figures.cpp
+  apps/omniloc/report_page.cpp
   apps/omniloc/calibrate.cpp
   apps/omniloc/import.cpp
   apps/omniloc/extract.cpp
@@ -161,6 +165,24 @@ add_library(omniloc_cli STATIC
 target_include_directories(omniloc_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
 target_link_libraries(omniloc_cli PUBLIC omniloc_experiments omniloc_vision
                                   PRIVATE omniloc_warnings nlohmann_json::nlohmann_json)
+# The report's figures (scripts/report_figures.py): a python3 that imports matplotlib and numpy
+# (Debian's /usr/bin/python3 first: a pyenv python3 on PATH may lack them), tried again at run
+# time with python3 and /usr/bin/python3 (apps/omniloc/report_figures.cpp); the source tree for
+# the script and for the page's links to docs/.
+set(OMNILOC_REPORT_PYTHON "")
+foreach(_omniloc_python /usr/bin/python3 python3)
+  execute_process(COMMAND ${_omniloc_python} -c "import matplotlib, numpy"
+                  RESULT_VARIABLE _omniloc_no_matplotlib OUTPUT_QUIET ERROR_QUIET)
+  if(_omniloc_no_matplotlib EQUAL 0)
+    set(OMNILOC_REPORT_PYTHON ${_omniloc_python})
+    break()
+  endif()
+endforeach()
+if(OMNILOC_REPORT_PYTHON STREQUAL "")
+  message(STATUS "omniloc: no python3 with matplotlib: `omniloc report` writes tables only")
+endif()
+set_source_files_properties(apps/omniloc/report_figures.cpp PROPERTIES COMPILE_DEFINITIONS
+  "OMNILOC_SOURCE_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}\";OMNILOC_REPORT_PYTHON=\"${OMNILOC_REPORT_PYTHON}\"")
 add_executable(omniloc apps/omniloc/main.cpp)
 target_link_libraries(omniloc PRIVATE omniloc_cli omniloc_warnings)
 # `omniloc --version`: the project's version and the commit the build was configured from

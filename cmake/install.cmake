@@ -32,3 +32,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/omnilocConfig.cmake
 configure_file(cmake/omniloc.pc.in ${CMAKE_CURRENT_BINARY_DIR}/omniloc.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/omniloc.pc
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# `omniloc report`'s figures: the script the installed executable looks for beside itself
+# (../share/omniloc, apps/omniloc/report_figures.cpp), with the stereo plots it imports.
+install(FILES scripts/report_figures.py scripts/plot_stereo.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/omniloc)

@@ -6,7 +6,8 @@ packages=(build-essential cmake libeigen3-dev libyaml-cpp-dev libcli11-dev nlohm
           libgtest-dev libgmock-dev googletest libbenchmark-dev
           libopencv-core-dev libopencv-imgproc-dev libpng-dev
           python3-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib
-          clang libclang-rt-dev)  # clang and its libFuzzer: scripts/fuzz.sh
+          clang libclang-rt-dev  # clang and its libFuzzer: scripts/fuzz.sh
+          chromium)  # the report's browser test (ReportInBrowser, docs/report.md)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

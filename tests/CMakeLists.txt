@@ -126,3 +126,26 @@ endif()
 # The layer rule (docs/architecture.md): lower layers never include higher ones.
 add_test(NAME LayerRule COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layers_test.sh
                                 ${CMAKE_SOURCE_DIR})
+
+# `omniloc report` (docs/report.md): the Monte Carlo runs give the same results on 1 and 2
+# threads; the quick report's page shows results.json's numbers, every caption and image; and
+# headless Chromium opens it with no broken image, keeping a screenshot as an artefact
+# (artifacts/report.png in the build tree). Skipped where Chromium cannot start.
+add_executable(omniloc_report_tests experiments/parallel_test.cpp)
+target_include_directories(omniloc_report_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(omniloc_report_tests PRIVATE omniloc_experiments omniloc_warnings
+                      GTest::gtest_main)
+gtest_discover_tests(omniloc_report_tests DISCOVERY_TIMEOUT 60)
+set(_omniloc_report_expect "")
+if(NOT OMNILOC_REPORT_PYTHON STREQUAL "")
+  set(_omniloc_report_expect --expect-figures)  # matplotlib is there: every figure must be drawn
+endif()
+add_test(NAME ReportPageMatchesResults
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/report_test.sh page $<TARGET_FILE:omniloc>
+                 ${CMAKE_BINARY_DIR}/artifacts/report-quick ${_omniloc_report_expect})
+set_tests_properties(ReportPageMatchesResults PROPERTIES TIMEOUT 120 FIXTURES_SETUP report_quick)
+add_test(NAME ReportInBrowser
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/report_test.sh browser
+                 ${CMAKE_BINARY_DIR}/artifacts/report-quick ${CMAKE_BINARY_DIR}/artifacts/report.png)
+set_tests_properties(ReportInBrowser PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED report_quick
+                                                SKIP_RETURN_CODE 77)

@@ -71,6 +71,14 @@ struct ReportOptions {
   /// plotted, about 9 MB), "all" (about 90 MB) or "none". Each holds its run.yaml, so any run
   /// can be simulated again.
   std::string keep_runs = "first";
+  /// Threads for the Monte Carlo runs (the results are the same for any number).
+  int jobs = 2;
+  /// Tables only: no figures drawn (the page says so), for tests that need no plot.
+  bool no_figures = false;
+  // Provenance for results.json, filled by main().
+  std::string command_line;
+  std::string version = "unknown";
+  std::string commit = "unknown";
 };
 
 struct ExportOptions {

@@ -106,7 +106,7 @@ void addSimulate(CLI::App& app, SimulateOptions& o) {
   cmd->add_option("--sensors", o.sensors,
                   "comma-separated: odometry, gyro, tracker, stereo, images")
       ->capture_default_str();
-  cmd->add_option("--noise", o.noise, "default | random | none")->capture_default_str();
+  cmd->add_option("--noise", o.noise, "default | realistic | random | none")->capture_default_str();
   cmd->add_option("--seed", o.seed, "random seed")
       ->check(integerIn<unsigned long long>(0, std::numeric_limits<unsigned long long>::max()))
       ->capture_default_str();
@@ -170,6 +170,11 @@ void addReport(CLI::App& app, ReportOptions& o) {
                   "simulated runs written to OUT/runs: first (of each case) | all | none")
       ->check(CLI::IsMember({"first", "all", "none"}))
       ->capture_default_str();
+  cmd->add_option("--jobs", o.jobs, "threads for the Monte Carlo runs (results identical for any)")
+      ->check(integerIn(1, 64))
+      ->capture_default_str();
+  cmd->add_flag("--no-figures", o.no_figures,
+                "tables only: draw no figure (the page says so); faster, for tests");
   cmd->callback([&o, runs] {
     if (o.quick && runs->count() > 0 && o.runs != 3) {
       std::cerr << "omniloc report: --quick runs 3 per case; --runs " << o.runs << " is ignored\n";
@@ -341,6 +346,11 @@ int main(int argc, char** argv) {
   addCalibrate(app, calibrate);
   addImport(app, import_options);
   addExtract(app, g_status);
+  report.version = OMNILOC_VERSION;
+  report.commit = OMNILOC_GIT_COMMIT;
+  for (int k = 0; k < argc; ++k) {  // results.json records how it was made
+    report.command_line += (k ? " " : "") + std::string(argv[k]);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

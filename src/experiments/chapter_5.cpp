@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "omniloc/eval/trajectory_metrics.hpp"
+#include "omniloc/experiments/parallel.hpp"
 #include "omniloc/experiments/run_pipeline.hpp"
 #include "omniloc/sim/random_streams.hpp"
 #include "omniloc/sim/stereo_renderer.hpp"
@@ -286,7 +287,7 @@ StereoDemoFigures runStereoDemoFigures(std::uint64_t seed, double sample_interva
 
 // ---------------------------------------------------------------------------------------------
 
-StereoDemoTable runStereoDemoTable(int seeds) {
+StereoDemoTable runStereoDemoTable(int seeds, const ParallelOptions& parallel) {
   if (seeds < 1) {
     throw std::invalid_argument("stereo demo table: at least one seed");
   }
@@ -297,18 +298,36 @@ StereoDemoTable runStereoDemoTable(int seeds) {
     row.runs = seeds;
     table.rows.push_back(row);
   }
+  // Each seed's four estimates scored, then summed in seed order: the same for any number of
+  // jobs.
+  struct SeedScores {
+    std::vector<PlatformFrameError> end_errors;  ///< in kDemoSensors order
+    std::vector<double> nees_means;
+  };
+  const std::vector<SeedScores> scores = parallelMap(
+      seeds,
+      [&](int k) {
+        const SimulatedRunFiles files = simulateStereoDemo(static_cast<std::uint64_t>(k + 1));
+        SeedScores seed;
+        for (const DemoSensors sensors : kDemoSensors) {
+          const EstimateResult result = estimateDemo(files, demoOptions(files, sensors));
+          const TrajectoryEvaluation e = evaluateTrajectory(files.run.groundtruth, result.rows);
+          seed.end_errors.push_back(e.end_error);
+          seed.nees_means.push_back(e.nees_mean);
+        }
+        return seed;
+      },
+      parallel);
   std::vector<std::vector<double>> ratios(table.rows.size());
-  for (int seed = 1; seed <= seeds; ++seed) {
-    const SimulatedRunFiles files = simulateStereoDemo(static_cast<std::uint64_t>(seed));
+  for (const SeedScores& seed : scores) {
     for (std::size_t k = 0; k < table.rows.size(); ++k) {
-      const EstimateResult result = estimateDemo(files, demoOptions(files, kDemoSensors[k]));
-      const TrajectoryEvaluation e = evaluateTrajectory(files.run.groundtruth, result.rows);
+      const PlatformFrameError& e = seed.end_errors[k];
       StereoDemoRow& row = table.rows[k];
-      row.end_position_m.push_back(std::hypot(e.end_error.longitudinal_m, e.end_error.lateral_m));
-      row.nees_mean.push_back(e.nees_mean);
-      row.mean_abs_e_long_m += std::abs(e.end_error.longitudinal_m) / seeds;
-      row.mean_abs_e_lat_m += std::abs(e.end_error.lateral_m) / seeds;
-      row.mean_abs_e_psi_rad += std::abs(e.end_error.heading_rad) / seeds;
+      row.end_position_m.push_back(std::hypot(e.longitudinal_m, e.lateral_m));
+      row.nees_mean.push_back(seed.nees_means[k]);
+      row.mean_abs_e_long_m += std::abs(e.longitudinal_m) / seeds;
+      row.mean_abs_e_lat_m += std::abs(e.lateral_m) / seeds;
+      row.mean_abs_e_psi_rad += std::abs(e.heading_rad) / seeds;
       ratios[k].push_back(row.end_position_m.back() / table.rows.front().end_position_m.back());
     }
   }

@@ -120,6 +120,7 @@ TEST(Cli, CalibrateWritesConfigsThatEstimateReads) {
   const Result t = run("calibrate tracker " + (dir / "survey").string() + " --json --out " + table);
   ASSERT_EQ(t.status, 0) << t.output;
   EXPECT_NE(t.output.find("\"rms_corrected\""), std::string::npos);
+  EXPECT_NE(t.output.find("\"placement_std\""), std::string::npos);
   // Every file at once, merged, into an estimate.
   const std::string est = (dir / "e.csv").string();
   const Result e =
@@ -277,34 +278,55 @@ TEST(Cli, EverySubcommandHasHelp) {
 
 TEST(Cli, ReportKeepsTheRunsAskedFor) {
   const fs::path dir = scratch("report");
-  // --quick runs 3 per case, whatever --runs says, and says so.
-  const Result none =
-      run("report --quick --runs 5 --keep-runs none --out " + (dir / "none").string());
-  ASSERT_EQ(none.status, 0) << none.output;
-  EXPECT_NE(none.output.find("--runs 5 is ignored"), std::string::npos) << none.output;
-  EXPECT_TRUE(fs::exists(dir / "none" / "index.html"));
-  // results.json is valid JSON with the sections, in the order, that docs and scripts name.
-  std::ifstream results(dir / "none" / "results.json");
-  const auto json = nlohmann::ordered_json::parse(results);  // throws (a failure) if invalid
-  std::vector<std::string> sections;
-  for (const auto& item : json.items()) {
-    sections.push_back(item.key());
-  }
-  EXPECT_EQ(sections, (std::vector<std::string>{"table_2_1", "findings", "chapter_3", "chapter_6",
-                                                "figure_6_1", "chapter_5"}));
-  EXPECT_EQ(json["table_2_1"].size(), 8u);  // four cases, two methods each
-  EXPECT_TRUE(json["chapter_5"]["table_6_3"]["whole"].is_number());
-  EXPECT_FALSE(fs::exists(dir / "none" / "runs"));
-  ASSERT_EQ(run("report --quick --out " + (dir / "first").string()).status, 0);
+  const fs::path out = dir / "report";
+  // --no-figures: tables only (the figures have their own test, ReportPageMatchesResults).
+  ASSERT_EQ(run("report --quick --no-figures --out " + out.string()).status, 0);
   int kept = 0;
-  for (const fs::directory_entry& entry : fs::directory_iterator(dir / "first" / "runs")) {
+  for (const fs::directory_entry& entry : fs::directory_iterator(out / "runs")) {
     EXPECT_TRUE(fs::exists(entry.path() / "run.yaml")) << entry.path();
     EXPECT_EQ(entry.path().filename().string().substr(entry.path().filename().string().size() - 2),
               "-1");  // the first run of its case
     ++kept;
   }
   EXPECT_EQ(kept, 4);  // Table 2.1's four cases
+  // A second report into the same folder leaves nothing of the first that it does not
+  // describe: with --keep-runs none no runs/, and no stale figure; other files are the user's.
+  fs::create_directories(out / "figures");
+  std::ofstream(out / "figures" / "stale.png") << "old";
+  std::ofstream(out / "notes.txt") << "mine";
+  // --quick runs 3 per case, whatever --runs says, and says so.
+  const Result none =
+      run("report --quick --no-figures --runs 5 --keep-runs none --out " + out.string());
+  ASSERT_EQ(none.status, 0) << none.output;
+  EXPECT_NE(none.output.find("--runs 5 is ignored"), std::string::npos) << none.output;
+  EXPECT_FALSE(fs::exists(out / "runs"));
+  EXPECT_FALSE(fs::exists(out / "figures" / "stale.png"));
+  EXPECT_TRUE(fs::exists(out / "notes.txt"));
+  EXPECT_TRUE(fs::exists(out / "index.html"));
+  // results.json is valid JSON with the sections, in the order, that docs and scripts name.
+  std::ifstream results(out / "results.json");
+  const auto json = nlohmann::ordered_json::parse(results);  // throws (a failure) if invalid
+  std::vector<std::string> sections;
+  for (const auto& item : json.items()) {
+    sections.push_back(item.key());
+  }
+  EXPECT_EQ(sections, (std::vector<std::string>{"table_2_1", "findings", "chapter_3", "chapter_6",
+                                                "figure_6_1", "chapter_5", "chapter_2_figures",
+                                                "chapter_3_figures", "beyond_thesis",
+                                                "reproduction", "units", "provenance"}));
+  EXPECT_EQ(json["table_2_1"].size(), 8u);  // four cases, two methods each
+  EXPECT_TRUE(json["chapter_5"]["table_6_3"]["whole"].is_number());
+  EXPECT_EQ(json["provenance"]["figures"]["drawn"], false);
+  EXPECT_NE(json["provenance"]["command_line"].get<std::string>().find("--keep-runs none"),
+            std::string::npos);
+  // Tables only: the page says so, and every figure keeps its caption.
+  std::ifstream page_file(out / "index.html");
+  const std::string page((std::istreambuf_iterator<char>(page_file)),
+                         std::istreambuf_iterator<char>());
+  EXPECT_NE(page.find("Figures not drawn: not asked for (--no-figures)"), std::string::npos);
+  EXPECT_NE(page.find("<figcaption>Fig. 6.1:"), std::string::npos);
   EXPECT_NE(run("report --keep-runs some --out " + (dir / "bad").string()).status, 0);
+  EXPECT_NE(run("report --jobs 0 --out " + (dir / "bad").string()).status, 0);
 }
 
 TEST(Cli, SimulatesAWaypointRoute) {

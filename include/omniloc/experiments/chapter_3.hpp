@@ -3,6 +3,7 @@
 
 #include "omniloc/calibration/gyro_calibration.hpp"
 #include "omniloc/calibration/odometry_calibration.hpp"
+#include "omniloc/experiments/parallel.hpp"
 
 namespace omniloc {
 
@@ -16,7 +17,8 @@ struct Chapter3Results {
 
 /// `runs` runs per series, AWC so the wheels do not fight, seeds from 1. Odometry series with
 /// random errors (the systematic ones calibrated out, as (3.4) assumes); gyro series with the
-/// default errors (the direction-dependent scale of Table 3.3).
-Chapter3Results runChapter3(int runs);
+/// default errors (the direction-dependent scale of Table 3.3). The runs on parallel.jobs
+/// threads: the results are the same for any number.
+Chapter3Results runChapter3(int runs, const ParallelOptions& parallel = {});
 
 }  // namespace omniloc

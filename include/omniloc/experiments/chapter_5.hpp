@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "omniloc/experiments/parallel.hpp"
 #include "omniloc/experiments/run_pipeline.hpp"
 #include "omniloc/geometry/angle.hpp"
 #include "omniloc/geometry/pose2.hpp"
@@ -166,8 +167,9 @@ struct StereoDemoTable {
   std::vector<StereoDemoRow> rows;  ///< in Track order
 };
 
-/// Seeds 1..seeds of the stereo demo, each run estimated four ways.
-StereoDemoTable runStereoDemoTable(int seeds);
+/// Seeds 1..seeds of the stereo demo, each run estimated four ways, on parallel.jobs threads
+/// (the results the same for any number).
+StereoDemoTable runStereoDemoTable(int seeds, const ParallelOptions& parallel = {});
 
 // ---------------------------------------------------------------------------------------------
 // Table 6.3: CPU time of the localisation algorithm for a 60 s experiment.

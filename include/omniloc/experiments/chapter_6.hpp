@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "omniloc/experiments/parallel.hpp"
 #include "omniloc/experiments/run_pipeline.hpp"
 
 namespace omniloc {
@@ -25,7 +26,8 @@ struct FusionRow {
 
 /// Table 6.1 (4000 mm straight at 1 m/s, IWC), 6.2a (circle R = 1.75 m IWC, 0.3 m/s) and 6.2b
 /// (R = 1 m AWC): each with odometry alone, + gyro, + tracker; default noise, seeds 1..runs.
-std::vector<FusionRow> runChapter6Tables(int runs);
+/// The runs on parallel.jobs threads: the results are the same for any number.
+std::vector<FusionRow> runChapter6Tables(int runs, const ParallelOptions& parallel = {});
 
 struct TrackerRatePoint {
   double rate_hz = 0.0;
@@ -34,6 +36,16 @@ struct TrackerRatePoint {
 };
 
 /// Fig. 6.1: pose error against the tracker update rate (0.5 to 30 Hz), circle R = 1.75 m IWC.
-std::vector<TrackerRatePoint> runFigure61(int runs);
+std::vector<TrackerRatePoint> runFigure61(int runs, const ParallelOptions& parallel = {});
+
+/// One run of a case of Tables 6.1-6.2b (`table`: "6.1", "6.2a", "6.2b"), seed `seed`, with
+/// its estimates for the report's figures: odometry, odometry+gyro, odometry+gyro+tracker
+/// (the tables' three sensor sets, the same estimates) and, fourth, odometry+gyro+tracker with
+/// the tracker's delay not compensated. Throws std::invalid_argument for another table.
+struct FusionCaseRun {
+  SimulatedRunFiles files;
+  std::vector<std::pair<std::string, EstimateResult>> estimates;
+};
+FusionCaseRun runFusionCase(const std::string& table, int seed);
 
 }  // namespace omniloc

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "omniloc/experiments/parallel.hpp"
 #include "omniloc/experiments/run_pipeline.hpp"
 
 namespace omniloc {
@@ -35,7 +36,10 @@ struct Table21Options {
   std::uint64_t first_seed = 1;
   double speed_mps = 0.3;
   SimulatorConfig simulator;  ///< noise level and truth; scenario fields are set per case
-  /// Called with every run and its estimates, e.g. to write them out. May be empty.
+  /// The runs of a case on this many threads (results identical for any number), and progress.
+  ParallelOptions parallel;
+  /// Called with every run and its estimates, in seed order on the caller's thread, e.g. to
+  /// write them out. May be empty.
   std::function<void(const Table21Case&, int run, const SimulatedRunFiles&,
                      const std::vector<std::pair<KinematicsMethod, EstimateResult>>&)>
       on_run;
