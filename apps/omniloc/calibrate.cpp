@@ -223,7 +223,8 @@ Output calibrateTrackerSurvey(const CalibrateOptions& o) {
     << survey.xs.size() << " x " << survey.ys.size() << " grid, " << survey.check_points.size()
     << " check points. RMS error of the readings: raw " << readable(c.rms_raw_m) << " m, corrected "
     << readable(c.rms_corrected_m) << " m; residual systematic error per axis "
-    << readable(c.residual_std_m)
+    << readable(c.residual_std_m) << " m; survey placement error per axis "
+    << readable(c.placement_std_m)
     << " m.\n\nResidual error map (mean corrected reading minus true position at each check "
        "point, mm):\n\n| x [m] | y [m] | dx [mm] | dy [mm] |\n|---|---|---|---|\n";
   for (std::size_t k = 0; k < c.check_residuals.size(); ++k) {
@@ -235,7 +236,8 @@ Output calibrateTrackerSurvey(const CalibrateOptions& o) {
   out.yaml["tracker"]["calibration"] = io::trackerCalibrationToYaml(c);
   out.json = {{"rms_raw", jsonNumber(c.rms_raw_m)},
               {"rms_corrected", jsonNumber(c.rms_corrected_m)},
-              {"residual_std", jsonNumber(c.residual_std_m)}};
+              {"residual_std", jsonNumber(c.residual_std_m)},
+              {"placement_std", jsonNumber(c.placement_std_m)}};
   return out;
 }
 

@@ -78,10 +78,12 @@ TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const 
     const std::string key = entry.first.Scalar();
     if (key != "format_version" && key != "xs" && key != "ys" && key != "measured" &&
         key != "covariance" && key != "residual_std" && key != "rms_raw" &&
-        key != "rms_corrected" && key != "interpolation" && key != "readings") {
+        key != "rms_corrected" && key != "interpolation" && key != "readings" &&
+        key != "placement_std") {
       throw ConfigError(path, key,
                         "unknown key (known: format_version, xs, ys, measured, covariance, "
-                        "readings, interpolation, residual_std, rms_raw, rms_corrected)");
+                        "readings, interpolation, residual_std, placement_std, rms_raw, "
+                        "rms_corrected)");
     }
   }
   TrackerCalibrationFile file;
@@ -126,6 +128,14 @@ TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const 
     }
   }
   file.residual_std_m = optionalNumber(root, path, "residual_std");
+  if (file.residual_std_m &&
+      !(std::isfinite(*file.residual_std_m) && *file.residual_std_m >= 0.0)) {
+    throw ConfigError(path, "residual_std", "expected a finite number >= 0");
+  }
+  file.placement_std_m = optionalNumber(root, path, "placement_std").value_or(0.0);
+  if (!(std::isfinite(file.placement_std_m) && file.placement_std_m >= 0.0)) {
+    throw ConfigError(path, "placement_std", "expected a finite number >= 0");
+  }
   file.rms_raw_m = optionalNumber(root, path, "rms_raw");
   file.rms_corrected_m = optionalNumber(root, path, "rms_corrected");
   try {
@@ -158,6 +168,7 @@ YAML::Node trackerCalibrationToYaml(const TrackerSurveyCalibration& calibration)
     node["residual_std"] = calibration.residual_std_m;
     node["rms_corrected"] = calibration.rms_corrected_m;
   }
+  node["placement_std"] = calibration.placement_std_m;
   node["rms_raw"] = calibration.rms_raw_m;
   return node;
 }

@@ -119,6 +119,9 @@ TrackerCalibration::TrackerCalibration(TrackerGrid grid, double systematic_std_m
   if (!(std::isfinite(systematic_std_m) && systematic_std_m >= 0.0)) {
     throw std::invalid_argument("tracker calibration: systematic std must be finite and >= 0");
   }
+  if (!(std::isfinite(options_.placement_std_m) && options_.placement_std_m >= 0.0)) {
+    throw std::invalid_argument("tracker calibration: placement std must be finite and >= 0");
+  }
   for (int j = 0; j + 1 < grid_.ny(); ++j) {
     for (int i = 0; i + 1 < grid_.nx(); ++i) {
       Eigen::Vector4d box(m(i, j).x(), m(i, j).y(), m(i, j).x(), m(i, j).y());
@@ -205,6 +208,55 @@ double TrackerCalibration::surveyMeanVariance(int i, int j, double s, double t,
     M += q.w[c] * q.w[c] / grid_.readings[q.k[c]] * grid_.covariance[q.k[c]];
   }
   return 0.5 * (J_inverse * M * J_inverse.transpose()).trace();
+}
+
+double TrackerCalibration::nodeGain2(int i, int j, double s, double t) const {
+  const Corners q = corners(i, j, s, t);
+  if (options_.interpolation != TrackerInterpolation::kCurvatureCorrected) {
+    return q.w[0] * q.w[0] + q.w[1] * q.w[1] + q.w[2] * q.w[2] + q.w[3] * q.w[3];
+  }
+  // The map at (s, t) is sum_k g_k m_k with scalar g_k over grid points i - 1 .. i + 2 and
+  // j - 1 .. j + 2: the corners' bilinear weights, and E's blend of the corners' three-point
+  // differences (secondDifferences: an end point takes its neighbour's).
+  std::array<std::array<double, 4>, 4> g{};  // g[di][dj], grid point (i - 1 + di, j - 1 + dj)
+  const std::array<int, 4> ci{i, i + 1, i, i + 1};
+  const std::array<int, 4> cj{j, j, j + 1, j + 1};
+  for (int c = 0; c < 4; ++c) {
+    g[ci[c] - i + 1][cj[c] - j + 1] += q.w[c];
+  }
+  const double ax = grid_.xs[i + 1] - grid_.xs[i];
+  const double ay = grid_.ys[j + 1] - grid_.ys[j];
+  const double ex = -0.5 * ax * ax * s * (1 - s);
+  const double ey = -0.5 * ay * ay * t * (1 - t);
+  // Adds `scale` times the second difference of `axis` at index k, along that axis, to g.
+  const auto addStencil = [&g](const std::vector<double>& axis, int k, double scale,
+                               const auto& at) {
+    const int n = static_cast<int>(axis.size());
+    if (n < 3) {
+      return;
+    }
+    const int m = std::clamp(k, 1, n - 2);
+    const double h0 = axis[m] - axis[m - 1];
+    const double h1 = axis[m + 1] - axis[m];
+    at(g, m - 1) += scale * 2.0 / (h0 * (h0 + h1));
+    at(g, m) -= scale * 2.0 / (h0 * h1);
+    at(g, m + 1) += scale * 2.0 / (h1 * (h0 + h1));
+  };
+  for (int c = 0; c < 4; ++c) {
+    const int jc = cj[c] - j + 1;
+    const int ic = ci[c] - i + 1;
+    addStencil(grid_.xs, ci[c], ex * q.w[c],
+               [&](auto& gg, int k) -> double& { return gg[k - i + 1][jc]; });
+    addStencil(grid_.ys, cj[c], ey * q.w[c],
+               [&](auto& gg, int k) -> double& { return gg[ic][k - j + 1]; });
+  }
+  double sum = 0.0;
+  for (const auto& column : g) {
+    for (double v : column) {
+      sum += v * v;
+    }
+  }
+  return sum;
 }
 
 double TrackerCalibration::systematicStdAt(double s, double t) const {
@@ -319,8 +371,14 @@ std::optional<CorrectedFix> TrackerCalibration::correct(const Eigen::Vector2d& r
     fix.covariance = J_inverse * C_measured * J_inverse.transpose();
     fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose());
     const double shape_std = systematicStdAt(s, t);
-    fix.systematic_std_m =
-        std::sqrt(shape_std * shape_std + surveyMeanVariance(i, j, s, t, J_inverse));
+    // A misplaced probe moved its grid point's reading by the field's Jacobian times the
+    // placement error, which the inverse map takes back: the error is the placement itself.
+    const double placement_variance =
+        options_.placement_std_m > 0.0
+            ? options_.placement_std_m * options_.placement_std_m * nodeGain2(i, j, s, t)
+            : 0.0;
+    fix.systematic_std_m = std::sqrt(
+        shape_std * shape_std + surveyMeanVariance(i, j, s, t, J_inverse) + placement_variance);
     return fix;
   }
   return std::nullopt;

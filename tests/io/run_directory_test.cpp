@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "omniloc/experiments/run_options.hpp"
 #include "omniloc/experiments/run_pipeline.hpp"
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
@@ -131,6 +132,40 @@ TEST(RunDirectory, OdometryForAnotherModuleCountNamesBothCounts) {
     EXPECT_NE(what.find("columns of 4 modules"), std::string::npos) << what;
     EXPECT_NE(what.find("run.yaml's, or the config's) has 3"), std::string::npos) << what;
   }
+}
+
+TEST(RunDirectory, TrackerTableKeepsTheSurveysPlacementStd) {
+  // A survey with the probe misplaced: the run's table records the placement its calibration
+  // estimated, and the estimator's table (loadTrackerCalibration) carries it.
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("omniloc_placement_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  ScenarioSpec spec;
+  spec.kind = "straight";
+  spec.length_m = 1.0;
+  SimulatorConfig config;
+  config.simulate_tracker = true;
+  config.tracker.survey_placement_std_m = 0.03;
+  const SimulatedRunFiles files = simulateScenario(spec, config);
+  ASSERT_TRUE(files.tracker_calibration.has_value());
+  const double placement = files.tracker_calibration->placement_std_m;
+  EXPECT_GT(placement, 0.01);
+  writeRunDirectory(dir.string(), files);
+  const TrackerCalibrationFile file =
+      readTrackerCalibration((dir / "tracker_calibration.yaml").string());
+  EXPECT_DOUBLE_EQ(file.placement_std_m, placement);
+  const std::optional<TrackerCalibration> table =
+      loadTrackerCalibration(dir.string(), EstimatorConfig{});
+  ASSERT_TRUE(table.has_value());
+  EXPECT_DOUBLE_EQ(table->options().placement_std_m, placement);
+  YAML::Node node = trackerCalibrationToYaml(*files.tracker_calibration);
+  node.remove("placement_std");  // a table written before the key existed: placed exactly
+  EXPECT_EQ(trackerCalibrationFromYaml(node, "old.yaml").placement_std_m, 0.0);
+  for (const char* bad : {"-0.01", ".nan", "lots"}) {
+    node["placement_std"] = YAML::Load(bad);
+    EXPECT_THROW(trackerCalibrationFromYaml(node, "bad.yaml"), ConfigError) << bad;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace omniloc::io

@@ -124,4 +124,18 @@ TEST(YamlConfig, TrackerResidualShape) {
                ConfigError);
 }
 
+TEST(YamlConfig, SurveyPlacementStd) {
+  YAML::Node tree = simulatorConfigToYaml(SimulatorConfig{});
+  applySet(tree, "tracker.survey_placement_std=0.03");
+  const SimulatorConfig c = simulatorConfigFromYaml(tree, "--set");
+  EXPECT_EQ(c.tracker.survey_placement_std_m, 0.03);
+  SimulatorConfig with_tracker = c;
+  with_tracker.simulate_tracker = true;  // the writer keeps the tracker's keys only then
+  EXPECT_EQ(simulatorConfigFromYaml(simulatorConfigToYaml(with_tracker), "x")
+                .tracker.survey_placement_std_m,
+            0.03);
+  expectConfigError("tracker: {survey_placement_std: -0.01}", "survey_placement_std");
+  expectConfigError("tracker: {survey_placement_std: .inf}", "survey_placement_std");
+}
+
 }  // namespace omniloc::io

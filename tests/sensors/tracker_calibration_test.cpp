@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -314,6 +315,221 @@ TEST(TrackerCalibration, RejectsUnusableGrids) {
   EXPECT_THROW(TrackerCalibration(missing, 0.03), std::invalid_argument);
   std::vector<SurveyReadings> points(48);
   EXPECT_THROW(calibrateTrackerSurvey(grid.xs, grid.ys, points, {}), std::invalid_argument);
+}
+
+}  // namespace omniloc
+
+namespace omniloc {
+
+namespace {
+
+/// The default config's survey of lab `seed` with the probe misplaced by `placement_m` per
+/// axis.
+SimulatorConfig labConfig(std::uint64_t seed, double placement_m) {
+  SimulatorConfig config;
+  config.seed = seed;
+  config.tracker.distortion.sources = randomDistortionSources(seed);
+  config.tracker.distortion.sources_from_seed = false;
+  config.tracker.survey_placement_std_m = placement_m;
+  return config;
+}
+
+}  // namespace
+
+TEST(TrackerCalibration, NodeGainIsTheMapsSensitivityToItsGridPoints) {
+  // Moving grid point k's mean by e moves the corrected fix by -g_k e (the table believes the
+  // field is there); nodeGain2 is sum_k g_k^2. Checked against central differences of the
+  // corrected fix over every grid point, on an undistorted mesh (where the inverse map's
+  // Jacobian is the identity, so the relation is exact) and through the default field (where
+  // it holds to the field's Jacobian, a few per cent).
+  const std::vector<double> axis = thesisGridAxis();
+  const auto cellOf = [&](double v) {
+    int i = 0;
+    while (i + 2 < static_cast<int>(axis.size()) && v >= axis[i + 1]) {
+      ++i;
+    }
+    return i;
+  };
+  const TrackerDistortion field;
+  const TrackerDistortion none = [] {
+    TrackerDistortion d;
+    d.scale_error = 0.0;
+    d.rotation_rad = 0.0;
+    d.source_scale = 0.0;
+    return d;
+  }();
+  for (const TrackerDistortion* through : {&none, &field}) {
+    const TrackerGrid grid = gridThrough(*through, 0.0);
+    for (const TrackerInterpolation mode :
+         {TrackerInterpolation::kCurvatureCorrected, TrackerInterpolation::kBilinear}) {
+      const TrackerCalibration table(grid, 0.0, {ResidualShape::kUniform, mode});
+      for (const Eigen::Vector2d& p : {Eigen::Vector2d(2.0, 3.0), Eigen::Vector2d(0.2, 4.8),
+                                       Eigen::Vector2d(4.61, 0.37), Eigen::Vector2d(1.5, 2.2)}) {
+        const int i = cellOf(p.x());
+        const int j = cellOf(p.y());
+        const double s = (p.x() - axis[i]) / (axis[i + 1] - axis[i]);
+        const double t = (p.y() - axis[j]) / (axis[j + 1] - axis[j]);
+        const Eigen::Vector2d raw = through->apply(p);
+        constexpr double kStep = 1e-6;
+        double sum = 0.0;
+        for (std::size_t k = 0; k < grid.measured.size(); ++k) {
+          // A placement error along x at grid point k: its mean reads the field there.
+          const Eigen::Vector2d at(grid.xs[k % grid.xs.size()], grid.ys[k / grid.xs.size()]);
+          TrackerGrid plus = grid;
+          TrackerGrid minus = grid;
+          plus.measured[k] = through->apply(at + Eigen::Vector2d(kStep, 0.0));
+          minus.measured[k] = through->apply(at - Eigen::Vector2d(kStep, 0.0));
+          const auto corrected = [&](const TrackerGrid& g) {
+            return TrackerCalibration(g, 0.0, {ResidualShape::kUniform, mode})
+                .correct(raw)
+                ->p_world;
+          };
+          const Eigen::Vector2d dp = (corrected(plus) - corrected(minus)) / (2.0 * kStep);
+          sum += dp.squaredNorm();
+        }
+        const double tolerance = through == &none ? 1e-5 : 0.05;
+        EXPECT_NEAR(sum / table.nodeGain2(i, j, s, t), 1.0, tolerance)
+            << p.transpose() << (mode == TrackerInterpolation::kBilinear ? " bilinear" : "");
+      }
+    }
+  }
+}
+
+TEST(TrackerCalibration, PlacementErrorAddsToTheSystematicStd) {
+  // Undistorted, bilinear: at a grid point the placement error is the whole residual (with
+  // the means' own, 0.4 mm from 4 mm over 100 readings); at a cell centre the four corners
+  // blend with weights 1/4, sqrt(4 / 16) of it.
+  TrackerDistortion none;
+  none.scale_error = 0.0;
+  none.rotation_rad = 0.0;
+  none.source_scale = 0.0;
+  TrackerGrid grid = gridThrough(none, 0.004);
+  grid.readings.assign(grid.measured.size(), 100);
+  constexpr double kPlacement = 0.01;
+  const TrackerCalibration table(
+      grid, 0.0, {ResidualShape::kInterpolation, TrackerInterpolation::kBilinear, kPlacement});
+  EXPECT_NEAR(table.correct({1.5, 2.5})->systematic_std_m, std::hypot(0.0004, kPlacement), 1e-12);
+  EXPECT_NEAR(table.correct({2.0, 3.0})->systematic_std_m, 0.5 * std::hypot(0.0004, kPlacement),
+              1e-12);
+  EXPECT_THROW(TrackerCalibration(
+                   grid, 0.0, {ResidualShape::kUniform, TrackerInterpolation::kBilinear, -0.01}),
+               std::invalid_argument);
+}
+
+TEST(TrackerCalibration, SurveyProbeStandsAtTheNominalPointPlusItsPlacementError) {
+  // Noise without distortion: each point's mean reading minus the recorded (nominal) point
+  // is the probe's placement error plus the mean's noise. Over the 85 points (170 axis
+  // values) their mean square must lie in the chi-square band of sigma_p^2 + noise / n.
+  SimulatorConfig config;
+  config.noise = NoiseLevel::kRandom;
+  config.seed = 5;
+  config.tracker.survey_placement_std_m = 0.03;
+  const TrackerSurvey survey = simulateTrackerSurvey(config);
+  double sum = 0.0;
+  double values = 0.0;
+  for (const SurveyPoint& point : survey.points) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const Eigen::Vector2d& r : point.readings) {
+      mean += r;
+    }
+    mean /= static_cast<double>(point.readings.size());
+    sum += (mean - point.p_true).squaredNorm();
+    values += 2.0;
+  }
+  EXPECT_EQ(survey.points[8].p_true, Eigen::Vector2d(0.5, 0.5));  // recorded: nominal
+  const double n = static_cast<double>(survey.points[0].readings.size());
+  const double expected = 0.03 * 0.03 + 0.003 * 0.003 / n;
+  EXPECT_GT(sum / values, expected * testing::chiSquareQuantile(values, -testing::kZ999) / values);
+  EXPECT_LT(sum / values, expected * testing::chiSquareQuantile(values, testing::kZ999) / values);
+  config.noise = NoiseLevel::kNone;  // no errors at all: the probe stands where it should
+  for (const SurveyPoint& point : simulateTrackerSurvey(config).points) {
+    EXPECT_EQ(point.readings.front(), point.p_true);
+  }
+}
+
+TEST(TrackerCalibration, PlacementStdComesFromTheMeshsRoughness) {
+  // Ten labs surveyed with the probe misplaced by 3 cm per axis. Each lab's roughness
+  // estimate is sigma_p^2 chi^2_nu / nu with nu its MeshRoughness::dof (49.5 on the thesis's
+  // grid: 56 overlapping third differences, both axes), so their mean over the labs is a
+  // chi-square mean with the summed dof: its 99.9 % band. The field's own roughness adds to
+  // it; measured on the same labs placed exactly (1.0 mm RMS, 0.1 % of the variance) and
+  // added to the band's top. The calibration's placement_std pools the roughness with the
+  // check points where the two agree, so it is at least as sure: the same band holds it.
+  constexpr double kPlacement = 0.03;
+  double rough = 0.0;
+  double field_rough = 0.0;
+  double calibrated = 0.0;
+  double dof = 0.0;
+  constexpr int kLabs = 10;
+  for (std::uint64_t seed = 1; seed <= kLabs; ++seed) {
+    const TrackerSurveyCalibration cal = calibrateSimulatedSurvey(labConfig(seed, kPlacement));
+    const MeshRoughness r = meshRoughness(cal.grid);
+    ASSERT_TRUE(r.measured);
+    rough += r.variance / kLabs;
+    dof += r.dof;
+    calibrated += cal.placement_std_m * cal.placement_std_m / kLabs;
+    const TrackerSurveyCalibration exact = calibrateSimulatedSurvey(labConfig(seed, 0.0));
+    field_rough += meshRoughness(exact.grid).variance / kLabs;
+    // Placed exactly, the field's roughness (0.6 to 1.3 mm on these labs) is far more than the
+    // check points allow placement to be: the calibration finds none, and the residual is the
+    // interpolation error's alone, as before placement was modelled.
+    EXPECT_LT(std::sqrt(std::max(0.0, meshRoughness(exact.grid).variance)), 0.002);
+    EXPECT_EQ(exact.placement_std_m, 0.0) << seed;
+    EXPECT_LT(exact.residual_std_m, 0.0005) << seed;
+  }
+  const double variance = kPlacement * kPlacement;
+  const double lo = variance * testing::chiSquareQuantile(dof, -testing::kZ999) / dof;
+  const double hi = variance * testing::chiSquareQuantile(dof, testing::kZ999) / dof + field_rough;
+  EXPECT_GT(rough, lo) << std::sqrt(rough);
+  EXPECT_LT(rough, hi) << std::sqrt(rough);
+  EXPECT_GT(calibrated, lo) << std::sqrt(calibrated);
+  EXPECT_LT(calibrated, hi) << std::sqrt(calibrated);
+}
+
+TEST(TrackerCalibration, MisplacedSurveysTableClaimsTheErrorItHas) {
+  // Labs surveyed with the probe misplaced by 3 cm: the table's error over the area (read
+  // through the field without noise, so the error is the table's alone), normalised by the
+  // systematic std it claims there, must have a mean square near 1. Each lab's mean square is
+  // a quadratic form in its 98 placement errors (49 points, two axes; the lattice's errors
+  // are blends of them), so it has at most 98 degrees of freedom, fewer as the blend weights
+  // are uneven, and it also carries the lab's error in its estimated placement std. The band
+  // is therefore taken from the labs' own spread: the mean over independent labs within
+  // 3.29 of its standard error. (The estimated std comes from the same errors, which partly
+  // normalises each lab: measured 0.97 with a spread of 0.12 per lab, below the fixed-std
+  // bound sqrt(2 / 98) = 0.14.)
+  constexpr int kLabs = 12;
+  std::vector<double> per_lab;
+  for (std::uint64_t seed = 101; seed < 101 + kLabs; ++seed) {
+    const SimulatorConfig config = labConfig(seed, 0.03);
+    const TrackerCalibration table = tableFromSurvey(calibrateSimulatedSurvey(config));
+    double sum = 0.0;
+    int n = 0;
+    for (double x = 0.05; x < 5.0; x += 0.1) {
+      for (double y = 0.05; y < 5.0; y += 0.1) {
+        const Eigen::Vector2d p(x, y);
+        const auto fix = table.correct(config.tracker.distortion.apply(p));
+        if (!fix) {
+          continue;  // a misplaced edge point can pull the mesh inside the area
+        }
+        sum += (fix->p_world - p).squaredNorm() / 2.0 /
+               (fix->systematic_std_m * fix->systematic_std_m);
+        ++n;
+      }
+    }
+    ASSERT_GT(n, 2000);
+    per_lab.push_back(sum / n);
+  }
+  double mean = 0.0;
+  for (double q : per_lab) {
+    mean += q / kLabs;
+  }
+  double spread = 0.0;
+  for (double q : per_lab) {
+    spread += (q - mean) * (q - mean) / (kLabs - 1);
+  }
+  const double standard_error = std::sqrt(spread / kLabs);
+  EXPECT_NEAR(mean, 1.0, testing::kZ999 * standard_error)
+      << "spread " << std::sqrt(spread) << " per lab";
 }
 
 }  // namespace omniloc

@@ -23,11 +23,35 @@ struct TrackerSurveyCalibration {
   /// its true position): what the table leaves, the residual systematic error.
   std::vector<Eigen::Vector2d> check_residuals;
   /// Per axis: the RMS of check_residuals less the part the survey's noise explains (each check
-  /// point's own mean, and the grid means blended to it); 0 without check points.
+  /// point's own mean, and the grid means blended to it) and the part placement_std_m
+  /// explains (the check point's own placement, and the grid points' carried there); 0
+  /// without check points.
   double residual_std_m = 0.0;
+  /// Per axis: how far the survey's probe stood from its nominal points, estimated from the
+  /// mesh's roughness (errors white from point to point on a smooth field) and the check
+  /// points (docs/calibration.md); 0 on a grid too small to tell.
+  double placement_std_m = 0.0;
   double rms_raw_m = 0.0;        ///< RMS 2-D error of all raw check (or grid) readings
   double rms_corrected_m = 0.0;  ///< RMS 2-D error of the corrected check readings
 };
+
+/// The survey probe's placement variance per axis as the roughness of a grid's mesh of mean
+/// readings shows it. Divided differences of order kPlacementRoughnessOrder along every grid
+/// line (row and column), each normalised to unit norm: they vanish on any polynomial of lower
+/// degree, so a smooth distortion field leaves little in them, while placement errors (white
+/// from point to point) pass whole, so the mean of their squares per axis is sigma_p^2 (the
+/// share of the means' own noise, from the reading counts, is taken off). The differences are
+/// taken back to the world frame through the linear part of the mesh's least-squares affine
+/// fit (the field's 1.6 % scale is 3 % in variance).
+struct MeshRoughness {
+  double variance = 0.0;  ///< [m^2] per axis; may come out < 0 (the noise share taken off)
+  /// Its chi-square degrees of freedom: the differences overlap, so fewer than their number
+  /// (count^2 / tr(F^2) per axis, F the sum of the stencils' outer products).
+  double dof = 0.0;
+  bool measured = false;  ///< false: no grid line has enough points
+};
+inline constexpr int kPlacementRoughnessOrder = 3;
+MeshRoughness meshRoughness(const TrackerGrid& grid);
 
 /// Builds the table from readings at every point of the rectilinear grid xs x ys (grid given
 /// in j * nx + i order) and, optionally, check points off the grid. Throws

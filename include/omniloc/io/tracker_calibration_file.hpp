@@ -17,6 +17,8 @@ struct TrackerCalibrationFile {
   /// measured bilinear.
   TrackerInterpolation interpolation = TrackerInterpolation::kBilinear;
   std::optional<double> residual_std_m;
+  /// `placement_std`: the survey probe's placement error per axis [m]; files without it: 0.
+  double placement_std_m = 0.0;
   std::optional<double> rms_raw_m;
   std::optional<double> rms_corrected_m;
 };

@@ -31,8 +31,10 @@ std::vector<double> thesisGridAxis();
 
 /// A corrected fix: position in the world frame, the covariance of its noise, and the std of
 /// the table's systematic residual at that point (per axis): the interpolation residual
-/// (ResidualShape) and, when the grid knows its reading counts, the error of the survey's means
-/// interpolated to the point. The residual is the same for every
+/// (ResidualShape), the survey probe's placement error carried to the point by the table's
+/// interpolation (TrackerTableOptions::placement_std_m) and, when the grid knows its reading
+/// counts, the error of the survey's means interpolated to the point. The residual is the same
+/// for every
 /// fix at one place, so it is kept apart from the noise: a filter can model it as a bias state
 /// (AbsoluteFilter) or, as the thesis did, add its variance to every fix.
 struct CorrectedFix {
@@ -68,6 +70,11 @@ enum class TrackerInterpolation {
 struct TrackerTableOptions {
   ResidualShape residual_shape = ResidualShape::kInterpolation;
   TrackerInterpolation interpolation = TrackerInterpolation::kCurvatureCorrected;
+  /// Per axis: how far the survey's probe stood from each grid point [m] (0: exactly there).
+  /// A misplaced probe puts its grid point's mean reading at the wrong place, the same for
+  /// every fix near it and independent from point to point, so it adds to the survey means'
+  /// own error (see CorrectedFix).
+  double placement_std_m = 0.0;
 };
 
 /// T^-1 by the look-up table: a raw reading is located in the distorted mesh of measured grid
@@ -90,6 +97,11 @@ class TrackerCalibration {
   const TrackerTableOptions& options() const { return options_; }
   /// The residual's std at cell coordinates (s, t) of any cell [m] (see ResidualShape).
   double systematicStdAt(double s, double t) const;
+  /// The sum of the squared weights with which the grid points' values enter the table's map
+  /// at (s, t) of cell (i, j): the bilinear weights and, with kCurvatureCorrected, the
+  /// curvature's three-point differences. A white error of variance v at every grid point
+  /// moves the corrected fix there by variance v times this, per axis.
+  double nodeGain2(int i, int j, double s, double t) const;
   /// A std per axis for how far a raw reading may lie from the true point near the mesh [m]:
   /// the length of the largest correction the table makes on its grid (|mean reading - survey
   /// point|) combined with the grid's largest noise std. Measured on the grid, so beyond the
