@@ -353,6 +353,10 @@ void printCounters(const EstimatorCounters& c, KinematicsMethod kinematics,
               << " deg/h); " << c.odometry_heading_from_gyro
               << " intervals with the heading from the gyro alone (wheels fighting)\n";
   }
+  if (c.tracker_delay_estimated) {
+    std::cerr << "  tracker delay " << io::formatForReading(c.tracker_delay_s) << " s, std "
+              << io::formatForReading(c.tracker_delay_std_s) << " s (estimated)\n";
+  }
   if (c.twist.accepted + c.twist.rejected_non_finite + c.twist.rejected_time +
           c.implausible.twist_speed >
       0) {
@@ -667,6 +671,7 @@ void printEvaluationJson(const std::vector<TimedPose>& truth, const io::Trajecto
                {"rmse_position", jsonNumber(e.rmse_position_m)},
                {"rmse_heading", jsonNumber(e.rmse_heading_rad)},
                {"nees_mean", note.empty() ? jsonNumber(e.nees_mean) : Json(nullptr)},
+               {"nees_final", e.nees_final >= 0.0 ? jsonNumber(e.nees_final) : Json(nullptr)},
                {"rows_matched", e.rows_matched},
                {"rows_unmatched", e.rows_unmatched},
                {"rows_before_truth", u.before},

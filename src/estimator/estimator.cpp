@@ -25,6 +25,9 @@ AbsoluteFilterConfig absoluteConfig(const FusionSettings& settings,
   // With a zero residual the state is inert (each fix scales it by its std, 0).
   config.bias_state = settings.use_tracker && calibration && settings.tracker_residual_correlated;
   config.bias_length_m = settings.tracker_residual_length_m;
+  // The random walk is the gyro drift's; a twist source without a gyro puts its angular scale
+  // error in that state, which does not wander.
+  config.drift_random_walk = settings.use_gyro ? config.drift_random_walk : 0.0;
   return config;
 }
 
@@ -190,6 +193,12 @@ Estimator::Estimator(const IncrementSource& source, const FusionSettings& settin
       max_gap_s_(resolvedMaxGap(settings)) {
   validate(settings.limits);
   validate(settings.recovery, settings.gyro_max_gap_s);
+  for (const double std_s : {settings.tracker_delay_std_s, settings.tracker_delay_jitter_std_s}) {
+    if (!(std::isfinite(std_s) && std_s >= 0.0)) {
+      throw std::invalid_argument(
+          "estimator: tracker delay std and jitter must be finite and >= 0");
+    }
+  }
   const double drift_std = settings.gyro.drift_std_radps;
   if (!(std::isfinite(drift_std) && drift_std >= 0.0)) {
     throw std::invalid_argument("estimator: gyro drift std must be finite and >= 0");
@@ -231,8 +240,16 @@ Estimator::Estimator(const IncrementSource& source, const FusionSettings& settin
   const double error_std =
       twist != nullptr && !settings.use_gyro ? twist->parameters.scale_angular_std : drift_std;
   filter_.setDriftErrorVariance(error_std * error_std);
+  if (delayEstimated()) {
+    filter_.setDelayErrorVariance(settings.tracker_delay_std_s * settings.tracker_delay_std_s);
+  }
   counters_.drift_radps = drift_radps_;
   counters_.drift_std_radps = drift_std;
+}
+
+bool Estimator::delayEstimated() const {
+  return settings_.use_tracker && settings_.delay_compensation &&
+         settings_.tracker_delay_std_s > 0.0;
 }
 
 void Estimator::noteTime(double t_s) {
@@ -828,11 +845,23 @@ void Estimator::settleHeldFix(const TrackerSample& next) {
   }
 }
 
+double Estimator::correlatedNoiseFactor(double since_last_fix_s) const {
+  const double T = settings_.tracker_noise_correlation_time_s.value_or(0.0);
+  if (!(T > 0.0) || !(since_last_fix_s > 0.0)) {
+    return 1.0;
+  }
+  // (1 + a) / (1 - a): the variance of the mean of n fixes of AR(1) noise, times n, for large n.
+  const double a = std::exp(-since_last_fix_s / T);
+  return (1.0 + a) / (1.0 - a);
+}
+
 AbsoluteOutcome Estimator::acceptFix(const TrackerSample& sample) {
   constexpr AbsoluteSensor kSensor = AbsoluteSensor::kTracker;
   if (last_fix_ && sample.t_s == last_fix_->t_s && sample.p_raw == last_fix_->p_raw) {
     return count(kSensor, AbsoluteOutcome::kDuplicate);  // a row written twice: used once
   }
+  const double since_last_fix_s =
+      last_fix_ ? sample.t_s - last_fix_->t_s : std::numeric_limits<double>::infinity();
   last_fix_ = sample;
   if (!started()) {
     return count(kSensor, AbsoluteOutcome::kTooOld);  // nothing to update yet
@@ -865,8 +894,14 @@ AbsoluteOutcome Estimator::acceptFix(const TrackerSample& sample) {
     fix.covariance =
         Eigen::Matrix2d::Identity() * settings_.uncalibrated_std_m * settings_.uncalibrated_std_m;
   }
+  fix.covariance *= correlatedNoiseFactor(since_last_fix_s);
   Measurement m = positionFixMeasurement(fix, filter_.gateNis());
   m.sensor = static_cast<std::uint8_t>(kSensor);
+  if (settings_.delay_compensation) {
+    m.delay_dependent = true;
+    m.delay_jitter_variance =
+        settings_.tracker_delay_jitter_std_s * settings_.tracker_delay_jitter_std_s;
+  }
   return submit(m);
 }
 
@@ -1438,6 +1473,9 @@ EstimatorCounters Estimator::counters() const {
   if (held_fix_) {
     ++out.of(AbsoluteSensor::kTracker).pending;
   }
+  out.tracker_delay_estimated = delayEstimated();
+  out.tracker_delay_s = trackerDelay();
+  out.tracker_delay_std_s = trackerDelayStd();
   return out;
 }
 

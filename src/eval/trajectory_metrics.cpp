@@ -36,7 +36,7 @@ double nees(const Pose2& T_world_true, const EstimateRow& estimate) {
   // pivot can stay above that bound while the smallest eigenvalue does not (two nearly equal
   // rows): the first step off a standstill once gave NEES means of 7e4.
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(estimate.covariance,
-                                                            Eigen::EigenvaluesOnly);
+                                                             Eigen::EigenvaluesOnly);
   if (eigen.eigenvalues().minCoeff() <= 1e-12 * estimate.covariance.trace()) {
     return -1.0;  // numerically singular: no meaningful normalisation
   }
@@ -89,6 +89,7 @@ TrajectoryEvaluation evaluateTrajectory(const std::vector<TimedPose>& truth,
     throw std::invalid_argument("no estimate row lies within the ground truth's time span");
   }
   result.end_error = platformFrameError(last_truth, last->T_world_platform);
+  result.nees_final = nees(last_truth, *last);
   result.rmse_position_m = std::sqrt(sum_position / result.rows_matched);
   result.rmse_heading_rad = std::sqrt(sum_heading / result.rows_matched);
   result.nees_mean = result.nees_rows > 0 ? sum_nees / result.nees_rows : 0.0;

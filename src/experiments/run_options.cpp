@@ -82,7 +82,11 @@ SimulatorConfig simulatorConfig(const SimulatorChoices& c, const OptionSpelling&
     const std::string set = spelling.name("set");
     source = c.config_source.empty() ? set : c.config_source + " with " + set;
   }
-  SimulatorConfig config = io::simulatorConfigFromYaml(tree, source);
+  const NoiseLevel noise =
+      parseOption(spelling.name("noise"), [&] { return parseNoiseLevel(c.noise); });
+  // The realistic truth's terms are a base that the config file and --set may change.
+  SimulatorConfig config = io::simulatorConfigFromYaml(
+      tree, source, noise == NoiseLevel::kRealistic ? realisticTruth({}) : SimulatorConfig{});
   const std::string option = spelling.name("sensors");
   const std::vector<std::string> sensors =
       parseOption(option, [&] { return parseSensorList(c.sensors, option.c_str()); });
@@ -98,7 +102,7 @@ SimulatorConfig simulatorConfig(const SimulatorChoices& c, const OptionSpelling&
   config.simulate_stereo = has("stereo") || has("images");
   config.simulate_images = has("images");
   config.wheels = parseOption(spelling.name("wheels"), [&] { return parseWheelMode(c.wheels); });
-  config.noise = parseOption(spelling.name("noise"), [&] { return parseNoiseLevel(c.noise); });
+  config.noise = noise;
   config.seed = c.seed;
   return config;
 }
@@ -214,7 +218,8 @@ std::optional<TrackerCalibration> trackerCalibration(
           ? TableResidual{*config.tracker_systematic_std_m, ResidualShape::kUniform}
           : defaultTableResidual(file->residual_std_m);
   const ResidualShape shape = config.tracker_residual_shape.value_or(residual.shape);
-  return TrackerCalibration(file->grid, residual.std_m, {shape, file->interpolation});
+  return TrackerCalibration(file->grid, residual.std_m,
+                            {shape, file->interpolation, file->placement_std_m});
 }
 
 std::optional<TrackerCalibration> loadTrackerCalibration(const std::string& run_dir,

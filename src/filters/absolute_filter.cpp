@@ -76,7 +76,11 @@ AbsoluteFilter::AbsoluteFilter(const AbsoluteFilterConfig& config, double t0_s,
 
 void AbsoluteFilter::reset(double t0_s, const Pose2& T_world_platform,
                            const Eigen::Matrix3d& covariance) {
+  // What is known of the sensors outlives a new start: the drift error's variance, and the
+  // delay error's estimate and variance (the platform is lost, not the tracker's timing).
   const double drift_error_variance = count_ > 0 ? newest().P(5, 5) : 0.0;
+  const double delay_error = count_ > 0 ? newest().delay_error : 0.0;
+  const double delay_error_variance = count_ > 0 ? newest().P(6, 6) : 0.0;
   head_ = 0;
   count_ = 1;
   step_count_ = 0;
@@ -92,6 +96,8 @@ void AbsoluteFilter::reset(double t0_s, const Pose2& T_world_platform,
   first.pose = T_world_platform;
   first.P.topLeftCorner<3, 3>() = covariance;
   first.P(5, 5) = drift_error_variance;
+  first.delay_error = delay_error;
+  first.P(6, 6) = delay_error_variance;
   if (config_.bias_state) {
     first.P.block<2, 2>(3, 3) = Eigen::Matrix2d::Identity();  // stationary
   }
@@ -153,6 +159,19 @@ void AbsoluteFilter::setDriftErrorVariance(double variance) {
   }
 }
 
+void AbsoluteFilter::setDelayErrorVariance(double variance) {
+  if (!(variance >= 0.0) || !std::isfinite(variance)) {
+    throw std::invalid_argument("absolute filter: delay error variance must be finite and >= 0");
+  }
+  flushCorrections();
+  for (std::size_t k = 0; k < count_; ++k) {
+    Step& step = entry(k);
+    step.P.row(6).setZero();
+    step.P.col(6).setZero();
+    step.P(6, 6) = variance;
+  }
+}
+
 void AbsoluteFilter::propagate(const Step& from, Step& to) const {
   Eigen::Matrix3d J_pose;
   Eigen::Matrix3d J_increment;
@@ -180,10 +199,24 @@ void AbsoluteFilter::propagate(const Step& from, Step& to) const {
   // + P_pe c^T + c P_pe^T + P_ee c c^T, as the rank-two w c^T + c w^T with w = P_pe + P_ee c / 2.
   const Eigen::Vector3d w = P_pe + (0.5 * P_ee) * c;
   P_pp.noalias() += w * c.transpose() + c * w.transpose();
-  to.P.topLeftCorner<3, 3>() = P_pp;
-  to.P.topRightCorner<3, 1>() = P_pe + c * P_ee;
-  to.P.bottomLeftCorner<1, 3>() = to.P.topRightCorner<3, 1>().transpose();
-  to.P(5, 5) = P_ee;
+  // The two outer products are added one after the other, so mirrored entries are rounded in
+  // a different order: made symmetric explicitly.
+  to.P.topLeftCorner<3, 3>() = 0.5 * (P_pp + P_pp.transpose());
+  to.P.block<3, 1>(0, 5) = P_pe + c * P_ee;
+  to.P.block<1, 3>(5, 0) = to.P.block<3, 1>(0, 5).transpose();
+  // epsilon' = epsilon + w, var(w) = q^2 dt: the drift wanders (its error grows after the
+  // standstill that measured it). This step's pose was moved by the epsilon before w.
+  const double dt = to.t_s - from.t_s;
+  to.P(5, 5) = P_ee + config_.drift_random_walk * config_.drift_random_walk * dt;
+  // The delay error is constant (a slow random walk at most) and enters no propagation: its
+  // covariance with the pose moves as the pose's, plus c times its covariance with epsilon.
+  to.delay_error = from.delay_error;
+  const double P_ed = from.P(5, 6);
+  to.P.block<3, 1>(0, 6) = turned(from.P.block<3, 1>(0, 6)) + c * P_ed;
+  to.P.block<1, 3>(6, 0) = to.P.block<3, 1>(0, 6).transpose();
+  to.P(5, 6) = P_ed;
+  to.P(6, 5) = P_ed;
+  to.P(6, 6) = from.P(6, 6) + config_.delay_random_walk * config_.delay_random_walk * dt;
   to.u = u;
   to.c = c;
   if (!config_.bias_state) {
@@ -204,6 +237,8 @@ void AbsoluteFilter::propagate(const Step& from, Step& to) const {
       phi * phi * from.P.block<2, 2>(3, 3) + Eigen::Matrix2d::Identity() * (1.0 - phi * phi);
   to.P.block<2, 1>(3, 5) = phi * P_be;
   to.P.block<1, 2>(5, 3) = to.P.block<2, 1>(3, 5).transpose();
+  to.P.block<2, 1>(3, 6) = phi * from.P.block<2, 1>(3, 6);
+  to.P.block<1, 2>(6, 3) = to.P.block<2, 1>(3, 6).transpose();
 }
 
 void AbsoluteFilter::predict(double t_s, const OdometryIncrement& increment) {
@@ -257,7 +292,7 @@ std::size_t AbsoluteFilter::nearestIndex(double t_s) const {
   return lo;
 }
 
-EkfUpdate<6, 2> AbsoluteFilter::update(Step& step, Measurement& m, bool robust) const {
+EkfUpdate<7, 2> AbsoluteFilter::update(Step& step, Measurement& m, bool robust) const {
   Eigen::Matrix<double, 2, 3> H_pose;
   const double sigma = m.systematic_std_m;
   const Pose2 at_measurement = m.step_offset.isZero()
@@ -265,16 +300,17 @@ EkfUpdate<6, 2> AbsoluteFilter::update(Step& step, Measurement& m, bool robust) 
                                    : Pose2(step.pose.translation() + m.step_offset.head<2>(),
                                            step.pose.rotation().turnedBy(m.step_offset(2)));
   const Eigen::Vector2d nu =
-      measurementResidual(m, predictMeasurement(m, at_measurement, &H_pose)) - sigma * step.bias;
-  Eigen::Matrix<double, 2, 6> H;
-  H << H_pose, sigma * Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero();
+      measurementResidual(m, predictMeasurement(m, at_measurement, &H_pose)) - sigma * step.bias -
+      m.delay_jacobian * step.delay_error;
+  Eigen::Matrix<double, 2, 7> H;
+  H << H_pose, sigma * Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero(), m.delay_jacobian;
   Eigen::Matrix2d R = m.R;
   if (!config_.bias_state) {
     R.diagonal().array() += sigma * sigma;  // white, as the thesis treated it
   }
   const double no_gate = std::numeric_limits<double>::infinity();
-  EkfUpdate<6, 2> result =
-      ekfUpdate<6, 2>(step.P, nu, H, R, robust ? std::min(m.gate_nis, m.huber_nis) : no_gate);
+  EkfUpdate<7, 2> result =
+      ekfUpdate<7, 2>(step.P, nu, H, R, robust ? std::min(m.gate_nis, m.huber_nis) : no_gate);
   if (robust && !result.accepted && !result.degenerate && result.nis <= m.gate_nis) {
     // Huber on the Mahalanobis distance d = sqrt(NIS): beyond k = sqrt(huber_nis) the weight
     // is w = k / d, i.e. the innovation covariance S becomes S / w. With S = H P H^T + R that
@@ -285,13 +321,14 @@ EkfUpdate<6, 2> AbsoluteFilter::update(Step& step, Measurement& m, bool robust) 
         (std::sqrt(result.nis / m.huber_nis) - 1.0) * result.innovation_covariance;
     m.R += added;
     R += added;
-    result = ekfUpdate<6, 2>(step.P, nu, H, R, no_gate);
+    result = ekfUpdate<7, 2>(step.P, nu, H, R, no_gate);
   }
   if (result.accepted) {
     step.pose = Pose2(step.pose.translation() + result.correction.head<2>(),
                       step.pose.rotation().turnedBy(result.correction(2)));
     step.bias += result.correction.segment<2>(3);
     step.drift_error += result.correction(5);
+    step.delay_error += result.correction(6);
   }
   return result;
 }
@@ -334,7 +371,7 @@ void AbsoluteFilter::extendSums(std::size_t i) {
 
 template <int C>
 void AbsoluteFilter::transport(const TransitionSums& to, const TransitionSums& from,
-                               Eigen::Matrix<double, 6, C>& X) const {
+                               Eigen::Matrix<double, 7, C>& X) const {
   // The steps m = j+1..k have F_m = [J_m 0 c_m; 0 phi_m I 0; 0 0 1], J_m = I + u_m e3^T with
   // u_m's third element zero, so J_k ... J_m+1 = I + (U_k - U_m) e3^T and
   //   Phi(k <- j) = [I + dU e3^T, 0, e; 0, exp(-dD) I, 0; 0, 0, 1],
@@ -352,16 +389,17 @@ void AbsoluteFilter::transport(const TransitionSums& to, const TransitionSums& f
 
 void AbsoluteFilter::applyCorrection(const LateCorrection& c, const TransitionSums& at, Pose2& pose,
                                      Eigen::Vector2d& bias, double& drift_error,
-                                     Eigen::Matrix<double, 6, 6>& P) const {
-  Eigen::Matrix<double, 6, 3> X = c.columns;
+                                     double& delay_error, Eigen::Matrix<double, 7, 7>& P) const {
+  Eigen::Matrix<double, 7, 3> X = c.columns;
   transport(at, c.sums, X);
   pose = Pose2(pose.translation() + X.col(0).head<2>(), pose.rotation().turnedBy(X(2, 0)));
   bias += X.col(0).segment<2>(3);
   drift_error += X(5, 0);
+  delay_error += X(6, 0);
   // P - (Phi F)(Phi F)^T. Each entry is the same two products as its mirror, but a compiler may
   // order the sums differently for the two halves (clang 14 did, by 1 ulp), so the result is
   // made symmetric explicitly: a no-op where it already is.
-  const Eigen::Matrix<double, 6, 2> G = X.rightCols<2>();
+  const Eigen::Matrix<double, 7, 2> G = X.rightCols<2>();
   P.noalias() -= G * G.transpose();
   P = (0.5 * (P + P.transpose())).eval();
 }
@@ -391,7 +429,7 @@ void AbsoluteFilter::forEachPending(std::size_t i, F&& f) const {
 void AbsoluteFilter::catchUp(std::size_t i) {
   Step& s = entry(i);
   forEachPending(i, [&](const LateCorrection& c) {
-    applyCorrection(c, s.sums, s.pose, s.bias, s.drift_error, s.P);
+    applyCorrection(c, s.sums, s.pose, s.bias, s.drift_error, s.delay_error, s.P);
   });
   s.corrections_seen = correction_serial_;
 }
@@ -404,9 +442,11 @@ PoseEstimate AbsoluteFilter::estimateOf(std::size_t i) const {
   Pose2 pose = s.pose;
   Eigen::Vector2d bias = s.bias;
   double drift_error = s.drift_error;
-  Eigen::Matrix<double, 6, 6> P = s.P;
-  forEachPending(
-      i, [&](const LateCorrection& c) { applyCorrection(c, s.sums, pose, bias, drift_error, P); });
+  double delay_error = s.delay_error;
+  Eigen::Matrix<double, 7, 7> P = s.P;
+  forEachPending(i, [&](const LateCorrection& c) {
+    applyCorrection(c, s.sums, pose, bias, drift_error, delay_error, P);
+  });
   return {s.t_s, pose, P.topLeftCorner<3, 3>()};
 }
 
@@ -416,7 +456,7 @@ void AbsoluteFilter::flushOldestCorrection() {
     Step& s = entry(k);
     const std::uint64_t at = absoluteIndex(k);
     if (at > c.step && at <= c.newest && s.corrections_seen < c.serial) {
-      applyCorrection(c, s.sums, s.pose, s.bias, s.drift_error, s.P);
+      applyCorrection(c, s.sums, s.pose, s.bias, s.drift_error, s.delay_error, s.P);
       s.corrections_seen = c.serial;  // every older correction is applied or concerns it not
     }
   }
@@ -511,7 +551,16 @@ MeasurementResult AbsoluteFilter::applyMeasurement(const Measurement& measuremen
   } else if (lead != 0.0) {
     stored.step_offset << result.velocity_world * lead, yaw_rate * lead;
   }
-  const EkfUpdate<6, 2> applied = update(step, stored, /*robust=*/true);
+  if (stored.delay_dependent) {
+    // A delay delta longer than configured: measured delta before t_s, h(t_s - delta) =
+    // h(t_s) - v_sensor delta.
+    stored.delay_jacobian =
+        -sensorVelocity(measurement.t_s, stored.T_platform_sensor.translation());
+    stored.R +=
+        stored.delay_jitter_variance * stored.delay_jacobian * stored.delay_jacobian.transpose();
+    result.delay_jacobian = stored.delay_jacobian;
+  }
+  const EkfUpdate<7, 2> applied = update(step, stored, /*robust=*/true);
   result.nis = applied.nis;
   result.innovation = applied.innovation;
   if (!applied.accepted) {
@@ -556,7 +605,7 @@ MeasurementResult AbsoluteFilter::applyMeasurement(const Measurement& measuremen
       record(c);
       step.corrections_seen = correction_serial_;  // made at this step: not for it
       Step& now = entry(count_ - 1);
-      applyCorrection(c, now.sums, now.pose, now.bias, now.drift_error, now.P);
+      applyCorrection(c, now.sums, now.pose, now.bias, now.drift_error, now.delay_error, now.P);
       now.corrections_seen = correction_serial_;
       result.cross_covariance = true;
       return result;
@@ -574,6 +623,27 @@ MeasurementResult AbsoluteFilter::applyMeasurement(const Measurement& measuremen
     ++result.steps_repropagated;
   }
   return result;
+}
+
+Eigen::Vector2d AbsoluteFilter::sensorVelocity(double t_s, const Eigen::Vector2d& lever_arm) const {
+  // One interval's increment is no velocity to take as known: its slip noise is about a
+  // quarter of an 8 ms increment, and a Jacobian that fluctuates with it reads as information
+  // about the delay (an errors-in-variables bias that pulls its estimate to zero). Over
+  // 0.4 s the noise is about 2 % of the motion.
+  constexpr double kHalfWindow_s = 0.2;
+  const std::size_t a = nearestIndex(t_s - kHalfWindow_s);
+  const std::size_t b = nearestIndex(t_s + kHalfWindow_s);
+  if (b <= a) {
+    return Eigen::Vector2d::Zero();
+  }
+  const PoseEstimate from = estimateOf(a);
+  const PoseEstimate to = estimateOf(b);
+  const double dt = to.t_s - from.t_s;
+  const Eigen::Vector2d sensor_from =
+      from.T_world_platform.translation() + from.T_world_platform.rotation() * lever_arm;
+  const Eigen::Vector2d sensor_to =
+      to.T_world_platform.translation() + to.T_world_platform.rotation() * lever_arm;
+  return (sensor_to - sensor_from) / dt;
 }
 
 std::optional<PoseEstimate> AbsoluteFilter::estimateAt(double t_s) const {

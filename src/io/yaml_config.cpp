@@ -370,12 +370,30 @@ void stereoCameraFromYaml(const YAML::Node& node, const std::string& source, Ste
                           StereoSettings* fusion, const std::string& key) {
   const MapReader r(node, source, key);
   if (fusion != nullptr) {
-    r.requireOnly({"mount", "height", "image_size", "pixel_size", "focal_length", "baseline",
-                   "principal_point", "left_correction", "right_correction", "pixel_variance",
-                   "delay", "min_disparity", "max_range", "row_band", "gate_probability",
-                   "huber_k", "landmarks", "map_std", "initialise_from_landmarks",
-                   "init_min_landmarks", "association_gate_probability", "max_landmarks",
-                   "max_missed_frames", "augmented_map_entry"});
+    r.requireOnly({"mount",
+                   "height",
+                   "image_size",
+                   "pixel_size",
+                   "focal_length",
+                   "baseline",
+                   "principal_point",
+                   "left_correction",
+                   "right_correction",
+                   "pixel_variance",
+                   "delay",
+                   "min_disparity",
+                   "max_range",
+                   "row_band",
+                   "gate_probability",
+                   "huber_k",
+                   "landmarks",
+                   "map_std",
+                   "initialise_from_landmarks",
+                   "init_min_landmarks",
+                   "association_gate_probability",
+                   "max_landmarks",
+                   "max_missed_frames",
+                   "augmented_map_entry"});
     stereoFusionFromYaml(r, *fusion);
   } else {
     r.requireOnly({"mount", "height", "image_size", "pixel_size", "focal_length", "baseline",
@@ -437,8 +455,8 @@ YAML::Node stereoCameraToYaml(const StereoCamera& c) {
   const StereoIntrinsics& in = c.intrinsics;
   node["mount"] = flowNumbers({T.x(), T.y(), T.heading()});
   node["height"] = yamlNumber(c.height_m);
-  node["image_size"] = flowNumbers({static_cast<double>(in.width_px),
-                                    static_cast<double>(in.height_px)});
+  node["image_size"] =
+      flowNumbers({static_cast<double>(in.width_px), static_cast<double>(in.height_px)});
   node["pixel_size"] = yamlNumber(in.pixel_size_m);
   node["focal_length"] = yamlNumber(in.focal_length_m);
   node["baseline"] = yamlNumber(in.baseline_m);
@@ -525,8 +543,7 @@ namespace {
 void readStereoTruth(const MapReader& r, StereoTruth& truth) {
   r.requireOnly({"camera", "rate", "pixel_noise_std", "survey_std", "images"});
   if (r.has("camera")) {
-    stereoCameraFromYaml(r.child("camera"), r.source(), truth.camera, nullptr,
-                         r.keyPath("camera"));
+    stereoCameraFromYaml(r.child("camera"), r.source(), truth.camera, nullptr, r.keyPath("camera"));
   }
   r.read("rate", truth.frame_rate_hz);
   r.read("pixel_noise_std", truth.pixel_noise_std_px);
@@ -569,9 +586,8 @@ YAML::Node stereoTruthToYaml(const StereoTruth& truth) {
 SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::string& source,
                                         SimulatorConfig config) {
   const MapReader r(root, source, "");
-  r.requireOnly(
-      {"platform", "rate", "substeps", "odometry", "steering", "floor", "gyro", "tracker",
-       "stereo"});
+  r.requireOnly({"platform", "rate", "substeps", "odometry", "steering", "floor", "gyro", "tracker",
+                 "stereo"});
   if (r.has("platform")) {
     config.platform = platformFromYaml(r.child("platform"), source);
     // The default systematic errors describe the four-module reference platform; another
@@ -584,9 +600,15 @@ SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::strin
   r.read("rate", config.odometry_rate_hz);
   r.read("substeps", config.substeps);
   const MapReader odo = r.map("odometry");
-  odo.requireOnly({"variance_basis", "slip_correlation", "radius_error", "steering_offset_error"});
+  odo.requireOnly({"variance_basis", "slip_correlation", "radius_error", "steering_offset_error",
+                   "slip_outlier_probability", "slip_outlier_scale", "radius_error_std",
+                   "steering_offset_std"});
   odo.read("variance_basis", config.odometry.variance_basis_m2_per_m);
   odo.read("slip_correlation", config.odometry.slip_correlation);
+  odo.read("slip_outlier_probability", config.odometry.slip_outlier_probability);
+  odo.read("slip_outlier_scale", config.odometry.slip_outlier_scale);
+  odo.read("radius_error_std", config.odometry.radius_error_std);
+  odo.read("steering_offset_std", config.odometry.steering_offset_std_rad);
   if (odo.has("radius_error")) {
     config.odometry.radius_error = odo.numbers("radius_error");
   }
@@ -603,7 +625,10 @@ SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::strin
   floor.read("longitudinal_stiffness", config.floor.longitudinal_stiffness);
   floor.read("lateral_stiffness", config.floor.lateral_stiffness);
   const MapReader gyro = r.map("gyro");
-  gyro.requireOnly({"scale", "drift", "time_variance", "rate_variance", "scale_asymmetry"});
+  gyro.requireOnly({"scale", "drift", "time_variance", "rate_variance", "scale_asymmetry",
+                    "drift_instability", "drift_correlation_time"});
+  gyro.read("drift_instability", config.gyro.drift_instability_radps);
+  gyro.read("drift_correlation_time", config.gyro.drift_correlation_time_s);
   gyro.read("scale", config.gyro.scale);
   gyro.read("drift", config.gyro.drift_radps);
   gyro.read("time_variance", config.gyro.time_variance_rad2_per_s);
@@ -611,12 +636,16 @@ SimulatorConfig simulatorConfigFromYaml(const YAML::Node& root, const std::strin
   gyro.read("scale_asymmetry", config.gyro.scale_asymmetry);
   const MapReader tracker = r.map("tracker");
   tracker.requireOnly({"rate", "delay", "noise_std", "noise_correlation", "survey_duration",
-                       "grid_x", "grid_y", "distortion"});
+                       "grid_x", "grid_y", "distortion", "noise_correlation_time", "delay_jitter",
+                       "survey_placement_std"});
   tracker.read("rate", config.tracker.rate_hz);
   tracker.read("delay", config.tracker.delay_s);
   tracker.read("noise_std", config.tracker.noise_std_m);
   tracker.read("noise_correlation", config.tracker.noise_correlation);
+  tracker.read("noise_correlation_time", config.tracker.noise_correlation_time_s);
+  tracker.read("delay_jitter", config.tracker.delay_jitter_std_s);
   tracker.read("survey_duration", config.tracker.survey_duration_s);
+  tracker.read("survey_placement_std", config.tracker.survey_placement_std_m);
   if (tracker.has("grid_x")) {
     config.tracker.grid_xs = tracker.numbers("grid_x");
   }
@@ -666,6 +695,10 @@ YAML::Node simulatorConfigToYaml(const SimulatorConfig& config) {
   node["substeps"] = config.substeps;
   node["odometry"]["variance_basis"] = config.odometry.variance_basis_m2_per_m;
   node["odometry"]["slip_correlation"] = config.odometry.slip_correlation;
+  node["odometry"]["slip_outlier_probability"] = config.odometry.slip_outlier_probability;
+  node["odometry"]["slip_outlier_scale"] = config.odometry.slip_outlier_scale;
+  node["odometry"]["radius_error_std"] = config.odometry.radius_error_std;
+  node["odometry"]["steering_offset_std"] = config.odometry.steering_offset_std_rad;
   node["odometry"]["radius_error"] = config.odometry.radius_error;
   node["odometry"]["radius_error"].SetStyle(YAML::EmitterStyle::Flow);
   node["odometry"]["steering_offset_error"] = config.odometry.steering_offset_error_rad;
@@ -681,6 +714,8 @@ YAML::Node simulatorConfigToYaml(const SimulatorConfig& config) {
     node["gyro"]["time_variance"] = config.gyro.time_variance_rad2_per_s;
     node["gyro"]["rate_variance"] = config.gyro.rate_variance_rad2_per_rad;
     node["gyro"]["scale_asymmetry"] = config.gyro.scale_asymmetry;
+    node["gyro"]["drift_instability"] = config.gyro.drift_instability_radps;
+    node["gyro"]["drift_correlation_time"] = config.gyro.drift_correlation_time_s;
   }
   if (config.simulate_stereo) {
     node["stereo"] = stereoTruthToYaml(config.stereo);
@@ -690,7 +725,10 @@ YAML::Node simulatorConfigToYaml(const SimulatorConfig& config) {
     node["tracker"]["delay"] = config.tracker.delay_s;
     node["tracker"]["noise_std"] = config.tracker.noise_std_m;
     node["tracker"]["noise_correlation"] = config.tracker.noise_correlation;
+    node["tracker"]["noise_correlation_time"] = config.tracker.noise_correlation_time_s;
+    node["tracker"]["delay_jitter"] = config.tracker.delay_jitter_std_s;
     node["tracker"]["survey_duration"] = config.tracker.survey_duration_s;
+    node["tracker"]["survey_placement_std"] = config.tracker.survey_placement_std_m;
     node["tracker"]["grid_x"] = config.tracker.grid_xs;
     node["tracker"]["grid_x"].SetStyle(YAML::EmitterStyle::Flow);
     node["tracker"]["grid_y"] = config.tracker.grid_ys;
@@ -798,7 +836,12 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   FusionSettings& f = config.fusion;
   const MapReader gyro = r.map("gyro");
   gyro.requireOnly({"scale", "drift", "drift_std", "time_variance", "rate_variance",
-                    "drift_from_standstill", "min_standstill", "max_wait", "max_gap", "range"});
+                    "drift_from_standstill", "min_standstill", "max_wait", "max_gap", "range",
+                    "drift_random_walk"});
+  gyro.read("drift_random_walk", f.absolute.drift_random_walk);
+  if (!(f.absolute.drift_random_walk >= 0.0) || !std::isfinite(f.absolute.drift_random_walk)) {
+    throw ConfigError(source, "gyro.drift_random_walk", "must be finite and >= 0 [rad/s/sqrt(s)]");
+  }
   gyro.read("scale", f.gyro.scale);
   gyro.read("drift", f.gyro.drift_radps);
   gyro.read("drift_std", f.gyro.drift_std_radps);
@@ -817,7 +860,27 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   const MapReader tracker = r.map("tracker");
   tracker.requireOnly({"delay", "delay_compensation", "rate", "systematic_std", "uncalibrated_std",
                        "lever_arm", "max_lead", "calibration", "residual_correlated",
-                       "residual_length", "residual_shape", "working_area"});
+                       "residual_length", "residual_shape", "working_area", "delay_std",
+                       "delay_jitter", "delay_random_walk", "noise_correlation_time"});
+  tracker.read("delay_std", f.tracker_delay_std_s);
+  tracker.read("delay_jitter", f.tracker_delay_jitter_std_s);
+  tracker.read("delay_random_walk", f.absolute.delay_random_walk);
+  if (tracker.has("noise_correlation_time")) {
+    double T = 0.0;
+    tracker.read("noise_correlation_time", T);
+    if (!(T >= 0.0) || !std::isfinite(T)) {
+      throw ConfigError(source, "tracker.noise_correlation_time", "must be finite and >= 0 [s]");
+    }
+    f.tracker_noise_correlation_time_s = T;
+  }
+  for (const auto& [key, value] :
+       {std::pair{"tracker.delay_std", f.tracker_delay_std_s},
+        std::pair{"tracker.delay_jitter", f.tracker_delay_jitter_std_s},
+        std::pair{"tracker.delay_random_walk", f.absolute.delay_random_walk}}) {
+    if (!(value >= 0.0) || !std::isfinite(value)) {
+      throw ConfigError(source, key, "must be finite and >= 0 [s]");
+    }
+  }
   if (tracker.has("residual_shape")) {
     std::string shape;
     tracker.read("residual_shape", shape);

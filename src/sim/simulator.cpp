@@ -37,7 +37,9 @@ struct ModuleState {
   double slip_rad = 0.0;            ///< accumulated encoder-vs-floor difference
 };
 
-double quantise(double value, double quantum) { return std::floor(value / quantum) * quantum; }
+double quantise(double value, double quantum) {
+  return std::floor(value / quantum) * quantum;
+}
 
 /// The error terms in force for a noise level.
 struct ActiveErrors {
@@ -55,12 +57,22 @@ ActiveErrors activeErrors(const SimulatorConfig& config) {
   }
   active.variance_basis = config.odometry.variance_basis_m2_per_m;
   active.quantise = true;
-  if (config.noise == NoiseLevel::kDefault) {
+  if (systematicErrors(config.noise)) {
     for (std::size_t i = 0; i < config.odometry.radius_error.size(); ++i) {
       active.radius_scale[i] = 1.0 + config.odometry.radius_error[i];
     }
     for (std::size_t i = 0; i < config.odometry.steering_offset_error_rad.size(); ++i) {
       active.angle_error[i] = config.odometry.steering_offset_error_rad[i];
+    }
+    // This lab's platform: offsets of its own on top of the listed ones.
+    RandomStream offsets(config.seed, NoiseSource::kPlatformOffsets);
+    const double radius_variance =
+        config.odometry.radius_error_std * config.odometry.radius_error_std;
+    const double angle_variance =
+        config.odometry.steering_offset_std_rad * config.odometry.steering_offset_std_rad;
+    for (int i = 0; i < config.platform.moduleCount(); ++i) {
+      active.radius_scale[i] += offsets.normal(radius_variance);
+      active.angle_error[i] += offsets.normal(angle_variance);
     }
   }
   return active;
@@ -74,6 +86,7 @@ class PlatformSimulation {
         errors_(activeErrors(config)),
         slip_(config.seed, NoiseSource::kWheelSlip),
         slip_common_(config.seed, NoiseSource::kWheelSlipCommon),
+        bursts_(config.seed, NoiseSource::kSlipBursts),
         pose_(config.T_world_platform_start),
         dt_(1.0 / (config.odometry_rate_hz * config.substeps)) {
     if (config.wheels == WheelMode::kAdmissible) {
@@ -91,6 +104,7 @@ class PlatformSimulation {
     for (int k = 0; k < samples; ++k) {
       const double t = k / rate;
       if (k > 0) {
+        chooseSlipScale();
         for (int s = 0; s < config_.substeps; ++s) {
           step(t - 1.0 / rate + (s + 0.5) * dt_);
         }
@@ -141,6 +155,19 @@ class PlatformSimulation {
     joint += rate * dt_;
   }
 
+  /// The slip std's factor for the next odometry interval: a burst with probability p, with
+  /// the factors set so that the variance over all intervals is the model's (a contaminated
+  /// normal: heavy tails, the same Vo).
+  void chooseSlipScale() {
+    const double p = config_.odometry.slip_outlier_probability;
+    if (p <= 0.0) {
+      return;  // slip_scale_ stays 1, and the stream is not drawn from
+    }
+    const double k = config_.odometry.slip_outlier_scale;
+    const double base = 1.0 / std::sqrt(1.0 - p + p * k * k);
+    slip_scale_ = bursts_.uniform(0.0, 1.0) < p ? k * base : base;
+  }
+
   void step(double t_mid) {
     const Twist2 command = plan_.twistAt(t_mid);
     std::array<double, kMaxModules> true_angle{};
@@ -160,14 +187,45 @@ class PlatformSimulation {
       // (Drawn only when the variance is positive, as before the common part existed, so
       // seeds keep their runs.)
       const double variance = errors_.variance_basis * ds;
-      if (variance > 0.0) {
+      if (variance > 0.0 && rho >= 0.0) {
         const double own = std::sqrt(1.0 - rho) * slip_.normal(1.0);
-        states_[i].slip_rad += std::sqrt(variance) * (own + std::sqrt(rho) * common) / r;
+        states_[i].slip_rad +=
+            slip_scale_ * std::sqrt(variance) * (own + std::sqrt(rho) * common) / r;
+      } else if (variance > 0.0) {
+        slip_std_[i] = slip_scale_ * std::sqrt(variance) / r;
+        slip_draw_[i] = slip_.normal(1.0);
+      } else {
+        slip_std_[i] = 0.0;
       }
     }
-    const Twist2 truth = floorTwist(config_.platform, config_.floor, true_angle.data(),
-                                    rolling_speed.data());
+    if (rho < 0.0) {
+      addAnticorrelatedSlip(rho);
+    }
+    const Twist2 truth =
+        floorTwist(config_.platform, config_.floor, true_angle.data(), rolling_speed.data());
     pose_ = pose_ * exp({truth.vx_mps * dt_, truth.vy_mps * dt_, truth.omega_radps * dt_});
+  }
+
+  /// Slips that partly cancel between the wheels (rho < 0): y = (x - k mean(x)) / sqrt(1 - m)
+  /// over the n rolling wheels has unit variance and correlation -m / (1 - m) = rho when
+  /// 2k - k^2 = n m, m = -rho / (1 - rho) (possible for rho >= -1 / (n - 1)).
+  void addAnticorrelatedSlip(double rho) {
+    int n = 0;
+    double sum = 0.0;
+    for (int i = 0; i < moduleCount(); ++i) {
+      if (slip_std_[i] > 0.0) {
+        ++n;
+        sum += slip_draw_[i];
+      }
+    }
+    const double m = -rho / (1.0 - rho);
+    const double k = n > 1 ? 1.0 - std::sqrt(std::max(0.0, 1.0 - n * m)) : 0.0;
+    const double norm = n > 1 ? 1.0 / std::sqrt(1.0 - (2.0 * k - k * k) / n) : 1.0;
+    for (int i = 0; i < moduleCount(); ++i) {
+      if (slip_std_[i] > 0.0) {
+        states_[i].slip_rad += slip_std_[i] * norm * (slip_draw_[i] - k * sum / n);
+      }
+    }
   }
 
   OdometrySample readEncoders(double t) const {
@@ -192,6 +250,10 @@ class PlatformSimulation {
   ActiveErrors errors_;
   RandomStream slip_;
   RandomStream slip_common_;
+  RandomStream bursts_;
+  double slip_scale_ = 1.0;
+  std::array<double, kMaxModules> slip_std_{};   ///< this step's slip std per wheel [rad]
+  std::array<double, kMaxModules> slip_draw_{};  ///< and its unit draw (rho < 0)
   Pose2 pose_;
   double dt_;
   std::array<ModuleState, kMaxModules> states_{};

@@ -57,9 +57,17 @@ void SimulatorConfig::validate() const {
   requirePerModule(odometry.radius_error, platform.moduleCount(), "odometry.radius_error");
   requirePerModule(odometry.steering_offset_error_rad, platform.moduleCount(),
                    "odometry.steering_offset_error");
-  if (!(odometry.slip_correlation >= 0.0 && odometry.slip_correlation <= 1.0)) {
-    throw std::invalid_argument("simulator: odometry.slip_correlation must be within [0, 1]");
+  const double rho_min = -1.0 / std::max(1, platform.moduleCount() - 1);
+  if (!(odometry.slip_correlation >= rho_min && odometry.slip_correlation <= 1.0)) {
+    throw std::invalid_argument("simulator: odometry.slip_correlation must be within [" +
+                                std::to_string(rho_min) + ", 1]");
   }
+  requireNonNegative(odometry.radius_error_std, "odometry.radius_error_std");
+  requireNonNegative(odometry.steering_offset_std_rad, "odometry.steering_offset_std");
+  if (!(odometry.slip_outlier_probability >= 0.0 && odometry.slip_outlier_probability < 1.0)) {
+    throw std::invalid_argument("simulator: odometry.slip_outlier_probability must be in [0, 1)");
+  }
+  requirePositive(odometry.slip_outlier_scale, "odometry.slip_outlier_scale");
   requirePositive(gyro.scale, "gyro.scale");
   if (!std::isfinite(gyro.drift_radps)) {
     throw std::invalid_argument("simulator: gyro.drift must be finite");
@@ -67,6 +75,8 @@ void SimulatorConfig::validate() const {
   requireNonNegative(gyro.time_variance_rad2_per_s, "gyro.time_variance");
   requireNonNegative(gyro.rate_variance_rad2_per_rad, "gyro.rate_variance");
   requireNonNegative(gyro.scale_asymmetry, "gyro.scale_asymmetry");
+  requireNonNegative(gyro.drift_instability_radps, "gyro.drift_instability");
+  requirePositive(gyro.drift_correlation_time_s, "gyro.drift_correlation_time");
   requirePositive(tracker.rate_hz, "tracker.rate");
   requireNonNegative(tracker.delay_s, "tracker.delay");
   requireNonNegative(tracker.noise_std_m, "tracker.noise_std");
@@ -74,6 +84,30 @@ void SimulatorConfig::validate() const {
     throw std::invalid_argument("simulator: tracker.noise_correlation must be in (-1, 1)");
   }
   requirePositive(tracker.survey_duration_s, "tracker.survey_duration");
+  requireNonNegative(tracker.survey_placement_std_m, "tracker.survey_placement_std");
+  requireNonNegative(tracker.noise_correlation_time_s, "tracker.noise_correlation_time");
+  requireNonNegative(tracker.delay_jitter_std_s, "tracker.delay_jitter");
+}
+
+SimulatorConfig realisticTruth(SimulatorConfig config) {
+  config.noise = NoiseLevel::kRealistic;
+  // Sizes and where they come from: docs/simulator.md, "A truth the filter does not share".
+  config.gyro.drift_instability_radps = 100.0 * M_PI / 180.0 / 3600.0;
+  config.gyro.drift_correlation_time_s = 3600.0;
+  config.odometry.slip_correlation = -0.25;
+  config.odometry.slip_outlier_probability = 0.02;
+  config.odometry.slip_outlier_scale = 5.0;
+  config.odometry.radius_error_std = 0.001;
+  config.odometry.steering_offset_std_rad = 0.002;
+  config.tracker.delay_s += 0.005;
+  config.tracker.delay_jitter_std_s = 0.002;
+  config.tracker.noise_correlation_time_s = 0.1;
+  config.tracker.survey_placement_std_m = 0.03;
+  return config;
+}
+
+bool systematicErrors(NoiseLevel level) {
+  return level == NoiseLevel::kDefault || level == NoiseLevel::kRealistic;
 }
 
 DistortionSources defaultDistortionSources() {
@@ -124,6 +158,8 @@ std::string toString(NoiseLevel level) {
       return "none";
     case NoiseLevel::kRandom:
       return "random";
+    case NoiseLevel::kRealistic:
+      return "realistic";
     case NoiseLevel::kDefault:
       break;
   }
@@ -150,8 +186,11 @@ NoiseLevel parseNoiseLevel(const std::string& text) {
   if (text == "default") {
     return NoiseLevel::kDefault;
   }
+  if (text == "realistic") {
+    return NoiseLevel::kRealistic;
+  }
   throw std::invalid_argument("unknown noise level '" + text +
-                              "' (expected default, random or none)");
+                              "' (expected default, realistic, random or none)");
 }
 
 }  // namespace omniloc

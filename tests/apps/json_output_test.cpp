@@ -110,8 +110,8 @@ TEST(JsonOutput, EvaluateJsonIsValidForAnAwkwardPathAndAMissingNees) {
   }
   EXPECT_EQ(keys, (std::vector<std::string>{
                       "e_long", "e_lat", "e_psi", "rmse_position", "rmse_heading", "nees_mean",
-                      "rows_matched", "rows_unmatched", "rows_before_truth", "rows_after_truth",
-                      "rows_in_truth_gaps", "nees_rows", "format", "note"}));
+                      "nees_final", "rows_matched", "rows_unmatched", "rows_before_truth",
+                      "rows_after_truth", "rows_in_truth_gaps", "nees_rows", "format", "note"}));
 }
 
 }  // namespace

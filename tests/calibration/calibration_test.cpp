@@ -90,6 +90,36 @@ TEST(OdometryCalibration, FindsCorrelatedWheelErrorsAndTheirModelFitsTheCircle) 
   EXPECT_LT(straight_series->model_independent(0), 0.6 * straight_series->measured_m2(0));
 }
 
+TEST(OdometryCalibration, FindsWheelErrorsThatCancelAsTheThesissStraightsShow) {
+  // The realistic truth's slips partly cancel between the wheels (rho = -0.25, from the thesis's
+  // Table 3.1): the fit recovers rho, and the diagonal model over-predicts the straight's
+  // longitudinal errors, as the thesis found (its Vo from them 4 to 15 times below the lateral).
+  SimulatorConfig config;
+  config.noise = NoiseLevel::kRandom;
+  config.wheels = WheelMode::kAdmissible;
+  config.odometry.slip_correlation = -0.25;
+  ScenarioSpec straight;
+  straight.kind = "straight";
+  straight.length_m = 4.0;
+  ScenarioSpec circle;
+  circle.kind = "circle";
+  circle.radius_m = 1.0;
+  std::vector<OdometryRun> runs;
+  constexpr int kRuns = 120;
+  for (int s = 0; s < kRuns; ++s) {
+    runs.push_back(odometryRun(simulateRun(straight, config, 17000 + s)));
+    runs.push_back(odometryRun(simulateRun(circle, config, 18000 + s)));
+  }
+  const OdometryCalibration c = calibrateOdometry(runs, 4);
+  EXPECT_NEAR(c.wheel_correlation, -0.25, 0.1);
+  const auto straight_series = std::find_if(c.series.begin(), c.series.end(), [](const auto& s) {
+    return s.series.rfind("straight", 0) == 0;
+  });
+  ASSERT_NE(straight_series, c.series.end());
+  // (1 + 3 rho) / (1 - rho) = 0.2: the longitudinal m2 is a fifth of the diagonal model's.
+  EXPECT_GT(straight_series->model_independent(0), 2.0 * straight_series->measured_m2(0));
+}
+
 TEST(OdometryCalibration, OneRunIsAnErrorNotANumber) {
   OdometryRun run;
   run.series = "one";

@@ -47,6 +47,10 @@ struct LateRun {
   double heading_std = 0.01;
   double tolerance_m = 1e-6;  ///< late_linearisation_tolerance_m
   std::size_t history_steps = 256;
+  /// Fixes depend on the delay (Measurement::delay_dependent), whose error has this prior std
+  /// [s] (0: not), and were truly measured delay_error_steps steps before their stamp.
+  double delay_std_s = 0.0;
+  int delay_error_steps = 0;
 };
 
 struct LateRunResult {
@@ -72,6 +76,8 @@ LateRunResult runLate(const LateRun& run, LateUpdate method) {
       Eigen::Vector3d(1e-4, 1e-4, run.heading_std * run.heading_std).asDiagonal();
   LateRunResult out{AbsoluteFilter(config, 0.0, Pose2(1.0, 2.0, 0.3 + run.heading_error), P0)};
   out.filter.setDriftErrorVariance(1e-6);
+  out.filter.setDelayErrorVariance(run.delay_std_s * run.delay_std_s);
+  std::vector<Pose2> path{truth0};  // the true pose at every step
   std::mt19937 rng(11);
   std::normal_distribution<double> unit;
   const std::vector<Eigen::Vector2d> landmarks = {{2.0, 3.0}, {0.0, 4.0}, {3.0, 1.0}, {1.5, 5.0}};
@@ -82,6 +88,7 @@ LateRunResult runLate(const LateRun& run, LateUpdate method) {
     OdometryIncrement inc = turnStep(k);
     inc.drift_jacobian_s = Eigen::Vector3d(1e-4, -2e-4, 0.008);
     truth = propagatePose(truth, inc.increment);
+    path.push_back(truth);
     out.filter.predict(0.008 * k, inc);
     for (int i = 0; k % run.every == 0 && i < run.per_step; ++i) {
       Measurement m;
@@ -100,7 +107,9 @@ LateRunResult runLate(const LateRun& run, LateUpdate method) {
         m.T_platform_sensor = Pose2(Eigen::Vector2d(0.1, -0.05), Rotation2());
         m.R = Eigen::Matrix2d::Identity() * 9e-6;
         m.systematic_std_m = 0.002;
-        m.z = predictFix(truth, m.T_platform_sensor.translation()) +
+        m.delay_dependent = run.delay_std_s > 0.0;
+        const Pose2& then = path[static_cast<std::size_t>(std::max(0, k - run.delay_error_steps))];
+        m.z = predictFix(then, m.T_platform_sensor.translation()) +
               Eigen::Vector2d(0.003 * unit(rng), 0.003 * unit(rng));
       }
       in_flight.emplace_back(k + run.delay_steps, m);
@@ -401,6 +410,62 @@ TEST(AbsoluteFilter, CrossCovarianceAgreesWithReplayForLateFixes) {
   expectAgreement(x, replay);
   // What it amounts to here (0.003 m fixes): microns, against a position std of millimetres.
   EXPECT_LT(difference(x.filter, replay.filter).position_m, 2e-5);
+}
+
+TEST(AbsoluteFilter, CrossCovarianceAgreesWithReplayWithTheDelayState) {
+  LateRun run;
+  run.steps = 800;
+  run.delay_std_s = 0.05;
+  run.delay_error_steps = 5;  // 40 ms: the tracker's delay 40 ms longer than configured
+  const LateRunResult x = runLate(run, LateUpdate::kCrossCovariance);
+  const LateRunResult replay = runLate(run, LateUpdate::kReplay);
+  EXPECT_EQ(x.cross_covariance, x.late);
+  expectAgreement(x, replay);
+  EXPECT_LE(std::abs(x.filter.delayError() - replay.filter.delayError()),
+            0.05 * x.largest_heading_correction);
+  // The fixes on the arc inform the delay, though at a constant speed on an arc it trades with
+  // the heading (a path turned about the arc's centre by omega delta): 40 ms within three of
+  // its claimed stds, which are below half the prior's.
+  const double std_s = std::sqrt(x.filter.delayErrorVariance());
+  EXPECT_LT(std_s, 0.5 * run.delay_std_s);
+  EXPECT_NEAR(x.filter.delayError(), 0.04, 3.0 * std_s);
+}
+
+TEST(AbsoluteFilter, DelayJacobianIsMinusTheSensorsVelocity) {
+  // On the arc of turnStep, h(t - delta) of a fix at the lever arm, by central differences of
+  // the exactly propagated path, against the filter's velocity over its 0.4 s window (a chord
+  // of an arc of radius 1.6 m: short of the tangent by 1 - sinc(0.075 rad), 1e-3 relative).
+  AbsoluteFilterConfig config;
+  AbsoluteFilter filter(config, 0.0, Pose2(1.0, 2.0, 0.3), Eigen::Matrix3d::Identity() * 1e-4);
+  filter.setDelayErrorVariance(0.05 * 0.05);
+  OdometryIncrement arc;
+  arc.increment = {0.0024, 0.0, 0.0015};
+  arc.covariance = Eigen::Matrix3d::Identity() * 1e-12;
+  constexpr int kSteps = 100;
+  for (int k = 1; k <= kSteps; ++k) {
+    filter.predict(0.008 * k, arc);
+  }
+  const Eigen::Vector2d lever(0.1, -0.05);
+  const double t = 0.008 * 60;  // 40 steps (320 ms) late: the window fits on both sides
+  const Pose2 at_t = filter.estimateAt(t)->T_world_platform;
+  const auto h_of_delay = [&](const Eigen::Matrix<double, 1, 1>& delta) {
+    const double steps_back = delta(0) / 0.008;
+    const Pose2 then =
+        propagatePose(at_t, Increment2::fromVector(-steps_back * arc.increment.vector()));
+    return Eigen::Vector2d(predictFix(then, lever));
+  };
+  const Eigen::Matrix<double, 2, 1> numeric =
+      testing::numericalJacobian<2, 1>(h_of_delay, Eigen::Matrix<double, 1, 1>(0.0));
+  Measurement m = positionFixMeasurement(fixAt(t, predictFix(at_t, lever)), 1e9);
+  m.T_platform_sensor = Pose2(lever, Rotation2());
+  m.R = Eigen::Matrix2d::Identity();  // barely moves the state
+  m.delay_dependent = true;
+  const MeasurementResult r = filter.applyMeasurement(m);
+  ASSERT_EQ(r.outcome, MeasurementOutcome::kApplied);
+  EXPECT_LT((r.delay_jacobian - numeric.col(0)).norm(), 1e-3 * numeric.norm());
+  // The sensor's speed: the platform's 0.3 m/s plus the lever arm turning at 0.1875 rad/s.
+  const Eigen::Vector2d v_platform(0.3 - 0.1875 * lever.y(), 0.1875 * lever.x());
+  EXPECT_NEAR(numeric.norm(), v_platform.norm(), 1e-6);
 }
 
 TEST(AbsoluteFilter, CrossCovarianceAgreesWithReplayForLateRangeBearing) {

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -19,6 +20,7 @@
 #include "omniloc/odometry/dead_reckoning.hpp"
 #include "omniloc/odometry/twist_odometry_model.hpp"
 #include "omniloc/sensors/gyro_integrator.hpp"
+#include "omniloc/sensors/gyro_model.hpp"
 #include "omniloc/sensors/landmark_observation.hpp"
 #include "omniloc/sensors/range_bearing_model.hpp"
 #include "omniloc/sensors/tracker_calibration.hpp"
@@ -125,8 +127,22 @@ struct FusionSettings {
   /// uncertain by about the misalignment. 0 turns it off.
   double fighting_slip_factor = 1.0;
 
-  double tracker_delay_s = 0.18;        ///< tau: a fix arriving at t was measured at t - tau
-  bool delay_compensation = true;       ///< false: fixes are used as if measured on arrival
+  double tracker_delay_s = 0.18;   ///< tau: a fix arriving at t was measured at t - tau
+  bool delay_compensation = true;  ///< false: fixes are used as if measured on arrival
+  /// Std of tau's own error [s]: the delay error is a state that the fixes estimate against the
+  /// odometry's motion, so a delay configured some tens of milliseconds off costs a few seconds
+  /// of motion, not an over-confident filter. 0: tau is exact. The default (+-40 ms at two
+  /// std) is a delay measured roughly; a wider prior lets unmodelled heading errors leak into
+  /// the delay where fixes are sparse (docs/fusion.md, "Delay").
+  double tracker_delay_std_s = 0.02;
+  /// Std of each fix's own departure from the delay [s] (jitter): its R grows by v v^T var.
+  double tracker_delay_jitter_std_s = 0.0;
+  /// Correlation time of the fixes' noise [s] (first-order Gauss-Markov; 0: white). Fixes dt
+  /// apart then carry the information of fewer independent ones: each fix's noise covariance
+  /// is scaled by (1 + a) / (1 - a), a = exp(-dt / T), which makes the filter's average over
+  /// many fixes as uncertain as the average of the correlated noise is. The tracker table's
+  /// survey measures T (docs/calibration.md); this overrides it when set.
+  std::optional<double> tracker_noise_correlation_time_s;
   double tracker_min_interval_s = 0.0;  ///< use at most one fix per interval (1 / rate)
   /// The table's residual systematic error (its systematic std) as a bias state correlated
   /// over tracker_residual_length_m of travel (true), or as white noise added to every fix
@@ -141,7 +157,8 @@ struct FusionSettings {
   /// glitch (then it is rejected: gyro time, tracker future) [s].
   double max_lead_s = 0.5;
 
-  AbsoluteFilterConfig absolute;  ///< a_max applies only when the tracker is used
+  /// a_max applies only when the tracker is used; the drift wanders as the thesis measured.
+  AbsoluteFilterConfig absolute{.drift_random_walk = kThesisDriftRandomWalk};
 
   PlausibilityLimits limits;
   RecoverySettings recovery;
@@ -234,6 +251,11 @@ struct EstimatorCounters {
   double standstill_s = 0.0;  ///< standstill the drift was measured over
   /// Std of the drift in use: sqrt(Vdot_g / standstill_s) when measured, else gyro.drift_std.
   double drift_std_radps = 0.0;
+  /// The tracker delay believed now and its std [s] (the configured one, std 0, unless its
+  /// error is estimated: FusionSettings::tracker_delay_std_s).
+  double tracker_delay_s = 0.0;
+  double tracker_delay_std_s = 0.0;
+  bool tracker_delay_estimated = false;
 };
 
 enum class AbsoluteOutcome : std::uint8_t {
@@ -313,6 +335,10 @@ class Estimator {
   /// The increment source has had its first sample and the pose is known.
   bool started() const { return last_queued_t_.has_value() && initialised_; }
   bool initialised() const { return initialised_; }
+  /// The tracker delay the filter believes now [s]: the configured one plus the estimate of its
+  /// error (the configured one when that is not estimated), and its std.
+  double trackerDelay() const { return settings_.tracker_delay_s + filter_.delayError(); }
+  double trackerDelayStd() const { return std::sqrt(filter_.delayErrorVariance()); }
   /// Waiting for the absolute sensor to give the pose anew (RecoverySettings).
   bool reinitialising() const { return reinitialising_; }
 
@@ -400,6 +426,11 @@ class Estimator {
   // Recovery (RecoverySettings).
   /// EKF2 adds the a_max term itself (with the tracker or the stereo camera).
   bool filterCoversAcceleration() const;
+  /// The tracker's delay error is a state of the filter (FusionSettings::tracker_delay_std_s).
+  bool delayEstimated() const;
+  /// What a fix's noise covariance is scaled by for its noise's correlation with the fix
+  /// since_last_fix_s before (FusionSettings::tracker_noise_correlation_time_s).
+  double correlatedNoiseFactor(double since_last_fix_s) const;
   bool canReinitialise() const;
   /// The estimate is no longer trusted: its covariance becomes what is known without it (the
   /// heading at most uniform on the circle; after a divergence, at least that, and the position

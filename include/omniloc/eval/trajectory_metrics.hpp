@@ -40,6 +40,8 @@ struct TrajectoryEvaluation {
   double rmse_position_m = 0.0;
   double rmse_heading_rad = 0.0;
   double nees_mean = 0.0;  ///< over rows with a positive definite covariance
+  /// At the last scored row (the end error's), -1 when its covariance is not positive definite.
+  double nees_final = -1.0;
   int rows_matched = 0;    ///< estimate rows within the ground-truth time span
   int rows_unmatched = 0;  ///< estimate rows outside it or across its gaps (not scored)
   int nees_rows = 0;

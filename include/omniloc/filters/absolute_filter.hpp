@@ -49,6 +49,11 @@ struct AbsoluteFilterConfig {
   bool bias_state = false;
   double bias_length_m = 0.5;
   LateUpdate late_update = LateUpdate::kCrossCovariance;
+  /// Random walk of the gyro drift [rad/s/sqrt(s)]: the drift error epsilon's variance grows by
+  /// its square per second (a drift that wanders, as the thesis's hour-to-hour spread shows).
+  double drift_random_walk = 0.0;
+  /// Random walk of the delay error [s/sqrt(s)] (a delay that changes slowly; 0: constant).
+  double delay_random_walk = 0.0;
   /// kCrossCovariance is used only while 0.5 dpsi^2 d, the position error of its linearisation
   /// (dpsi the largest heading correction over the steps it spans, d the distance from the
   /// measurement's step to the newest), stays below this; above it the late measurement is
@@ -86,6 +91,8 @@ struct MeasurementResult {
   Eigen::Vector2d innovation = Eigen::Vector2d::Zero();
   /// World-frame platform velocity over the step the measurement was applied at [m/s].
   Eigen::Vector2d velocity_world = Eigen::Vector2d::Zero();
+  /// A delay-dependent measurement's dh / d(delay error) (Measurement::delay_jacobian).
+  Eigen::Vector2d delay_jacobian = Eigen::Vector2d::Zero();
   std::size_t steps_repropagated = 0;
   /// The later steps were corrected through the cross-covariance (LateUpdate::kCrossCovariance).
   bool cross_covariance = false;
@@ -97,9 +104,12 @@ struct PoseEstimate {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
 };
 
-/// State (x, y, psi, beta_x, beta_y, epsilon) with covariance: the pose, the fixes' normalised
-/// bias (see AbsoluteFilterConfig::bias_state) and the error epsilon of the gyro drift in use
-/// [rad/s] (see setDriftErrorVariance); pose() and covariance() are the pose part. Each
+/// State (x, y, psi, beta_x, beta_y, epsilon, delta) with covariance: the pose, the fixes'
+/// normalised bias (see AbsoluteFilterConfig::bias_state), the error epsilon of the gyro drift
+/// in use [rad/s] (see setDriftErrorVariance) and the error delta of the configured delay of
+/// the measurements that say they depend on it (Measurement::delay_dependent) [s]: such a
+/// measurement was taken delta later than its stamp says, so h moves by -v delta, v the
+/// sensor's velocity (see setDelayErrorVariance); pose() and covariance() are the pose part. Each
 /// increment is corrected by its drift_jacobian_s times the estimate of epsilon, and epsilon's
 /// uncertainty enters the pose through the same Jacobian: a drift measured from a finite
 /// standstill makes the heading error grow with time squared, not time. Each time
@@ -173,6 +183,13 @@ class AbsoluteFilter {
   /// The estimate of epsilon = true drift - drift in use [rad/s] (0 until fixes inform it): the
   /// filter's drift is the drift in use plus this.
   double driftError() const { return newest().drift_error; }
+  /// The estimate of delta = true delay - configured delay [s] (0 until fixes inform it).
+  double delayError() const { return newest().delay_error; }
+  /// Its variance [s^2].
+  double delayErrorVariance() const { return newest().P(6, 6); }
+  /// Prior variance of the delay error [s^2] (0: the configured delay is exact, and the state
+  /// is inert). Set once, before the first measurement; it applies to every stored step.
+  void setDelayErrorVariance(double variance);
   /// Variance of the gyro drift's error [(rad/s)^2] (Vdot_g / T for a drift measured over T
   /// seconds of standstill). Set once, when the drift is measured; it applies to every stored
   /// step (before the motion the drift had no effect, so they carry no correlation with it).
@@ -208,7 +225,7 @@ class AbsoluteFilter {
     std::uint64_t newest = 0;  ///< absolute index of the newest step when it was applied
     TransitionSums sums;       ///< of the step it was applied at
     /// K nu, then F = K L D^(1/2) with S = L D L^T, so that K S K^T = F F^T.
-    Eigen::Matrix<double, 6, 3> columns = Eigen::Matrix<double, 6, 3>::Zero();
+    Eigen::Matrix<double, 7, 3> columns = Eigen::Matrix<double, 7, 3>::Zero();
   };
 
   struct Step {
@@ -219,7 +236,8 @@ class AbsoluteFilter {
     Eigen::Vector3d drift_jacobian = Eigen::Vector3d::Zero();  ///< of the increment [s]
     Eigen::Vector2d bias = Eigen::Vector2d::Zero();
     double drift_error = 0.0;
-    Eigen::Matrix<double, 6, 6> P = Eigen::Matrix<double, 6, 6>::Zero();
+    double delay_error = 0.0;
+    Eigen::Matrix<double, 7, 7> P = Eigen::Matrix<double, 7, 7>::Zero();
     /// This step's terms of the sums: J_pose = I + u e3^T, c (the pose per unit epsilon) and
     /// ds / L (written only with the bias state, and read only then), written by propagate().
     Eigen::Vector2d u = Eigen::Vector2d::Zero();
@@ -245,23 +263,26 @@ class AbsoluteFilter {
   void propagate(const Step& from, Step& to) const;
   /// The update of `step` with m; with `robust`, an NIS above m.huber_nis inflates m.R (the
   /// caller stores the inflated m, so that a replay applies the same update).
-  EkfUpdate<6, 2> update(Step& step, Measurement& m, bool robust) const;
+  EkfUpdate<7, 2> update(Step& step, Measurement& m, bool robust) const;
   /// Makes the running sums valid through stored step i (they are summed only when a late
   /// measurement needs them, so the time update pays nothing for them).
   void extendSums(std::size_t i);
   /// Phi(to <- from) applied to each column of X.
   template <int C>
   void transport(const TransitionSums& to, const TransitionSums& from,
-                 Eigen::Matrix<double, 6, C>& X) const;
+                 Eigen::Matrix<double, 7, C>& X) const;
   /// Adds a late correction to the state of a step with running sums `at`.
   void applyCorrection(const LateCorrection& c, const TransitionSums& at, Pose2& pose,
-                       Eigen::Vector2d& bias, double& drift_error,
-                       Eigen::Matrix<double, 6, 6>& P) const;
+                       Eigen::Vector2d& bias, double& drift_error, double& delay_error,
+                       Eigen::Matrix<double, 7, 7>& P) const;
   /// Calls f on each late correction pending at stored step i, oldest first.
   template <typename F>
   void forEachPending(std::size_t i, F&& f) const;
   /// Applies the corrections pending at stored step i.
   void catchUp(std::size_t i);
+  /// The world-frame velocity of a sensor at lever_arm around t_s [m/s]: from the stored
+  /// poses 0.2 s either side (as far as the history reaches).
+  Eigen::Vector2d sensorVelocity(double t_s, const Eigen::Vector2d& lever_arm) const;
   /// Stored step i's estimate with its pending corrections, without storing them.
   PoseEstimate estimateOf(std::size_t i) const;
   /// Records a late correction (the oldest is applied everywhere and dropped when full).

@@ -40,6 +40,15 @@ struct Measurement {
   /// kPositionFix: the residual systematic error at the fix, per axis [m] (the tracker table's);
   /// the filter's bias state beta enters as h += systematic_std_m beta.
   double systematic_std_m = 0.0;
+  /// kPositionFix: t_s is the stamp less a configured delay that may be short by the filter's
+  /// delay error delta (AbsoluteFilter::setDelayErrorVariance), so that it was measured at
+  /// t_s - delta; the filter then adds delay_jacobian delta to h, delay_jacobian = -(the
+  /// sensor's velocity) [m/s], which it sets.
+  bool delay_dependent = false;
+  Eigen::Vector2d delay_jacobian = Eigen::Vector2d::Zero();
+  /// A delay-dependent measurement's own timing noise [s^2] (jitter): R grows by
+  /// delay_jacobian delay_jacobian^T times it.
+  double delay_jitter_variance = 0.0;
   /// Chi-square gate on the NIS (2 dof); infinity: no gate.
   double gate_nis = std::numeric_limits<double>::infinity();
   /// Huber weighting: above this NIS, R is inflated by NIS / huber_nis (see RangeBearingSensor).

@@ -22,6 +22,14 @@ struct GyroParameters {
   double rate_variance_rad2_per_rad = 5e-4;    ///< Vbar_g
 };
 
+/// The drift's random walk [rad/s/sqrt(s)] from the thesis's 9 h standstill: the eight hourly
+/// drifts spread from -250.7 to -4.6 deg/h, a range that eight normal draws reach at a std of
+/// about 86 deg/h. A first-order Gauss-Markov drift with a one-hour correlation time has that
+/// spread of hourly means at a stationary std of 100 deg/h (4.85e-4 rad/s), and its short-time
+/// random walk is sigma sqrt(2 / tau) = 1.14e-5 rad/s/sqrt(s). Over a 60 s run it adds about
+/// 3 mrad of heading std, against 7.5 mrad from Vdot_g; over 2 h without fixes it dominates.
+inline constexpr double kThesisDriftRandomWalk = 1.14e-5;
+
 /// Heading increment corrected for drift and scale: (dpsi_g - drift dt) / Kg [rad].
 inline double correctedGyroIncrement(const GyroParameters& gyro, double raw_increment_rad,
                                      double drift_radps, double dt_s) {

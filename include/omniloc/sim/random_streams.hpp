@@ -14,10 +14,15 @@ enum class NoiseSource : std::uint64_t {
   kTrackerSurvey = 4,
   kWheelSlipCommon = 5,
   kTrackerField = 6,
-  kStereoPixels = 7,    ///< white noise on the stereo readings (stereo.csv)
-  kStereoImages = 8,    ///< the rendered images' grey-level noise
-  kCameraPattern = 9,   ///< the camera calibration pattern's readings
-  kLandmarkSurvey = 10, ///< the error of the surveyed landmark map
+  kStereoPixels = 7,      ///< white noise on the stereo readings (stereo.csv)
+  kStereoImages = 8,      ///< the rendered images' grey-level noise
+  kCameraPattern = 9,     ///< the camera calibration pattern's readings
+  kLandmarkSurvey = 10,   ///< the error of the surveyed landmark map
+  kSurveyPlacement = 11,  ///< where the tracker survey's probe actually stood
+  kPlatformOffsets = 12,  ///< per-lab radius errors and steering offsets (realistic truth)
+  kGyroDriftWander = 13,  ///< the drift's Gauss-Markov wander
+  kSlipBursts = 14,       ///< which odometry intervals are slip bursts
+  kTrackerDelayJitter = 15,
 };
 
 /// A reproducible normal generator for one noise source of one seed.

@@ -37,7 +37,9 @@ struct TrackerSurvey {
 };
 
 /// The lab's survey of the distortion field: every grid point, and the centre of every cell as
-/// a check point of the correction, with its own noise stream.
+/// a check point of the correction, with its own noise stream. The probe stands at each
+/// point plus its placement error (TrackerTruth::survey_placement_std_m); the survey records
+/// the point.
 TrackerSurvey simulateTrackerSurvey(const SimulatorConfig& config);
 
 /// Whether the distortion / the noise are in force for the config's noise level.

@@ -25,6 +25,10 @@ enum class NoiseLevel {
   kNone,     ///< no errors at all (no slip, no systematic error, no quantisation)
   kRandom,   ///< random wheel slip and encoder quantisation only
   kDefault,  ///< the reference platform as the thesis measured it: random + systematic
+  /// kDefault plus what the filter's model leaves out (realisticTruth(): drift wander,
+  /// correlated heavy-tailed slip, per-lab offsets, delay offset and jitter, coloured tracker
+  /// noise, survey misplacement): a truth the filter does not share (docs/simulator.md).
+  kRealistic,
 };
 
 /// A steering servo: first-order tracking with a rate limit and a dead band within which it
@@ -45,11 +49,21 @@ struct FloorModel {
   double lateral_stiffness = 3.0;
 };
 
-/// Odometry errors. Systematic terms apply only with NoiseLevel::kDefault.
+/// Odometry errors. Systematic terms apply only with NoiseLevel::kDefault and kRealistic.
 struct OdometryErrors {
   double variance_basis_m2_per_m = 1.4e-4;  ///< Vo of the random slip (3.4)
-  /// rho: the slips of all wheels share this correlation (a common-mode part), in [0, 1].
+  /// rho: the slips of all wheels share this correlation, in [-1 / (N - 1), 1]: above 0 a
+  /// common-mode part, below 0 slips that partly cancel between the wheels.
   double slip_correlation = 0.0;
+  /// Heavy tails: each odometry interval is, with this probability, a slip burst whose slip
+  /// std is slip_outlier_scale times the others'; the variance over all intervals stays
+  /// Vo |ds| (a contaminated normal).
+  double slip_outlier_probability = 0.0;
+  double slip_outlier_scale = 5.0;
+  /// Per-lab offsets (systematic terms): each seed adds N(0, std^2) to every module's radius
+  /// error and steering offset, so the Monte Carlo is one over platforms too.
+  double radius_error_std = 0.0;
+  double steering_offset_std_rad = 0.0;
   /// True radius = nominal * (1 + radius_error[i]); one entry per module (or empty: none).
   /// The default puts the right-hand modules (WM1, WM4) 0.3 % above the left-hand ones: the
   /// heading drift of about 0.5 deg per metre that the thesis's AWC circles show (Table 2.1b).
@@ -67,6 +81,10 @@ struct GyroTruth {
   double time_variance_rad2_per_s = 9.475e-7;                             ///< Vdot_g
   double rate_variance_rad2_per_rad = 5e-4;                               ///< Vbar_g
   double scale_asymmetry = 0.0025;  ///< Kg (1 + a) turning ccw, Kg (1 - a) cw (default noise)
+  /// Bias instability: the drift wanders about drift_radps as a first-order Gauss-Markov
+  /// process of this stationary std [rad/s] and correlation time (0: a constant drift).
+  double drift_instability_radps = 0.0;
+  double drift_correlation_time_s = 3600.0;
 };
 
 /// One metal-like source of the tracker's distortion: a Gaussian bump of displacement.
@@ -109,10 +127,20 @@ struct TrackerTruth {
   double delay_s = 0.18;           ///< tau: a fix arrives this long after it was measured
   double noise_std_m = 0.003;      ///< per axis (the thesis saw at most 4.02 mm)
   double noise_correlation = 0.3;  ///< rho between the x and y noise
+  /// Coloured noise: first-order Gauss-Markov from fix to fix with this correlation time
+  /// [s], the same stationary std (0: white).
+  double noise_correlation_time_s = 0.0;
+  /// Each fix arrives delay_s plus N(0, std^2) after it was measured (clipped to +-0.45 of
+  /// the fix period, so fixes keep their order) [s].
+  double delay_jitter_std_s = 0.0;
   TrackerDistortion distortion;
   std::vector<double> grid_xs{0.0, 0.5, 1.5, 2.5, 3.5, 4.5, 5.0};  ///< the lab's survey grid
   std::vector<double> grid_ys{0.0, 0.5, 1.5, 2.5, 3.5, 4.5, 5.0};
   double survey_duration_s = 30.0;  ///< per grid point, at rate_hz
+  /// Per axis: how far the survey's probe stands from each nominal point (grid and check) [m].
+  /// The survey records the nominal point; the readings are of where the probe stood. 0: placed
+  /// exactly. Drawn only when the noise level is not none.
+  double survey_placement_std_m = 0.0;
 };
 
 struct SimulatorConfig {
@@ -141,6 +169,14 @@ struct SimulatorConfig {
   /// Throws std::invalid_argument naming the field when a value is unusable.
   void validate() const;
 };
+
+/// `config` with the terms of NoiseLevel::kRealistic at their documented sizes
+/// (docs/simulator.md, "A truth the filter does not share"), noise set to kRealistic.
+SimulatorConfig realisticTruth(SimulatorConfig config);
+
+/// Whether the systematic errors (radius, steering offsets, gyro scale asymmetry, tracker
+/// distortion) are in force.
+bool systematicErrors(NoiseLevel level);
 
 std::string toString(WheelMode mode);
 std::string toString(NoiseLevel level);
