@@ -83,15 +83,14 @@ def run(command):
 
 def calibrate_odometry(task):
     """The odometry model of a row's truth, as a user would calibrate it: 10 straights and
-    10 circles (both directions) of that truth, `calibrate odometry --model correlated`."""
+    10 circles of that truth, `calibrate odometry --model correlated`."""
     omniloc, row, scratch, seeds = task
     folder = tempfile.mkdtemp(prefix="calibration-", dir=scratch)
     runs = []
     for k in range(seeds):
         seed = str(50001 + k)
         for name, motion in (("straight", ["--scenario", "straight", "--length", "4"]),
-                             ("circle", ["--scenario", "circle", "--radius", "1",
-                                         "--direction", "ccw" if k % 2 == 0 else "cw"])):
+                             ("circle", ["--scenario", "circle", "--radius", "1"])):
             out = os.path.join(folder, f"{name}-{seed}")
             run([omniloc, "simulate", *motion, "--wheels", "awc", "--sensors", "odometry",
                  *row[2], "--seed", seed, "--out", out])

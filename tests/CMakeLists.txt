@@ -23,6 +23,7 @@ add_executable(omniloc_tests
   sensors/range_bearing_model_test.cpp
   filters/point_in_sensor_test.cpp
   estimator/estimator_test.cpp
+  estimator/realistic_truth_test.cpp
   estimator/landmark_initialisation_test.cpp
   estimator/twist_landmark_estimator_test.cpp
   estimator/stereo_estimator_test.cpp
@@ -30,6 +31,7 @@ add_executable(omniloc_tests
   calibration/twist_landmark_calibration_test.cpp
   sim/simulator_test.cpp
   sim/odometry_statistics_test.cpp
+  sim/realistic_truth_terms_test.cpp
   eval/trajectory_metrics_test.cpp
   io/csv_test.cpp
   io/csv_reader_test.cpp

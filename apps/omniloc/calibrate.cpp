@@ -215,8 +215,12 @@ Output calibrateGyroNoiseRuns(const CalibrateOptions& o, const io::EstimatorConf
 Output calibrateTrackerSurvey(const CalibrateOptions& o) {
   requireInputs(o, 1, "survey run directory");
   const io::SurveyFile survey = io::readSurvey((fs::path(o.inputs[0]) / "survey.csv").string());
-  const TrackerSurveyCalibration c =
+  TrackerSurveyCalibration c =
       calibrateTrackerSurvey(survey.xs, survey.ys, survey.grid_points, survey.check_points);
+  if (o.survey_rate_hz > 0.0) {
+    c.noise_correlation_time_s =
+        noiseCorrelationTime(c.noise_lag1_correlation, c.noise_pairs, 1.0 / o.survey_rate_hz);
+  }
   Output out;
   std::ostringstream r;
   r << "# Tracker calibration table (thesis 3.3)\n\n"
@@ -224,8 +228,11 @@ Output calibrateTrackerSurvey(const CalibrateOptions& o) {
     << " check points. RMS error of the readings: raw " << readable(c.rms_raw_m) << " m, corrected "
     << readable(c.rms_corrected_m) << " m; residual systematic error per axis "
     << readable(c.residual_std_m) << " m; survey placement error per axis "
-    << readable(c.placement_std_m)
-    << " m.\n\nResidual error map (mean corrected reading minus true position at each check "
+    << readable(c.placement_std_m) << " m. The noise correlates by "
+    << readable(c.noise_lag1_correlation) << " from one reading to the next ("
+    << (o.survey_rate_hz > 0.0 ? "correlation time " + readable(c.noise_correlation_time_s) + " s"
+                               : std::string("give --survey-rate for its correlation time"))
+    << ").\n\nResidual error map (mean corrected reading minus true position at each check "
        "point, mm):\n\n| x [m] | y [m] | dx [mm] | dy [mm] |\n|---|---|---|---|\n";
   for (std::size_t k = 0; k < c.check_residuals.size(); ++k) {
     r << line("| %.2f | %.2f | %.2f | %.2f |\n", survey.check_points[k].p_true.x(),
@@ -237,7 +244,9 @@ Output calibrateTrackerSurvey(const CalibrateOptions& o) {
   out.json = {{"rms_raw", jsonNumber(c.rms_raw_m)},
               {"rms_corrected", jsonNumber(c.rms_corrected_m)},
               {"residual_std", jsonNumber(c.residual_std_m)},
-              {"placement_std", jsonNumber(c.placement_std_m)}};
+              {"placement_std", jsonNumber(c.placement_std_m)},
+              {"noise_lag1_correlation", jsonNumber(c.noise_lag1_correlation)},
+              {"noise_correlation_time", jsonNumber(c.noise_correlation_time_s)}};
   return out;
 }
 

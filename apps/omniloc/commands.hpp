@@ -123,6 +123,9 @@ struct CalibrateOptions {
   double warmup_s = 3600.0;
   double delay_min_s = 0.0;
   double delay_max_s = 0.5;
+  /// tracker: the survey's reading rate [Hz], which turns the noise's correlation from one
+  /// reading to the next into a time (0: not given, none measured).
+  double survey_rate_hz = 0.0;
   double latency_min_s = -0.5;  ///< twist: latency search range [s]
   double latency_max_s = 0.5;
   double window_s = 1.0;     ///< twist: window the increments are compared over [s]

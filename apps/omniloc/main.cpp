@@ -207,6 +207,9 @@ void addCalibrate(CLI::App& app, CalibrateOptions& o) {
   cmd->add_option("--warmup", o.warmup_s, "gyro-static: warm-up to discard [s]")
       ->check(kNonNegative)
       ->capture_default_str();
+  cmd->add_option("--survey-rate", o.survey_rate_hz,
+                  "tracker: the survey's reading rate [Hz] (measures the noise's correlation time)")
+      ->check(kPositive);
   cmd->add_option("--delay-min", o.delay_min_s, "tracker-delay: search from [s]")
       ->check(kNonNegative)
       ->capture_default_str();

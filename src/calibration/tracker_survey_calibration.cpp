@@ -117,6 +117,48 @@ MeshRoughness meshRoughness(const TrackerGrid& grid) {
   return out;
 }
 
+namespace {
+
+/// The readings' correlation from one to the next: sum d_k . d_k+1 / sum |d_k|^2 over every
+/// point (d the reading less its point's mean), both axes pooled.
+void noiseLag1(const std::vector<SurveyReadings>& grid_points,
+               const std::vector<SurveyReadings>& check_points, TrackerSurveyCalibration& out) {
+  double products = 0.0;
+  double squares = 0.0;
+  for (const auto* points : {&grid_points, &check_points}) {
+    for (const SurveyReadings& point : *points) {
+      if (point.readings.size() < 2) {
+        continue;
+      }
+      Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+      for (const Eigen::Vector2d& r : point.readings) {
+        mean += r;
+      }
+      mean /= static_cast<double>(point.readings.size());
+      for (std::size_t k = 0; k < point.readings.size(); ++k) {
+        const Eigen::Vector2d d = point.readings[k] - mean;
+        squares += d.squaredNorm();
+        if (k + 1 < point.readings.size()) {
+          products += d.dot(point.readings[k + 1] - mean);
+          out.noise_pairs += 2;  // one per axis
+        }
+      }
+    }
+  }
+  out.noise_lag1_correlation = squares > 0.0 ? products / squares : 0.0;
+}
+
+}  // namespace
+
+double noiseCorrelationTime(double lag1, std::size_t pairs, double reading_interval_s) {
+  constexpr double kZ999OneSided = 3.090232306167813;
+  if (pairs == 0 || !(reading_interval_s > 0.0) ||
+      !(lag1 > kZ999OneSided / std::sqrt(static_cast<double>(pairs))) || !(lag1 < 1.0)) {
+    return 0.0;
+  }
+  return -reading_interval_s / std::log(lag1);
+}
+
 TrackerSurveyCalibration calibrateTrackerSurvey(const std::vector<double>& xs,
                                                 const std::vector<double>& ys,
                                                 const std::vector<SurveyReadings>& grid_points,
@@ -129,6 +171,7 @@ TrackerSurveyCalibration calibrateTrackerSurvey(const std::vector<double>& xs,
                                 std::to_string(grid_points.size()));
   }
   TrackerSurveyCalibration out;
+  noiseLag1(grid_points, check_points, out);
   out.grid.xs = xs;
   out.grid.ys = ys;
   out.grid.measured.resize(n);
@@ -266,7 +309,8 @@ TrackerCalibration tableFromSurvey(const TrackerSurveyCalibration& calibration,
                                           : std::optional<double>(calibration.residual_std_m));
   return TrackerCalibration(
       calibration.grid, residual.std_m,
-      {shape.value_or(residual.shape), calibration.interpolation, calibration.placement_std_m});
+      {shape.value_or(residual.shape), calibration.interpolation, calibration.placement_std_m,
+       calibration.noise_correlation_time_s});
 }
 
 }  // namespace omniloc

@@ -178,7 +178,8 @@ Estimator::Estimator(const IncrementSource& source, const FusionSettings& settin
                      std::optional<PoseEstimate> initial)
     : source_(std::holds_alternative<OdometryModel>(source)
                   ? std::variant<WheelSource, TwistSource>(std::in_place_type<WheelSource>,
-                                                           std::get<OdometryModel>(source))
+                                                           std::get<OdometryModel>(source),
+                                                           settings.max_wheel_misalignment_rad)
                   : std::variant<WheelSource, TwistSource>(
                         std::in_place_type<TwistSource>,
                         TwistSource{std::get<TwistParameters>(source), {}})),
@@ -245,6 +246,16 @@ Estimator::Estimator(const IncrementSource& source, const FusionSettings& settin
   }
   counters_.drift_radps = drift_radps_;
   counters_.drift_std_radps = drift_std;
+}
+
+Estimator::WheelSource::WheelSource(const OdometryModel& m,
+                                    const std::optional<double>& max_misalignment)
+    : model(m), admissibility(m.platform()) {
+  double coarsest = 0.0;
+  for (int i = 0; i < m.platform().moduleCount(); ++i) {
+    coarsest = std::max(coarsest, m.platform().modules[i].steerQuantumRad());
+  }
+  max_misalignment_rad = max_misalignment.value_or(kMisalignmentQuanta * coarsest);
 }
 
 bool Estimator::delayEstimated() const {
@@ -609,7 +620,7 @@ void Estimator::updateStandstill(const OdometryIncrement& step, double t_s) {
 bool Estimator::wheelsFighting(const WheelSource& wheels, const OdometryIncrement& step) const {
   // Standing wheels cannot slip, however they are turned: the zero increment is exact.
   return !standing(step) && wheels.admissibility.misalignmentRad(wheels.directions.latest()) >
-                                settings_.max_wheel_misalignment_rad;
+                                wheels.max_misalignment_rad;
 }
 
 void Estimator::processInterval(const PendingInterval& interval) {
@@ -846,7 +857,8 @@ void Estimator::settleHeldFix(const TrackerSample& next) {
 }
 
 double Estimator::correlatedNoiseFactor(double since_last_fix_s) const {
-  const double T = settings_.tracker_noise_correlation_time_s.value_or(0.0);
+  const double T = settings_.tracker_noise_correlation_time_s.value_or(
+      calibration_ ? calibration_->options().noise_correlation_time_s : 0.0);
   if (!(T > 0.0) || !(since_last_fix_s > 0.0)) {
     return 1.0;
   }

@@ -218,8 +218,9 @@ std::optional<TrackerCalibration> trackerCalibration(
           ? TableResidual{*config.tracker_systematic_std_m, ResidualShape::kUniform}
           : defaultTableResidual(file->residual_std_m);
   const ResidualShape shape = config.tracker_residual_shape.value_or(residual.shape);
-  return TrackerCalibration(file->grid, residual.std_m,
-                            {shape, file->interpolation, file->placement_std_m});
+  return TrackerCalibration(
+      file->grid, residual.std_m,
+      {shape, file->interpolation, file->placement_std_m, file->noise_correlation_time_s});
 }
 
 std::optional<TrackerCalibration> loadTrackerCalibration(const std::string& run_dir,

@@ -56,8 +56,12 @@ io::SurveyFile surveyFile(const TrackerSurvey& survey) {
 }
 
 /// The lab's table: a survey of the same distortion field, with its own noise stream.
-TrackerSurveyCalibration labCalibration(const io::SurveyFile& survey) {
-  return calibrateTrackerSurvey(survey.xs, survey.ys, survey.grid_points, survey.check_points);
+TrackerSurveyCalibration labCalibration(const io::SurveyFile& survey, double rate_hz) {
+  TrackerSurveyCalibration table =
+      calibrateTrackerSurvey(survey.xs, survey.ys, survey.grid_points, survey.check_points);
+  table.noise_correlation_time_s =
+      noiseCorrelationTime(table.noise_lag1_correlation, table.noise_pairs, 1.0 / rate_hz);
+  return table;
 }
 
 }  // namespace
@@ -75,7 +79,7 @@ SimulatedRunFiles simulateScenario(const ScenarioSpec& spec, const SimulatorConf
   if (spec.kind == "grid-survey") {
     placed.simulate_tracker = true;
     files.survey = surveyFile(simulateTrackerSurvey(placed));
-    files.tracker_calibration = labCalibration(*files.survey);
+    files.tracker_calibration = labCalibration(*files.survey, placed.tracker.rate_hz);
     files.info.platform = placed.platform;
     files.info.sensors = {"tracker"};
     extra["producer"] = "omniloc simulate";
@@ -133,7 +137,7 @@ SimulatedRunFiles simulateScenario(const ScenarioSpec& spec, const SimulatorConf
   if (placed.simulate_tracker) {
     files.tracker = simulateTracker(placed, files.run.groundtruth);
     files.survey = surveyFile(simulateTrackerSurvey(placed));
-    files.tracker_calibration = labCalibration(*files.survey);
+    files.tracker_calibration = labCalibration(*files.survey, placed.tracker.rate_hz);
     files.survey.reset();  // the run keeps only the table, as a lab would
     files.info.sensors.push_back("tracker");
   }

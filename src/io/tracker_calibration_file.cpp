@@ -79,11 +79,11 @@ TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const 
     if (key != "format_version" && key != "xs" && key != "ys" && key != "measured" &&
         key != "covariance" && key != "residual_std" && key != "rms_raw" &&
         key != "rms_corrected" && key != "interpolation" && key != "readings" &&
-        key != "placement_std") {
+        key != "placement_std" && key != "noise_correlation_time") {
       throw ConfigError(path, key,
                         "unknown key (known: format_version, xs, ys, measured, covariance, "
-                        "readings, interpolation, residual_std, placement_std, rms_raw, "
-                        "rms_corrected)");
+                        "readings, interpolation, residual_std, placement_std, "
+                        "noise_correlation_time, rms_raw, rms_corrected)");
     }
   }
   TrackerCalibrationFile file;
@@ -136,6 +136,11 @@ TrackerCalibrationFile trackerCalibrationFromYaml(const YAML::Node& root, const 
   if (!(std::isfinite(file.placement_std_m) && file.placement_std_m >= 0.0)) {
     throw ConfigError(path, "placement_std", "expected a finite number >= 0");
   }
+  file.noise_correlation_time_s =
+      optionalNumber(root, path, "noise_correlation_time").value_or(0.0);
+  if (!(std::isfinite(file.noise_correlation_time_s) && file.noise_correlation_time_s >= 0.0)) {
+    throw ConfigError(path, "noise_correlation_time", "expected a finite number >= 0 [s]");
+  }
   file.rms_raw_m = optionalNumber(root, path, "rms_raw");
   file.rms_corrected_m = optionalNumber(root, path, "rms_corrected");
   try {
@@ -169,6 +174,7 @@ YAML::Node trackerCalibrationToYaml(const TrackerSurveyCalibration& calibration)
     node["rms_corrected"] = calibration.rms_corrected_m;
   }
   node["placement_std"] = calibration.placement_std_m;
+  node["noise_correlation_time"] = calibration.noise_correlation_time_s;
   node["rms_raw"] = calibration.rms_raw_m;
   return node;
 }

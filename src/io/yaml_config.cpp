@@ -957,8 +957,12 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   odo.requireOnly({"variance_basis", "wheel_correlation", "max_misalignment", "fighting_slip",
                    "max_wheel_speed", "max_steering_rate"});
   odo.read("wheel_correlation", config.odometry.wheel_correlation);
-  odo.read("max_misalignment", f.max_wheel_misalignment_rad);
-  if (!(f.max_wheel_misalignment_rad >= 0.0)) {
+  if (odo.has("max_misalignment")) {
+    double max_misalignment = 0.0;
+    odo.read("max_misalignment", max_misalignment);
+    f.max_wheel_misalignment_rad = max_misalignment;
+  }
+  if (!(f.max_wheel_misalignment_rad.value_or(0.0) >= 0.0)) {
     throw ConfigError(source, "odometry.max_misalignment", "must be >= 0 [rad]");
   }
   odo.read("fighting_slip", f.fighting_slip_factor);

@@ -122,6 +122,11 @@ TrackerCalibration::TrackerCalibration(TrackerGrid grid, double systematic_std_m
   if (!(std::isfinite(options_.placement_std_m) && options_.placement_std_m >= 0.0)) {
     throw std::invalid_argument("tracker calibration: placement std must be finite and >= 0");
   }
+  if (!(std::isfinite(options_.noise_correlation_time_s) &&
+        options_.noise_correlation_time_s >= 0.0)) {
+    throw std::invalid_argument(
+        "tracker calibration: noise correlation time must be finite and >= 0");
+  }
   for (int j = 0; j + 1 < grid_.ny(); ++j) {
     for (int i = 0; i + 1 < grid_.nx(); ++i) {
       Eigen::Vector4d box(m(i, j).x(), m(i, j).y(), m(i, j).x(), m(i, j).y());

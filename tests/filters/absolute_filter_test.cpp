@@ -341,6 +341,29 @@ TEST(AbsoluteFilter, DriftErrorMakesTheHeadingVarianceGrowWithTimeSquared) {
   EXPECT_DOUBLE_EQ(filter.driftError(), 0.0);          // nothing has informed it
 }
 
+TEST(AbsoluteFilter, TheDriftsRandomWalkMakesTheHeadingVarianceGrowWithTimeCubed) {
+  // A drift known exactly at t = 0 that wanders as a random walk of strength q: the heading's
+  // error is its integral, of variance q^2 t^3 / 3 (the discrete sum, with epsilon's noise added
+  // after each step's use, is q^2 dt^3 sum_{k < n} k^2 = q^2 dt^3 (n - 1) n (2n - 1) / 6).
+  AbsoluteFilterConfig config;
+  config.acceleration_noise = false;
+  config.drift_random_walk = 1.14e-5;
+  AbsoluteFilter filter(config, 0.0, Pose2(1.0, 1.0, 0.0), Eigen::Matrix3d::Zero());
+  constexpr double kDt = 0.008;
+  constexpr int kSteps = 7500;  // 60 s
+  OdometryIncrement spin;
+  spin.increment = {0.0, 0.0, 0.002};
+  spin.drift_jacobian_s = Eigen::Vector3d(0.0, 0.0, kDt);
+  for (int k = 1; k <= kSteps; ++k) {
+    filter.predict(kDt * k, spin);
+  }
+  const double n = kSteps;
+  const double q2 = config.drift_random_walk * config.drift_random_walk;
+  const double expected = q2 * kDt * kDt * kDt * (n - 1.0) * n * (2.0 * n - 1.0) / 6.0;
+  EXPECT_NEAR(filter.covariance()(2, 2), expected, 1e-9 * expected);
+  EXPECT_NEAR(expected, q2 * std::pow(60.0, 3) / 3.0, 1e-3 * expected);
+}
+
 TEST(AbsoluteFilter, FixesEstimateTheDriftErrorAndCorrectTheIncrements) {
   // Driving straight along x with a drift error: the heading turns the track, the fixes see it.
   // Fixes on the true straight line pull epsilon towards the error that was injected.

@@ -77,7 +77,7 @@ TEST(YamlConfig, EstimatorConfig) {
       "est.yaml");
   EXPECT_EQ(c.kinematics, KinematicsMethod::kLeastSquares);
   EXPECT_EQ(c.odometry.variance_basis_m2_per_m, 2e-4);
-  EXPECT_EQ(c.fusion.max_wheel_misalignment_rad, 1e-3);
+  EXPECT_EQ(c.fusion.max_wheel_misalignment_rad.value_or(0.0), 1e-3);
   EXPECT_DOUBLE_EQ(c.initial_pose->y(), 2.0);
   EXPECT_DOUBLE_EQ(c.initial_covariance(2, 2), 1e-3);
   EXPECT_THROW(estimatorConfigFromYaml(YAML::Load("kinematics: magic"), "e"), ConfigError);

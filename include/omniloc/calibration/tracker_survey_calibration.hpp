@@ -31,6 +31,13 @@ struct TrackerSurveyCalibration {
   /// mesh's roughness (errors white from point to point on a smooth field) and the check
   /// points (docs/calibration.md); 0 on a grid too small to tell.
   double placement_std_m = 0.0;
+  /// The noise's correlation from one reading to the next, pooled over every point and both
+  /// axes (each point's mean taken off), and how many pairs it was taken from.
+  double noise_lag1_correlation = 0.0;
+  std::size_t noise_pairs = 0;
+  /// Its correlation time [s] (noiseCorrelationTime), when the caller knows the readings'
+  /// interval; 0 otherwise.
+  double noise_correlation_time_s = 0.0;
   double rms_raw_m = 0.0;        ///< RMS 2-D error of all raw check (or grid) readings
   double rms_corrected_m = 0.0;  ///< RMS 2-D error of the corrected check readings
 };
@@ -61,6 +68,12 @@ TrackerSurveyCalibration calibrateTrackerSurvey(
     const std::vector<double>& xs, const std::vector<double>& ys,
     const std::vector<SurveyReadings>& grid_points, const std::vector<SurveyReadings>& check_points,
     TrackerInterpolation interpolation = TrackerInterpolation::kCurvatureCorrected);
+
+/// The correlation time T [s] of first-order Gauss-Markov noise whose readings reading_interval_s
+/// apart correlate by lag1: T = -interval / ln(lag1). 0 (white) when lag1 is not above what
+/// white noise gives at 99.9 % (3.09 / sqrt(pairs)): a survey that cannot tell its noise from
+/// white claims none.
+double noiseCorrelationTime(double lag1, std::size_t pairs, double reading_interval_s);
 
 /// The thesis's residual systematic error of its table, per axis [m].
 inline constexpr double kThesisTrackerSystematicStd_m = 0.03;

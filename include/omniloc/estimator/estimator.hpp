@@ -102,6 +102,14 @@ struct RecoverySettings {
 /// departs from d by 4 % at 0.5 rad (RecoverySettings::max_gap_s).
 inline constexpr double kLinearisableHeadingRad = 0.5;
 
+/// The default misalignment threshold in steering quanta. Admissible wheels read through
+/// steering encoders of quantum q are off by at most q / 2 each, so their RMS misalignment stays
+/// below q / 2 (1.5e-5 rad on the reference platform, q = 9.9e-5 rad); 3 q (3.0e-4 rad there)
+/// leaves a margin of six against the worst rounding and is an order of magnitude below what the
+/// IWC circle's fighting wheels show (4.1e-3 rad). A steering dead band is not part of it: wheels
+/// a servo left within its dead band of the command are misaligned, and do fight.
+inline constexpr double kMisalignmentQuanta = 3.0;
+
 struct FusionSettings {
   bool use_gyro = true;
   bool use_tracker = true;
@@ -121,7 +129,8 @@ struct FusionSettings {
   /// Wheels misaligned by more than this (RMS, WheelAdmissibility) fight and slip: the
   /// odometry's heading then carries a systematic error the model (3.4) does not describe, and
   /// EKF1 takes the heading of such an interval from the gyro alone. Infinity: always fuse.
-  double max_wheel_misalignment_rad = 3e-4;
+  /// Unset: kMisalignmentQuanta steering quanta of the platform's coarsest steering encoder.
+  std::optional<double> max_wheel_misalignment_rad;
   /// While they fight, each axis of the interval's translation gets the variance
   /// (factor * misalignment * distance)^2: the direction the floor lets the platform go is
   /// uncertain by about the misalignment. 0 turns it off.
@@ -368,10 +377,11 @@ class Estimator {
   };
   /// The wheel modules' increment model and the state it keeps between samples.
   struct WheelSource {
-    explicit WheelSource(const OdometryModel& m) : model(m), admissibility(m.platform()) {}
+    WheelSource(const OdometryModel& m, const std::optional<double>& max_misalignment_rad);
     OdometryModel model;
     SteeringDirectionCache directions;
     WheelAdmissibility admissibility;
+    double max_misalignment_rad;  ///< FusionSettings::max_wheel_misalignment_rad, resolved
     RolledDistanceSmoother distances;
     OdometrySample reference{};
     /// The newest sample rejected as implausible against the reference (see bridgeJump).

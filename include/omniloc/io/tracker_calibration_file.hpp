@@ -19,6 +19,9 @@ struct TrackerCalibrationFile {
   std::optional<double> residual_std_m;
   /// `placement_std`: the survey probe's placement error per axis [m]; files without it: 0.
   double placement_std_m = 0.0;
+  /// `noise_correlation_time`: the tracker noise's, as the survey saw it [s]; files without
+  /// it: 0 (white).
+  double noise_correlation_time_s = 0.0;
   std::optional<double> rms_raw_m;
   std::optional<double> rms_corrected_m;
 };

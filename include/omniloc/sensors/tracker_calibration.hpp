@@ -75,6 +75,11 @@ struct TrackerTableOptions {
   /// every fix near it and independent from point to point, so it adds to the survey means'
   /// own error (see CorrectedFix).
   double placement_std_m = 0.0;
+  /// Correlation time of the tracker's noise as the survey saw it [s] (first-order
+  /// Gauss-Markov from reading to reading; 0: white, or not measured). A property of the
+  /// sensor that the table's survey measures, not of the correction: the estimator weighs
+  /// consecutive fixes by it (FusionSettings::tracker_noise_correlation_time_s).
+  double noise_correlation_time_s = 0.0;
 };
 
 /// T^-1 by the look-up table: a raw reading is located in the distorted mesh of measured grid
