@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <string>
 
+#include "support/temp_path.hpp"
+
 namespace omniloc::test {
 
 struct CliResult {
@@ -29,9 +31,9 @@ inline CliResult runCli(const std::string& args) {
 }
 
 /// An empty folder under the system's temporary directory, named for the test.
+/// A fresh folder for one test, named by the process too (testing::tempPath).
 inline std::filesystem::path scratchFolder(const std::string& name) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("omniloc_cli_" + name);
+  const std::filesystem::path dir = omniloc::testing::tempPath("cli_" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -14,6 +14,7 @@
 #include "omniloc/commands.hpp"
 #include "omniloc/io/sensor_files.hpp"
 #include "support/counted_allocations.hpp"
+#include "support/temp_path.hpp"
 
 using omniloc::testing::g_allocations;
 
@@ -23,9 +24,8 @@ namespace {
 
 /// A fused circle run of `turns` turns (odometry, gyro, tracker with its table).
 std::string simulatedRun(double turns) {
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("omniloc_streaming_" + std::to_string(::getpid()) +
-                                                "_" + std::to_string(static_cast<int>(turns * 10)));
+  const auto dir = omniloc::testing::tempPath("streaming_" + std::to_string(::getpid()) + "_" +
+                                              std::to_string(static_cast<int>(turns * 10)));
   cli::SimulateOptions o;
   o.scenario = "circle";
   o.radius = 1.0;

@@ -16,6 +16,7 @@
 #include "omniloc/io/input_error.hpp"
 #include "omniloc/sim/camera_pattern.hpp"
 #include "support/statistics.hpp"
+#include "support/temp_path.hpp"
 
 namespace omniloc {
 namespace {
@@ -159,7 +160,7 @@ TEST(CameraPattern, NoiseIsSeededAndWhite) {
 }
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("omniloc_camera_" + name);
+  const fs::path dir = omniloc::testing::tempPath("camera_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

@@ -7,13 +7,14 @@
 #include <fstream>
 
 #include "omniloc/io/input_error.hpp"
+#include "support/temp_path.hpp"
 
 namespace omniloc::io {
 
 namespace {
 
 std::string writeTemp(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / ("omniloc_csv_" + name);
+  const auto path = omniloc::testing::tempPath("csv_" + name);
   std::ofstream(path) << text;
   return path.string();
 }
@@ -75,7 +76,7 @@ TEST(Csv, FormatNumberRoundTrips) {
 }
 
 TEST(Csv, AtomicWriteLeavesNoTemporary) {
-  const auto path = (std::filesystem::temp_directory_path() / "omniloc_atomic.txt").string();
+  const auto path = (omniloc::testing::tempPath("atomic.txt")).string();
   writeFileAtomically(path, "hello\n");
   EXPECT_TRUE(std::filesystem::exists(path));
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));

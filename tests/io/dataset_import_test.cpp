@@ -9,6 +9,7 @@
 
 #include "omniloc/io/input_error.hpp"
 #include "omniloc/io/landmark_files.hpp"
+#include "support/temp_path.hpp"
 
 namespace omniloc::io {
 
@@ -25,7 +26,7 @@ fs::path sharedData(const std::string& name) {
 }
 
 fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("omniloc_import_" + name);
+  const fs::path dir = omniloc::testing::tempPath("import_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

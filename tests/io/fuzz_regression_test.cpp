@@ -16,6 +16,7 @@
 #include "omniloc/io/tracker_calibration_file.hpp"
 #include "omniloc/io/yaml_config.hpp"
 #include "omniloc/sensors/tracker_calibration.hpp"
+#include "support/temp_path.hpp"
 
 namespace omniloc::io {
 
@@ -24,7 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("omniloc_fuzz_regression_" + name);
+  const fs::path dir = omniloc::testing::tempPath("fuzz_regression_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

@@ -10,6 +10,7 @@
 #include "omniloc/io/input_error.hpp"
 #include "omniloc/io/run_directory.hpp"
 #include "omniloc/io/yaml_config.hpp"
+#include "support/temp_path.hpp"
 
 namespace omniloc::io {
 
@@ -18,7 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("omniloc_landmark_files_" + name);
+  const fs::path dir = omniloc::testing::tempPath("landmark_files_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

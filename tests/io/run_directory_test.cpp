@@ -12,11 +12,12 @@
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
+#include "support/temp_path.hpp"
 
 namespace omniloc::io {
 
 TEST(RunDirectory, SimulatedRunRoundTripsThroughFiles) {
-  const auto dir = std::filesystem::temp_directory_path() / "omniloc_run_roundtrip";
+  const auto dir = omniloc::testing::tempPath("run_roundtrip");
   std::filesystem::remove_all(dir);
   ScenarioSpec spec;
   spec.kind = "straight";
@@ -64,7 +65,7 @@ TEST(RunDirectory, EachSeedIsALabWithItsOwnFieldAndTable) {
   EXPECT_NE(a.tracker_calibration->grid.measured[10], b.tracker_calibration->grid.measured[10]);
   EXPECT_EQ(a.tracker_calibration->interpolation, TrackerInterpolation::kCurvatureCorrected);
   // The table file keeps how its residual was measured.
-  const auto path = std::filesystem::temp_directory_path() / "omniloc_each_seed_table.yaml";
+  const auto path = omniloc::testing::tempPath("each_seed_table.yaml");
   writeTrackerCalibration(path.string(), *a.tracker_calibration);
   EXPECT_EQ(readTrackerCalibration(path.string()).interpolation,
             TrackerInterpolation::kCurvatureCorrected);
@@ -75,8 +76,7 @@ TEST(RunDirectory, EachSeedIsALabWithItsOwnFieldAndTable) {
 }
 
 TEST(RunDirectory, TumHasQuaternionOfTheHeading) {
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("omniloc_tum_" + std::to_string(::getpid()) + ".tum");
+  const auto path = omniloc::testing::tempPath("tum_" + std::to_string(::getpid()) + ".tum");
   writeTumTrajectory(path.string(), {{1.5, Pose2(1, 2, kPi / 2)}});
   std::ifstream in(path);
   const std::string tum((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -94,7 +94,7 @@ TEST(RunDirectory, MissingRunYamlIsAClearError) {
 }
 
 TEST(RunDirectory, NonFiniteInitialPoseIsAnErrorNamingTheKey) {
-  const auto dir = std::filesystem::temp_directory_path() / "omniloc_run_nan_pose";
+  const auto dir = omniloc::testing::tempPath("run_nan_pose");
   std::filesystem::remove_all(dir);
   ScenarioSpec spec;
   spec.kind = "straight";
@@ -117,7 +117,7 @@ TEST(RunDirectory, NonFiniteInitialPoseIsAnErrorNamingTheKey) {
 }
 
 TEST(RunDirectory, OdometryForAnotherModuleCountNamesBothCounts) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "omniloc_modules";
+  const std::filesystem::path dir = omniloc::testing::tempPath("modules");
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "odometry.csv").string();
   OdometrySample sample;
@@ -137,8 +137,7 @@ TEST(RunDirectory, OdometryForAnotherModuleCountNamesBothCounts) {
 TEST(RunDirectory, TrackerTableKeepsTheSurveysPlacementStd) {
   // A survey with the probe misplaced: the run's table records the placement its calibration
   // estimated, and the estimator's table (loadTrackerCalibration) carries it.
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("omniloc_placement_" + std::to_string(::getpid()));
+  const auto dir = omniloc::testing::tempPath("placement_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   ScenarioSpec spec;
   spec.kind = "straight";

@@ -17,6 +17,7 @@
 #include "omniloc/io/input_error.hpp"
 #include "omniloc/io/run_directory.hpp"
 #include "omniloc/io/yaml_config.hpp"
+#include "support/temp_path.hpp"
 
 namespace omniloc::io {
 
@@ -27,7 +28,7 @@ constexpr const char* kBom = "\xEF\xBB\xBF";
 /// A file of `text` under the temporary directory; names are unique per test, since ctest runs
 /// the tests in parallel processes.
 std::string writeTemp(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / ("omniloc_trajectory_" + name);
+  const auto path = omniloc::testing::tempPath("trajectory_" + name);
   std::ofstream(path, std::ios::binary) << text;
   return path.string();
 }

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "omniloc/io/input_error.hpp"
+#include "support/temp_path.hpp"
 
 namespace omniloc::io {
 
@@ -16,7 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("omniloc_stereo_files_" + name);
+  const fs::path dir = omniloc::testing::tempPath("stereo_files_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
