@@ -37,3 +37,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/omniloc.pc
 # (../share/omniloc, apps/omniloc/report_figures.cpp), with the stereo plots it imports.
 install(FILES scripts/report_figures.py scripts/plot_stereo.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/omniloc)
+
+# The consistency matrix scripts/consistency_matrix.py made (docs/fusion.md), which the page
+# shows from share/omniloc beside an installed executable (apps/omniloc/report_figures.cpp,
+# findConsistencyMatrix); OPTIONAL: without it the page says how to build it.
+install(FILES docs/consistency-matrix.json DESTINATION ${CMAKE_INSTALL_DATADIR}/omniloc OPTIONAL)

@@ -247,6 +247,16 @@ void printConsole(const ReportData& d, const Json& results, std::ostream& out) {
   printChapter3(d.chapter3, out);
   printChapter6(d.fusion, d.fig61, out);
   printChapter5(d.chapter5, out);
+  const Json& matrix = results["beyond_thesis"]["consistency_matrix"];
+  out << "\nConsistency matrix (beyond the thesis): "
+      << (matrix["built"].get<bool>()
+              ? matrix["file"].get<std::string>() + ", " +
+                    std::to_string(matrix["seeds"].get<int>()) +
+                    " seeds, made by scripts/consistency_matrix.py"
+              : "not built (" + matrix["notice"].get<std::string>() + "; build it with " +
+                    matrix["how"]["command"].get<std::string>() + ", then " +
+                    matrix["how"]["then"].get<std::string>() + ")")
+      << "\n";
   out << "\nReproduction:\n";
   for (const Json& r : results["reproduction"]) {
     out << "  " << r["verdict"].get<std::string>() << ": " << r["where"].get<std::string>() << ", "
@@ -277,6 +287,13 @@ int runReport(const ReportOptions& o) {
     fs::create_directories(out);
     const ReportData data = collectReportData(o, out);
     Json results = reportJson(data, o);
+    // The consistency matrix is scripts/consistency_matrix.py's (200 seeds, about 25 min): the
+    // report shows the file it wrote, and does not run it.
+    std::string matrix_warning;
+    setConsistencyMatrix(results, findConsistencyMatrix(), &matrix_warning);
+    if (!matrix_warning.empty()) {
+      std::cerr << "omniloc report: consistency matrix not shown: " << matrix_warning << "\n";
+    }
     printConsole(data, results, std::cout);
     // results.json first: the figures' script may read it.
     io::writeFileAtomically((out / "results.json").string(), jsonFile(results));

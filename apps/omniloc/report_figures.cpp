@@ -60,16 +60,22 @@ fs::path executableDir() {
   return error ? fs::path() : self.parent_path();
 }
 
-std::optional<fs::path> findScript() {
+/// A file the report reads: $`env` when set (with `env_only`, only it), then `name` under
+/// share/omniloc beside the installed executable, then `source_path` in the source tree.
+std::optional<fs::path> findReportFile(const char* env, bool env_only, const std::string& name,
+                                       const fs::path& source_path) {
   std::vector<fs::path> candidates;
-  if (const char* env = std::getenv("OMNILOC_REPORT_FIGURES")) {
-    candidates.emplace_back(env);
+  const char* given = std::getenv(env);
+  if (given) {
+    candidates.emplace_back(given);
   }
-  if (const fs::path dir = executableDir(); !dir.empty()) {
-    candidates.push_back(dir.parent_path() / "share" / "omniloc" / "report_figures.py");
-  }
-  if (!std::string(OMNILOC_SOURCE_DIR).empty()) {
-    candidates.push_back(fs::path(OMNILOC_SOURCE_DIR) / "scripts" / "report_figures.py");
+  if (!given || !env_only) {
+    if (const fs::path dir = executableDir(); !dir.empty()) {
+      candidates.push_back(dir.parent_path() / "share" / "omniloc" / name);
+    }
+    if (!std::string(OMNILOC_SOURCE_DIR).empty()) {
+      candidates.push_back(fs::path(OMNILOC_SOURCE_DIR) / source_path);
+    }
   }
   for (const fs::path& p : candidates) {
     if (fs::is_regular_file(p)) {
@@ -77,6 +83,11 @@ std::optional<fs::path> findScript() {
     }
   }
   return std::nullopt;
+}
+
+std::optional<fs::path> findScript() {
+  return findReportFile("OMNILOC_REPORT_FIGURES", false, "report_figures.py",
+                        fs::path("scripts") / "report_figures.py");
 }
 
 std::string base64(const std::string& bytes) {
@@ -144,6 +155,11 @@ FigureImages loadFigures(const fs::path& out) {
 std::string docRoot() {
   const fs::path source(OMNILOC_SOURCE_DIR);
   return !source.empty() && fs::is_directory(source / "docs") ? source.string() : std::string();
+}
+
+std::optional<fs::path> findConsistencyMatrix() {
+  return findReportFile("OMNILOC_CONSISTENCY_MATRIX", true, "consistency-matrix.json",
+                        fs::path("docs") / "consistency-matrix.json");
 }
 
 }  // namespace omniloc::cli

@@ -3,6 +3,7 @@
 // python3-matplotlib) from the CSV under OUT/data and OUT/stereo, as OUT/figures/ID.png.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "omniloc/report_page.hpp"
@@ -27,5 +28,11 @@ FigureImages loadFigures(const std::filesystem::path& out);
 
 /// Where the page's links to docs/ point: the source tree when it is there, else nothing.
 std::string docRoot();
+
+/// The consistency matrix scripts/consistency_matrix.py made (docs/fusion.md, "The consistency
+/// matrix"): $OMNILOC_CONSISTENCY_MATRIX when set (only it), else
+/// share/omniloc/consistency-matrix.json beside an installed executable, else the source tree's
+/// docs/consistency-matrix.json; nothing where none is.
+std::optional<std::filesystem::path> findConsistencyMatrix();
 
 }  // namespace omniloc::cli

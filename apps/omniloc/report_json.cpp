@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <stdexcept>
 #include <string>
 
 #include "omniloc/filters/chi_square.hpp"
@@ -427,6 +429,92 @@ Json chapter3FiguresJson(const ReportData& d) {
             {"rms_corrected", jsonNumber(t.circle_rms_corrected_m)}}}};
 }
 
+// ---------------------------------------------------------------------------------------------
+// The consistency matrix (beyond the thesis): made by scripts/consistency_matrix.py, read here.
+
+constexpr const char* kMatrixCommand =
+    "python3 scripts/consistency_matrix.py --seeds 200 --out DIR";
+constexpr const char* kMatrixThen = "copy DIR/matrix.json to docs/consistency-matrix.json";
+
+/// How the matrix is made: the script's command, then where its file goes.
+Json matrixHow() {
+  return {{"command", kMatrixCommand}, {"then", kMatrixThen}};
+}
+
+Json consistencyMatrixNotBuilt(const std::string& why) {
+  return {{"built", false}, {"notice", why}, {"how", matrixHow()}};
+}
+
+/// A list of command-line words, as one would type them.
+std::string words(const Json& list) {
+  std::string line;
+  for (const Json& w : list) {
+    if (!line.empty()) {
+      line += ' ';
+    }
+    line += w.get<std::string>();
+  }
+  return line;
+}
+
+/// A number of the matrix file (null: the script had none, e.g. no seed gave one).
+Json matrixNumber(const Json& value) {
+  if (value.is_null()) {
+    return nullptr;
+  }
+  return jsonNumber(value.get<double>());
+}
+
+/// The script's matrix.json as results.json holds it; throws where the file is not one.
+Json consistencyMatrixJson(const Json& m, const std::filesystem::path& file) {
+  const Json& seeds = m.at("seeds");
+  if (!seeds.is_array() || seeds.empty()) {
+    throw std::runtime_error("no seeds");
+  }
+  const Json& band = m.at("final_nees_band_95");
+  Json columns = Json::array();
+  for (const Json& sensors : m.at("sensor_sets")) {
+    for (const Json& filter : m.at("filters")) {
+      columns.push_back({{"key", sensors.get<std::string>() + "/" + filter.get<std::string>()},
+                         {"sensors", sensors},
+                         {"filter", filter}});
+    }
+  }
+  Json rows = Json::array();
+  for (const Json& row : m.at("rows")) {
+    Json cells = Json::object();
+    for (const auto& [key, cell] : row.at("cells").items()) {
+      cells[key] = {{"nees_final", matrixNumber(cell.at("nees_final"))},
+                    {"nees_over_time", matrixNumber(cell.at("nees_over_time"))},
+                    {"rmse_position_m", matrixNumber(cell.at("rmse_position_m"))},
+                    {"final_in_band", cell.at("final_in_band").get<bool>()}};
+    }
+    rows.push_back({{"name", row.at("name")},
+                    {"truth", row.at("truth")},
+                    {"simulate", words(row.at("simulate"))},
+                    {"calibrated_odometry", row.value("calibrated_odometry", "")},
+                    {"cells", cells}});
+  }
+  return {{"built", true},
+          {"file", file.string()},
+          {"made_by", "scripts/consistency_matrix.py"},
+          {"made_by_this_report", false},
+          {"note",
+           "made by scripts/consistency_matrix.py, not by this report run: the report copies "
+           "its matrix.json"},
+          {"how", matrixHow()},
+          {"seeds", seeds.size()},
+          {"first_seed", seeds.front()},
+          {"last_seed", seeds.back()},
+          {"final_nees_band_95", {matrixNumber(band.at(0)), matrixNumber(band.at(1))}},
+          {"scenario", words(m.at("scenario"))},
+          {"sensor_sets", m.at("sensor_sets")},
+          {"filters", m.at("filters")},
+          {"without_terms_config", m.value("without_terms_config", "")},
+          {"columns", columns},
+          {"rows", rows}};
+}
+
 Json beyondJson(const ReportData& d) {
   const FusionOverTime& f = d.over_time;
   Json tracks = Json::array();
@@ -444,7 +532,7 @@ Json beyondJson(const ReportData& d) {
             {"sample_interval", jsonNumber(f.sample_interval_s)},
             {"nees_band", jsonNumbers({f.nees_low, f.nees_high})},
             {"tracks", tracks}}},
-          {"consistency_matrix", {{"built", false}}},
+          {"consistency_matrix", consistencyMatrixNotBuilt("not built yet")},
           {"recorded_data", {{"built", false}}}};
 }
 
@@ -717,7 +805,10 @@ Json unitsJson() {
           {"range", "m"},
           {"bearing", "rad"},
           {"cov", "m^2"},
-          {"coverage", "-"}};
+          {"coverage", "-"},
+          {"nees_final", "- (3 dof)"},
+          {"nees_over_time", "- (3 dof)"},
+          {"rmse_position_m", "m"}};
 }
 
 Json seedsJson(const ReportData& d) {
@@ -740,6 +831,32 @@ Json seedsJson(const ReportData& d) {
 }
 
 }  // namespace
+
+void setConsistencyMatrix(Json& results, const std::optional<std::filesystem::path>& file,
+                          std::string* warning) {
+  Json& slot = results["beyond_thesis"]["consistency_matrix"];
+  if (!file) {
+    slot = consistencyMatrixNotBuilt("no docs/consistency-matrix.json was found");
+    return;
+  }
+  try {
+    std::ifstream in(*file);
+    if (!in) {
+      throw std::runtime_error("cannot open it");
+    }
+    slot = consistencyMatrixJson(Json::parse(in), *file);
+    results["provenance"]["seeds"]["consistency_matrix"] = {
+        {"first", slot["first_seed"]},
+        {"count", slot["seeds"]},
+        {"note", "scripts/consistency_matrix.py's, from " + file->string()}};
+  } catch (const std::exception& e) {
+    const std::string why = file->string() + " could not be read (" + e.what() + ")";
+    slot = consistencyMatrixNotBuilt(why);
+    if (warning) {
+      *warning = why;
+    }
+  }
+}
 
 Json reportJson(const ReportData& d, const ReportOptions& o) {
   const Findings f = findings(d.table21);

@@ -615,11 +615,81 @@ void overTime(Page& p) {
            "tracker (beyond the thesis; the same run, fixes 180 ms late)");
 }
 
-/// Issue 14's consistency matrix: its section is reserved here (the lead fills it in).
+/// A key of results.json as a JSON pointer's token ("odometry/with" -> "odometry~1with").
+std::string pointerToken(const std::string& key) {
+  std::string out;
+  for (const char c : key) {
+    out += c == '~' ? std::string("~0") : c == '/' ? std::string("~1") : std::string(1, c);
+  }
+  return out;
+}
+
+/// The consistency matrix of docs/fusion.md: scripts/consistency_matrix.py's file, as
+/// results.json copied it (beyond_thesis.consistency_matrix); the report does not make it.
 void consistencyMatrix(Page& p) {
-  p.notBuilt("consistency_matrix", "Consistency matrix (beyond the thesis)",
-             "Not built yet: the consistency matrix of the \"consistency that means something\" "
-             "issue will appear here as it lands.");
+  const std::string base = "/beyond_thesis/consistency_matrix";
+  const std::string fusion = "docs/fusion.md#a-truth-the-filter-does-not-share";
+  const std::string simulator =
+      "docs/simulator.md#a-truth-the-filter-does-not-share---noise-realistic";
+  if (!p.at(base + "/built").get<bool>()) {
+    p.notBuilt("consistency_matrix", "Consistency matrix (beyond the thesis)",
+               "Not built: " + p.text(base + "/notice") + ". Build it with <code>" +
+                   p.text(base + "/how/command") + "</code>, then " + p.text(base + "/how/then") +
+                   "; see " + p.docLink(fusion) + ".");
+    return;
+  }
+  const Json& m = p.at(base);
+  std::vector<std::string> header = {"truth differs by"};
+  const Json& columns = m["columns"];
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const std::string col = base + "/columns/" + std::to_string(c);
+    header.push_back(p.text(col + "/sensors") + ", " + p.text(col + "/filter") + " terms");
+  }
+  std::vector<std::vector<std::string>> rows;
+  const Json& all = m["rows"];
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    const std::string r = base + "/rows/" + std::to_string(k);
+    std::vector<std::string> row = {p.text(r + "/truth") + "<br><small><code>" +
+                                    p.text(r + "/simulate") + "</code></small>"};
+    for (const Json& column : columns) {
+      const std::string key = column["key"].get<std::string>();
+      if (!all[k]["cells"].contains(key)) {
+        row.push_back("-");
+        continue;
+      }
+      const std::string c = r + "/cells/" + pointerToken(key);
+      row.push_back(p.num(c + "/nees_final", 1, "f2") +
+                    Page::flag(!all[k]["cells"][key]["final_in_band"].get<bool>(), "inconsistent") +
+                    " / " + p.num(c + "/nees_over_time", 1, "f2"));
+    }
+    rows.push_back(row);
+  }
+  p.table("table-consistency-matrix",
+          "Consistency matrix (beyond the thesis): mean final NEES / mean NEES over time over " +
+              p.num(base + "/seeds", 1, "f0") + " seeds (" + p.num(base + "/first_seed", 1, "f0") +
+              " to " + p.num(base + "/last_seed", 1, "f0") + "), <code>" +
+              p.text(base + "/scenario") +
+              "</code>; 3 is ideal; a final NEES outside its 95 % band [" +
+              p.num(base + "/final_nees_band_95/0", 1, "f2") + ", " +
+              p.num(base + "/final_nees_band_95/1", 1, "f2") + "] is flagged",
+          header, rows);
+  p.paragraph(
+      "Rows: how the simulated truth differs from the filter's model, by each term of the "
+      "realistic truth alone (<code>--noise default --set ...</code>, the options under its "
+      "name), by all of them together (<code>--noise realistic</code>), or not at all (the "
+      "filter's own model). Columns: the sensors fused (odometry alone; +gyro, odometry and "
+      "gyro; +tracker, all three), each by the filter with its terms for such a truth "
+      "(\"with\": its defaults, i.e. the gyro drift's random walk, the delay state, the table's "
+      "floor and noise correlation, and the wheel correlation calibrated from runs of the same "
+      "truth) and without them (<code>" +
+      p.text(base + "/without_terms_config") +
+      "</code>, the filter before these terms). A cell is the mean over the seeds of <code>omniloc "
+      "evaluate</code>'s final NEES, then of its mean NEES over time (3 dof): 3 is ideal, above "
+      "it the filter is over-confident, below it conservative; each cell's position RMSE is in "
+      "results.json. Made by <code>" +
+      p.text(base + "/made_by") + "</code>, not by this report run: the page shows <code>" +
+      p.text(base + "/file") + "</code>. See " + p.docLink(fusion) + " and " +
+      p.docLink(simulator) + ".");
 }
 
 /// The real-data accuracy of the any-robot issue is computed by scripts/accuracy.sh on the
