@@ -158,6 +158,7 @@ add_library(omniloc_cli STATIC
   apps/omniloc/report_json.cpp
   apps/omniloc/report_figures.cpp
   apps/omniloc/report_page.cpp
+  apps/omniloc/report_recorded.cpp
   apps/omniloc/calibrate.cpp
   apps/omniloc/import.cpp
   apps/omniloc/extract.cpp
@@ -183,6 +184,9 @@ if(OMNILOC_REPORT_PYTHON STREQUAL "")
 endif()
 set_source_files_properties(apps/omniloc/report_figures.cpp PROPERTIES COMPILE_DEFINITIONS
   "OMNILOC_SOURCE_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}\";OMNILOC_REPORT_PYTHON=\"${OMNILOC_REPORT_PYTHON}\"")
+# The real-data accuracy's data sets: $OMNILOC_DATA_DIR, else the source tree's ../shared/data.
+set_source_files_properties(apps/omniloc/report_recorded.cpp PROPERTIES COMPILE_DEFINITIONS
+  "OMNILOC_SOURCE_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}\"")
 add_executable(omniloc apps/omniloc/main.cpp)
 target_link_libraries(omniloc PRIVATE omniloc_cli omniloc_warnings)
 # `omniloc --version`: the project's version and the commit the build was configured from

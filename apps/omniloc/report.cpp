@@ -257,6 +257,26 @@ void printConsole(const ReportData& d, const Json& results, std::ostream& out) {
                     matrix["how"]["command"].get<std::string>() + ", then " +
                     matrix["how"]["then"].get<std::string>() + ")")
       << "\n";
+  const Json& real = results["beyond_thesis"]["real_data_accuracy"];
+  out << "\nReal-data accuracy (beyond the thesis): ";
+  if (!real["built"].get<bool>()) {
+    out << "not built (" << real["notice"].get<std::string>() << ")\n";
+  } else {
+    char line[256];
+    out << real["runs"].size() << (real["runs"].size() == 1 ? " recorded run" : " recorded runs")
+        << " from " << real["provenance"]["data_dir"].get<std::string>() << " ("
+        << io::formatForReading(real["provenance"]["seconds"].get<double>()) << " s)\n";
+    std::snprintf(line, sizeof line, "  %-20s %12s %13s %11s %11s\n", "run", "RMSE pos [m]",
+                  "RMSE psi [rad]", "NEES mean", "NEES final");
+    out << line;
+    const auto value = [](const Json& v) { return v.is_number() ? v.get<double>() : NAN; };
+    for (const Json& r : real["runs"]) {
+      std::snprintf(line, sizeof line, "  %-20s %12.4f %13.4f %11.2f %11.2f\n",
+                    r["label"].get<std::string>().c_str(), value(r["rmse_position"]),
+                    value(r["rmse_heading"]), value(r["nees_mean"]), value(r["nees_final"]));
+      out << line;
+    }
+  }
   out << "\nReproduction:\n";
   for (const Json& r : results["reproduction"]) {
     out << "  " << r["verdict"].get<std::string>() << ": " << r["where"].get<std::string>() << ", "

@@ -382,7 +382,7 @@ void writeChapter5Csv(const fs::path& dir, const Chapter5Results& r) {
 }  // namespace
 
 std::vector<std::string> reportOutputs() {
-  return {"index.html", "results.json", "runs", "data", "figures", "stereo"};
+  return {"index.html", "results.json", "runs", "data", "figures", "stereo", "recorded"};
 }
 
 ReportData collectReportData(const ReportOptions& o, const fs::path& out) {
@@ -409,6 +409,7 @@ ReportData collectReportData(const ReportOptions& o, const fs::path& out) {
   d.chapter5 = {runFigure510(), runFigure62(), runStereoDemoFigures(),
                 runStereoDemoTable(d.runs, withProgress(o, "stereo demo")), runTable63()};
   writeChapter5Csv(out / "stereo", d.chapter5);
+  d.recorded = scoreRecordedData(o, out);
   d.experiments_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return d;
 }

@@ -12,6 +12,7 @@
 #include "omniloc/experiments/chapter_5.hpp"
 #include "omniloc/experiments/chapter_6.hpp"
 #include "omniloc/experiments/table_2_1.hpp"
+#include "omniloc/report_recorded.hpp"
 
 namespace omniloc::cli {
 
@@ -93,6 +94,7 @@ struct ReportData {
   std::vector<TrackerRatePoint> fig61;
   Chapter5Results chapter5;
   FusionOverTime over_time;
+  RecordedAccuracy recorded;   ///< beyond the thesis: the real-data accuracy (not with --quick)
   double experiments_s = 0.0;  ///< wall time of collectReportData
 };
 

@@ -515,6 +515,75 @@ Json consistencyMatrixJson(const Json& m, const std::filesystem::path& file) {
           {"rows", rows}};
 }
 
+// ---------------------------------------------------------------------------------------------
+// The real-data accuracy (beyond the thesis): scripts/accuracy.sh's runs, scored in process.
+
+constexpr double kRecordedNeesLow = 1.0;  ///< the project's band for a mean NEES over time
+constexpr double kRecordedNeesHigh = 6.0;
+
+Json recordedRunJson(const RecordedRunScore& s, double final_low, double final_high) {
+  const TrajectoryEvaluation& e = s.evaluation;
+  const bool has_nees = e.nees_rows > 0;
+  const bool has_final = e.nees_final >= 0.0;
+  return {
+      {"name", s.name},
+      {"label", s.label},
+      {"dataset", s.dataset},
+      {"source", s.source},
+      {"import", "omniloc " + s.import_command},
+      {"sensors", s.sensors},
+      {"rows", s.rows},
+      {"rows_scored", e.rows_matched},
+      {"rows_unscored", e.rows_unmatched},
+      {"nees_rows", e.nees_rows},
+      {"rmse_position", jsonNumber(e.rmse_position_m)},
+      {"rmse_heading", jsonNumber(e.rmse_heading_rad)},
+      {"e_long", jsonNumber(e.end_error.longitudinal_m)},
+      {"e_lat", jsonNumber(e.end_error.lateral_m)},
+      {"e_psi", jsonNumber(e.end_error.heading_rad)},
+      {"nees_mean", has_nees ? jsonNumber(e.nees_mean) : Json(nullptr)},
+      {"nees_final", has_final ? jsonNumber(e.nees_final) : Json(nullptr)},
+      {"nees_mean_in_band",
+       has_nees && e.nees_mean >= kRecordedNeesLow && e.nees_mean <= kRecordedNeesHigh},
+      {"nees_final_in_band", has_final && e.nees_final >= final_low && e.nees_final <= final_high}};
+}
+
+Json realDataJson(const ReportData& d) {
+  const RecordedAccuracy& r = d.recorded;
+  Json json = {{"built", r.built},
+               {"doc", "docs/accuracy.md"},
+               {"script", "scripts/accuracy.sh"},
+               {"how",
+                "per run: omniloc import, then omniloc estimate RUN_DIR (no config, no initial "
+                "pose: the pose from the first landmark sightings; causal, the whole run), then "
+                "omniloc evaluate RUN_DIR estimate.csv --json against the motion capture; in "
+                "process, through the same functions and files"}};
+  if (!r.built) {
+    json["notice"] = r.notice;
+  }
+  Json runs = Json::array();
+  for (const RecordedRunScore& s : r.runs) {
+    runs.push_back(recordedRunJson(s, d.over_time.nees_low, d.over_time.nees_high));
+  }
+  json["runs"] = runs;
+  json["missing"] = r.missing;
+  json["nees_mean_band"] = jsonNumbers({kRecordedNeesLow, kRecordedNeesHigh});
+  json["nees_final_band"] = jsonNumbers({d.over_time.nees_low, d.over_time.nees_high});
+  json["units"] = {{"rmse_position", "m"},
+                   {"rmse_heading", "rad"},
+                   {"e_long", "m"},
+                   {"e_lat", "m"},
+                   {"e_psi", "rad"},
+                   {"nees_mean", "- (3 dof)"},
+                   {"nees_final", "- (3 dof)"},
+                   {"rows", "estimate rows"},
+                   {"seconds", "s"}};
+  json["provenance"] = {{"data_dir", r.data_dir},
+                        {"data_dir_from", r.data_dir_from},
+                        {"seconds", jsonNumber(r.seconds)}};
+  return json;
+}
+
 Json beyondJson(const ReportData& d) {
   const FusionOverTime& f = d.over_time;
   Json tracks = Json::array();
@@ -533,7 +602,7 @@ Json beyondJson(const ReportData& d) {
             {"nees_band", jsonNumbers({f.nees_low, f.nees_high})},
             {"tracks", tracks}}},
           {"consistency_matrix", consistencyMatrixNotBuilt("not built yet")},
-          {"recorded_data", {{"built", false}}}};
+          {"real_data_accuracy", realDataJson(d)}};
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -692,14 +692,75 @@ void consistencyMatrix(Page& p) {
       p.docLink(simulator) + ".");
 }
 
-/// The real-data accuracy of the any-robot issue is computed by scripts/accuracy.sh on the
-/// recorded data sets beside the checkout, not by the report (which needs none).
+/// The real-data accuracy (docs/accuracy.md): scripts/accuracy.sh's runs on the recorded data
+/// sets beside the checkout, imported, estimated and scored by the report itself
+/// (beyond_thesis.real_data_accuracy); not with --quick, nor where the data sets are not there.
 void recordedData(Page& p) {
-  p.notBuilt("recorded_data",
-             "Real-data accuracy: MRCLAM and Lost in the Woods (beyond the thesis)",
-             "Not built by the report: it needs the recorded data sets (../shared/data). "
-             "<code>bash scripts/accuracy.sh</code> builds the table and its figures; see " +
-                 p.docLink("docs/accuracy.md") + ".");
+  const std::string base = "/beyond_thesis/real_data_accuracy";
+  const std::string caption = "Real-data accuracy (beyond the thesis)";
+  if (!p.at(base + "/built").get<bool>()) {
+    p.notBuilt("recorded_data", caption,
+               "Not built: " + p.text(base + "/notice") +
+                   ". <code>bash scripts/accuracy.sh</code> builds the same table, with its "
+                   "figures; see " +
+                   p.docLink("docs/accuracy.md") + ".");
+    return;
+  }
+  std::vector<std::vector<std::string>> rows;
+  const Json& runs = p.at(base + "/runs");
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const std::string r = base + "/runs/" + std::to_string(k);
+    std::string sensors;
+    for (const Json& s : runs[k]["sensors"]) {
+      sensors += (sensors.empty() ? "" : ", ") + escape(s.get<std::string>());
+    }
+    rows.push_back({p.text(r + "/label"), p.text(r + "/dataset"), sensors,
+                    p.num(r + "/rows_scored", 1, "f0") + " of " + p.num(r + "/rows", 1, "f0"),
+                    p.num(r + "/rmse_position", 1, "f4"), p.num(r + "/rmse_heading", 1, "f4"),
+                    p.num(r + "/e_long", 1, "f3"), p.num(r + "/e_lat", 1, "f3"),
+                    p.num(r + "/e_psi", 1, "f4"),
+                    p.num(r + "/nees_mean", 1, "f2") +
+                        Page::flag(!runs[k]["nees_mean_in_band"].get<bool>(), "inconsistent"),
+                    p.num(r + "/nees_final", 1, "f2") +
+                        Page::flag(!runs[k]["nees_final_in_band"].get<bool>(), "inconsistent")});
+  }
+  p.table("table-real-data-accuracy",
+          caption +
+              ": each recorded run estimated with no config and scored against its "
+              "motion capture; mean NEES over time outside [" +
+              p.num(base + "/nees_mean_band/0", 1, "f0") + ", " +
+              p.num(base + "/nees_mean_band/1", 1, "f0") +
+              "] and final NEES outside its 95 % chi-square band [" +
+              p.num(base + "/nees_final_band/0", 1, "f3") + ", " +
+              p.num(base + "/nees_final_band/1", 1, "f3") + "] flagged (3 dof)",
+          {"run", "data set", "sensors", "rows scored", "position RMSE [m]", "heading RMSE [rad]",
+           "e_long [m]", "e_lat [m]", "e_psi [rad]", "mean NEES", "final NEES"},
+          rows);
+  p.paragraph(
+      "Recorded data, not simulation: UTIAS MRCLAM dataset 6 (five iRobot Create robots, "
+      "commanded velocities and a monocular camera's landmark sightings, about 900 s each, "
+      "Vicon truth) and UTIAS Lost in the Woods (wheel odometry and a laser's landmark "
+      "readings). Each run is what a user gets: <code>omniloc import</code>, then <code>omniloc "
+      "estimate RUN_DIR</code> with no config and no initial pose (the pose from the first "
+      "landmark sightings; causal, the whole run, the importer's one parameter set per data "
+      "set), then <code>omniloc evaluate --json</code> (" +
+      p.text(base + "/script") + "'s steps, run by this report in process, in " +
+      p.num(base + "/provenance/seconds", 1, "f1") + " s, from <code>" +
+      p.text(base + "/provenance/data_dir") +
+      "</code>). Errors are true minus estimate in the "
+      "platform frame at the last scored row; rows before the pose was found, after the truth "
+      "ends or across its gaps are counted and not scored. Where each parameter comes from, "
+      "the targets and what is missing: " +
+      p.docLink(p.at(base + "/doc").get<std::string>()) + ".");
+  const Json& missing = p.at(base + "/missing");
+  if (!missing.empty()) {
+    std::string list;
+    for (std::size_t k = 0; k < missing.size(); ++k) {
+      list += (k == 0 ? "" : ", ") + p.text(base + "/missing/" + std::to_string(k));
+    }
+    p.raw("<p class=\"missing\">Not found in <code>" + p.text(base + "/provenance/data_dir") +
+          "</code>, so not in the table: " + list + ".</p>\n");
+  }
 }
 
 void beyond(Page& p) {
