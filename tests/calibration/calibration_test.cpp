@@ -52,26 +52,37 @@ TEST(OdometryCalibration, RecoversVoFromTheLateralMomentsOfStraightRuns) {
   EXPECT_DOUBLE_EQ(c.Vo, c.Vo_lat);
 }
 
-TEST(OdometryCalibration, FindsCorrelatedWheelErrorsAndTheirModelFitsTheCircle) {
-  // The slip shares a common-mode part: the diagonal model mispredicts the axes, the
-  // correlated fit recovers rho and predicts them.
+namespace {
+
+/// The correlated fit over `runs` AWC straights (4 m) and as many circles (R = 1 m) with random
+/// errors whose slips correlate by rho; seeds from first_seed (straights) and first_seed + 1000.
+OdometryCalibration calibrateStraightsAndCircles(double rho, int runs, int first_seed) {
   SimulatorConfig config;
   config.noise = NoiseLevel::kRandom;
   config.wheels = WheelMode::kAdmissible;
-  config.odometry.slip_correlation = 0.6;
+  config.odometry.slip_correlation = rho;
   ScenarioSpec straight;
   straight.kind = "straight";
   straight.length_m = 4.0;
   ScenarioSpec circle;
   circle.kind = "circle";
   circle.radius_m = 1.0;
-  std::vector<OdometryRun> runs;
-  constexpr int kRuns = 120;
-  for (int s = 0; s < kRuns; ++s) {
-    runs.push_back(odometryRun(simulateRun(straight, config, 7000 + s)));
-    runs.push_back(odometryRun(simulateRun(circle, config, 8000 + s)));
+  std::vector<OdometryRun> all;
+  for (int s = 0; s < runs; ++s) {
+    const auto seed = static_cast<std::uint64_t>(first_seed + s);
+    all.push_back(odometryRun(simulateRun(straight, config, seed)));
+    all.push_back(odometryRun(simulateRun(circle, config, seed + 1000)));
   }
-  const OdometryCalibration c = calibrateOdometry(runs, 4);
+  return calibrateOdometry(all, 4);
+}
+
+}  // namespace
+
+TEST(OdometryCalibration, FindsCorrelatedWheelErrorsAndTheirModelFitsTheCircle) {
+  // The slip shares a common-mode part: the diagonal model mispredicts the axes, the
+  // correlated fit recovers rho and predicts them.
+  constexpr int kRuns = 120;
+  const OdometryCalibration c = calibrateStraightsAndCircles(0.6, kRuns, 7000);
   EXPECT_NEAR(c.wheel_correlation, 0.6, 0.15);
   EXPECT_NEAR(c.Vo_correlated / 1.4e-4, 1.0, 0.25);
   const double bound = testing::kZ999 * std::sqrt(2.0 / kRuns);
@@ -94,23 +105,7 @@ TEST(OdometryCalibration, FindsWheelErrorsThatCancelAsTheThesissStraightsShow) {
   // The realistic truth's slips partly cancel between the wheels (rho = -0.25, from the thesis's
   // Table 3.1): the fit recovers rho, and the diagonal model over-predicts the straight's
   // longitudinal errors, as the thesis found (its Vo from them 4 to 15 times below the lateral).
-  SimulatorConfig config;
-  config.noise = NoiseLevel::kRandom;
-  config.wheels = WheelMode::kAdmissible;
-  config.odometry.slip_correlation = -0.25;
-  ScenarioSpec straight;
-  straight.kind = "straight";
-  straight.length_m = 4.0;
-  ScenarioSpec circle;
-  circle.kind = "circle";
-  circle.radius_m = 1.0;
-  std::vector<OdometryRun> runs;
-  constexpr int kRuns = 120;
-  for (int s = 0; s < kRuns; ++s) {
-    runs.push_back(odometryRun(simulateRun(straight, config, 17000 + s)));
-    runs.push_back(odometryRun(simulateRun(circle, config, 18000 + s)));
-  }
-  const OdometryCalibration c = calibrateOdometry(runs, 4);
+  const OdometryCalibration c = calibrateStraightsAndCircles(-0.25, 120, 17000);
   EXPECT_NEAR(c.wheel_correlation, -0.25, 0.1);
   const auto straight_series = std::find_if(c.series.begin(), c.series.end(), [](const auto& s) {
     return s.series.rfind("straight", 0) == 0;

@@ -22,6 +22,17 @@ TrackerGrid gridThrough(const TrackerDistortion& field, double std_m) {
                                     std_m * std_m);
 }
 
+/// An undistorted field read with 4 mm noise, each mean from 100 readings (off by 0.4 mm).
+TrackerGrid undistortedGrid100() {
+  TrackerDistortion none;
+  none.scale_error = 0.0;
+  none.rotation_rad = 0.0;
+  none.source_scale = 0.0;
+  TrackerGrid grid = gridThrough(none, 0.004);
+  grid.readings.assign(grid.measured.size(), 100);
+  return grid;
+}
+
 /// The lab's survey of `config`'s field, split into grid and check points and calibrated
 /// (without its check points when with_check_points is false).
 TrackerSurveyCalibration calibrateSimulatedSurvey(const SimulatorConfig& config,
@@ -178,12 +189,7 @@ TEST(TrackerCalibration, SurveyMeansOwnErrorIsPartOfTheResidual) {
   // Undistorted, 4 mm noise, 100 readings per mean: each mean is off by 0.4 mm per axis. At a
   // grid point that is the whole residual; at a cell centre the four means blend with weights
   // 1/4, so their error there has std 0.4 mm * sqrt(4 / 16) = 0.2 mm, on top of the shape.
-  TrackerDistortion none;
-  none.scale_error = 0.0;
-  none.rotation_rad = 0.0;
-  none.source_scale = 0.0;
-  TrackerGrid grid = gridThrough(none, 0.004);
-  grid.readings.assign(grid.measured.size(), 100);
+  TrackerGrid grid = undistortedGrid100();
   const TrackerCalibration table(grid, 0.0);
   EXPECT_NEAR(table.correct({1.5, 2.5})->systematic_std_m, 0.0004, 1e-12);
   EXPECT_NEAR(table.correct({2.0, 3.0})->systematic_std_m, 0.0002, 1e-12);
@@ -399,12 +405,7 @@ TEST(TrackerCalibration, PlacementErrorAddsToTheSystematicStd) {
   // Undistorted, bilinear: at a grid point the placement error is the whole residual (with
   // the means' own, 0.4 mm from 4 mm over 100 readings); at a cell centre the four corners
   // blend with weights 1/4, sqrt(4 / 16) of it.
-  TrackerDistortion none;
-  none.scale_error = 0.0;
-  none.rotation_rad = 0.0;
-  none.source_scale = 0.0;
-  TrackerGrid grid = gridThrough(none, 0.004);
-  grid.readings.assign(grid.measured.size(), 100);
+  const TrackerGrid grid = undistortedGrid100();
   constexpr double kPlacement = 0.01;
   const TrackerCalibration table(
       grid, 0.0, {ResidualShape::kInterpolation, TrackerInterpolation::kBilinear, kPlacement});
