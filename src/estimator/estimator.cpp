@@ -872,8 +872,6 @@ AbsoluteOutcome Estimator::acceptFix(const TrackerSample& sample) {
   if (last_fix_ && sample.t_s == last_fix_->t_s && sample.p_raw == last_fix_->p_raw) {
     return count(kSensor, AbsoluteOutcome::kDuplicate);  // a row written twice: used once
   }
-  const double since_last_fix_s =
-      last_fix_ ? sample.t_s - last_fix_->t_s : std::numeric_limits<double>::infinity();
   last_fix_ = sample;
   if (!started()) {
     return count(kSensor, AbsoluteOutcome::kTooOld);  // nothing to update yet
@@ -906,6 +904,11 @@ AbsoluteOutcome Estimator::acceptFix(const TrackerSample& sample) {
     fix.covariance =
         Eigen::Matrix2d::Identity() * settings_.uncalibrated_std_m * settings_.uncalibrated_std_m;
   }
+  // The fix before this one that the filter is given (after the rate's decimation): its noise
+  // is what this one's correlates with.
+  const double since_last_fix_s =
+      last_used_fix_t_ ? sample.t_s - *last_used_fix_t_ : std::numeric_limits<double>::infinity();
+  last_used_fix_t_ = sample.t_s;
   fix.covariance *= correlatedNoiseFactor(since_last_fix_s);
   Measurement m = positionFixMeasurement(fix, filter_.gateNis());
   m.sensor = static_cast<std::uint8_t>(kSensor);

@@ -535,6 +535,7 @@ class Estimator {
   std::optional<GyroAngle> last_gyro_angle_;
   std::optional<double> next_fix_due_t_;
   std::optional<TrackerSample> last_fix_;  ///< the newest tracker fix (duplicates)
+  std::optional<double> last_used_fix_t_;  ///< arrival of the newest fix given to the filter
   std::optional<GyroSample> held_gyro_;    ///< see aheadOfEverything
   std::optional<TrackerSample> held_fix_;
   std::array<TimeSpan, kGyroGaps> gyro_gaps_{};
