@@ -125,11 +125,11 @@ def one_seed(task):
         shutil.rmtree(folder, ignore_errors=True)
 
 
-def chi2_band_of_mean(n, dof=3, probability=0.95):
-    """The band of the mean of n chi-square(dof) values: chi2(n dof) quantiles over n, by the
-    Wilson-Hilferty approximation (exact to a few parts in a thousand for n dof >= 30)."""
+def chi2_band_of_mean(n, dof=3):
+    """The 95 % band of the mean of n chi-square(dof) values: chi2(n dof) quantiles over n, by
+    the Wilson-Hilferty approximation (exact to a few parts in a thousand for n dof >= 30)."""
     k = n * dof
-    z = 1.959963984540054 if probability == 0.95 else None
+    z = 1.959963984540054
 
     def quantile(sign):
         return k * (1.0 - 2.0 / (9.0 * k) + sign * z * math.sqrt(2.0 / (9.0 * k))) ** 3

@@ -770,6 +770,14 @@ void readPositive(const MapReader& r, const char* key, double& value, const char
   }
 }
 
+/// The same for a value that may be 0 (a std, a random walk): finite and >= 0.
+void readNonNegative(const MapReader& r, const char* key, double& value, const char* unit) {
+  r.read(key, value);
+  if (r.has(key) && !(value >= 0.0 && std::isfinite(value))) {
+    throw ConfigError(r.source(), r.keyPath(key), std::string("must be finite and >= 0 ") + unit);
+  }
+}
+
 /// The plausibility limits in the odometry, gyro and tracker sections, and the `recovery`
 /// section (docs/reliability.md, "Faults and recovery").
 void readLimitsAndRecovery(const MapReader& root, FusionSettings& f) {
@@ -838,10 +846,7 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   gyro.requireOnly({"scale", "drift", "drift_std", "time_variance", "rate_variance",
                     "drift_from_standstill", "min_standstill", "max_wait", "max_gap", "range",
                     "drift_random_walk"});
-  gyro.read("drift_random_walk", f.absolute.drift_random_walk);
-  if (!(f.absolute.drift_random_walk >= 0.0) || !std::isfinite(f.absolute.drift_random_walk)) {
-    throw ConfigError(source, "gyro.drift_random_walk", "must be finite and >= 0 [rad/s/sqrt(s)]");
-  }
+  readNonNegative(gyro, "drift_random_walk", f.absolute.drift_random_walk, "[rad/s/sqrt(s)]");
   gyro.read("scale", f.gyro.scale);
   gyro.read("drift", f.gyro.drift_radps);
   gyro.read("drift_std", f.gyro.drift_std_radps);
@@ -862,24 +867,13 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
                        "lever_arm", "max_lead", "calibration", "residual_correlated",
                        "residual_length", "residual_shape", "working_area", "delay_std",
                        "delay_jitter", "delay_random_walk", "noise_correlation_time"});
-  tracker.read("delay_std", f.tracker_delay_std_s);
-  tracker.read("delay_jitter", f.tracker_delay_jitter_std_s);
-  tracker.read("delay_random_walk", f.absolute.delay_random_walk);
+  readNonNegative(tracker, "delay_std", f.tracker_delay_std_s, "[s]");
+  readNonNegative(tracker, "delay_jitter", f.tracker_delay_jitter_std_s, "[s]");
+  readNonNegative(tracker, "delay_random_walk", f.absolute.delay_random_walk, "[s/sqrt(s)]");
   if (tracker.has("noise_correlation_time")) {
     double T = 0.0;
-    tracker.read("noise_correlation_time", T);
-    if (!(T >= 0.0) || !std::isfinite(T)) {
-      throw ConfigError(source, "tracker.noise_correlation_time", "must be finite and >= 0 [s]");
-    }
+    readNonNegative(tracker, "noise_correlation_time", T, "[s]");
     f.tracker_noise_correlation_time_s = T;
-  }
-  for (const auto& [key, value] :
-       {std::pair{"tracker.delay_std", f.tracker_delay_std_s},
-        std::pair{"tracker.delay_jitter", f.tracker_delay_jitter_std_s},
-        std::pair{"tracker.delay_random_walk", f.absolute.delay_random_walk}}) {
-    if (!(value >= 0.0) || !std::isfinite(value)) {
-      throw ConfigError(source, key, "must be finite and >= 0 [s]");
-    }
   }
   if (tracker.has("residual_shape")) {
     std::string shape;
