@@ -636,14 +636,21 @@ Eigen::Vector2d AbsoluteFilter::sensorVelocity(double t_s, const Eigen::Vector2d
   if (b <= a) {
     return Eigen::Vector2d::Zero();
   }
-  const PoseEstimate from = estimateOf(a);
-  const PoseEstimate to = estimateOf(b);
-  const double dt = to.t_s - from.t_s;
-  const Eigen::Vector2d sensor_from =
-      from.T_world_platform.translation() + from.T_world_platform.rotation() * lever_arm;
-  const Eigen::Vector2d sensor_to =
-      to.T_world_platform.translation() + to.T_world_platform.rotation() * lever_arm;
-  return (sensor_to - sensor_from) / dt;
+  return (sensorPositionOf(b, lever_arm) - sensorPositionOf(a, lever_arm)) /
+         (entry(b).t_s - entry(a).t_s);
+}
+
+Eigen::Vector2d AbsoluteFilter::sensorPositionOf(std::size_t i,
+                                                 const Eigen::Vector2d& lever_arm) const {
+  // estimateOf's pose without its covariance: only the corrections' mean columns are carried.
+  const Step& s = entry(i);
+  Pose2 pose = s.pose;
+  forEachPending(i, [&](const LateCorrection& c) {
+    Eigen::Matrix<double, 7, 1> x = c.columns.col(0);
+    transport(s.sums, c.sums, x);
+    pose = Pose2(pose.translation() + x.head<2>(), pose.rotation().turnedBy(x(2)));
+  });
+  return pose.translation() + pose.rotation() * lever_arm;
 }
 
 std::optional<PoseEstimate> AbsoluteFilter::estimateAt(double t_s) const {

@@ -283,6 +283,8 @@ class AbsoluteFilter {
   /// The world-frame velocity of a sensor at lever_arm around t_s [m/s]: from the stored
   /// poses 0.2 s either side (as far as the history reaches).
   Eigen::Vector2d sensorVelocity(double t_s, const Eigen::Vector2d& lever_arm) const;
+  /// Where a sensor at lever_arm is at stored step i, with the step's pending corrections.
+  Eigen::Vector2d sensorPositionOf(std::size_t i, const Eigen::Vector2d& lever_arm) const;
   /// Stored step i's estimate with its pending corrections, without storing them.
   PoseEstimate estimateOf(std::size_t i) const;
   /// Records a late correction (the oldest is applied everywhere and dropped when full).
