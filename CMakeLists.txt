@@ -108,11 +108,13 @@ target_link_libraries(omniloc_calibration PUBLIC omniloc_core omniloc_eval
 # I/O: YAML configuration, CSV run logs and estimate files.
 add_library(omniloc_io
   src/io/input_error.cpp
+  src/io/printable_text.cpp
   src/io/csv.cpp
   src/io/csv_reader.cpp
   src/io/sample_reader.cpp
   src/io/text_file_writer.cpp
   src/io/estimate_writer.cpp
+  src/io/yaml_file.cpp
   src/io/yaml_config.cpp
   src/io/run_directory.cpp
   src/io/sensor_files.cpp

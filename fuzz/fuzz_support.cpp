@@ -87,59 +87,6 @@ std::vector<std::optional<std::string_view>> splitParts(std::string_view input, 
   return parts;
 }
 
-bool validUtf8(std::string_view text) {
-  std::size_t k = 0;
-  while (k < text.size()) {
-    const auto lead = static_cast<unsigned char>(text[k]);
-    std::size_t more = 0;        // continuation bytes after the lead byte
-    std::uint32_t smallest = 0;  // a smaller code point in this length is an overlong form
-    if (lead >= 0xC2 && lead < 0xE0) {
-      more = 1;
-      smallest = 0x80;
-    } else if (lead >= 0xE0 && lead < 0xF0) {
-      more = 2;
-      smallest = 0x800;
-    } else if (lead >= 0xF0 && lead < 0xF5) {
-      more = 3;
-      smallest = 0x10000;
-    } else if (lead >= 0x80) {
-      return false;
-    }
-    if (k + more >= text.size() && more > 0) {
-      return false;
-    }
-    std::uint32_t code = more == 0 ? lead : lead & (0x7Fu >> (more + 1));
-    for (std::size_t c = 1; c <= more; ++c) {
-      const auto next = static_cast<unsigned char>(text[k + c]);
-      if ((next & 0xC0) != 0x80) {
-        return false;
-      }
-      code = (code << 6) | (next & 0x3Fu);
-    }
-    if (code < smallest || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) {
-      return false;
-    }
-    k += more + 1;
-  }
-  return true;
-}
-
-bool yamlPrintable(std::string_view text) {
-  for (std::size_t k = 0; k < text.size(); ++k) {
-    const auto c = static_cast<unsigned char>(text[k]);
-    const bool c0 = (c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F;
-    // C1 controls, U+0080 to U+009F, are C2 80 to C2 9F in UTF-8 (U+0085, next line, is allowed).
-    const bool c1 = c == 0xC2 && k + 1 < text.size() &&
-                    static_cast<unsigned char>(text[k + 1]) >= 0x80 &&
-                    static_cast<unsigned char>(text[k + 1]) <= 0x9F &&
-                    static_cast<unsigned char>(text[k + 1]) != 0x85;
-    if (c0 || c1) {
-      return false;
-    }
-  }
-  return validUtf8(text);
-}
-
 void finding(const std::string& what) {
   std::fprintf(stderr, "\n==omniloc-fuzz== FINDING: %s\n==omniloc-fuzz== scratch folder: %s\n",
                what.c_str(), scratchDir().c_str());

@@ -27,14 +27,6 @@ std::string writeScratchFile(const std::string& name, std::string_view bytes);
 /// Removes scratchDir()/name if it is there (a file an earlier input wrote).
 void removeScratchFile(const std::string& name);
 
-/// Whether `text` is well-formed UTF-8.
-bool validUtf8(std::string_view text);
-
-/// Whether `text` is what the YAML spec allows in a stream: UTF-8 without control characters
-/// other than tab, line feed and carriage return. yaml-cpp's parser takes more; its emitter then
-/// replaces or escapes what it took, so only such text can round-trip.
-bool yamlPrintable(std::string_view text);
-
 /// The fuzzer's input as text.
 inline std::string_view asText(const std::uint8_t* data, std::size_t size) {
   return {reinterpret_cast<const char*>(data), size};

@@ -22,6 +22,7 @@
 #include "omniloc/io/landmark_files.hpp"
 #include "omniloc/io/stereo_files.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
+#include "omniloc/io/yaml_file.hpp"
 #include "omniloc/json_output.hpp"
 #include "omniloc/sim/camera_pattern.hpp"
 #include "omniloc/vision/image_files.hpp"
@@ -401,45 +402,51 @@ CameraPattern cameraPatternFromYaml(const std::string& path) {
   }
   const YAML::Node root = io::loadYamlFile(path);
   if (!root.IsMap()) {
-    throw io::ConfigError(path, "markers", "the pattern file must be a map with 'markers:'");
+    throw io::ConfigError(path, io::yamlLine(root, root), "markers",
+                          "the pattern file must be a map with 'markers:'");
   }
   for (const auto& entry : root) {
-    const std::string key = entry.first.as<std::string>();
+    // loadYamlFile refuses a key that is no name (a list, a mapping, null).
+    const std::string key = entry.first.Scalar();
     if (key != "markers" && key != "disk_radius") {
-      throw io::ConfigError(path, key, "unknown key (known: disk_radius, markers)");
+      throw io::ConfigError(path, io::yamlLine(root, entry.first), key,
+                            "unknown key (known: disk_radius, markers)");
     }
   }
   const YAML::Node markers = root["markers"];
   if (!markers || !markers.IsSequence() || markers.size() == 0) {
-    throw io::ConfigError(path, "markers", "expected a list of [x, y, z] [m]");
+    throw io::ConfigError(path, io::yamlKeyLine(root, "markers"), "markers",
+                          "expected a list of [x, y, z] [m]");
   }
   for (std::size_t k = 0; k < markers.size(); ++k) {
     const std::string key = "markers[" + std::to_string(k) + "]";
     const YAML::Node m = markers[k];
+    const int line = io::yamlLine(root, m);
     if (!m.IsSequence() || m.size() != 3) {
-      throw io::ConfigError(path, key, "expected [x, y, z] [m]");
+      throw io::ConfigError(path, line, key, "expected [x, y, z] [m]");
     }
     Eigen::Vector3d p;
     for (int i = 0; i < 3; ++i) {
       try {
         p[i] = m[static_cast<std::size_t>(i)].as<double>();
       } catch (const YAML::Exception&) {
-        throw io::ConfigError(path, key, "expected three numbers [x, y, z] [m]");
+        throw io::ConfigError(path, line, key, "expected three numbers [x, y, z] [m]");
       }
     }
     if (!p.allFinite() || !(p.x() > 0.0)) {
-      throw io::ConfigError(path, key, "must be finite, with x (the depth) > 0");
+      throw io::ConfigError(path, line, key, "must be finite, with x (the depth) > 0");
     }
     pattern.markers_camera.push_back(p);
   }
   if (const YAML::Node radius = root["disk_radius"]) {
+    const int line = io::yamlKeyLine(root, "disk_radius");
     try {
       pattern.disk_radius_m = radius.as<double>();
     } catch (const YAML::Exception&) {
-      throw io::ConfigError(path, "disk_radius", "expected a number [m]");
+      throw io::ConfigError(path, line, "disk_radius", "expected a number [m]");
     }
     if (!(pattern.disk_radius_m > 0.0) || !std::isfinite(pattern.disk_radius_m)) {
-      throw io::ConfigError(path, "disk_radius", "must be > 0 [m]");
+      throw io::ConfigError(path, line, "disk_radius", "must be > 0 [m]");
     }
   }
   return pattern;

@@ -447,6 +447,10 @@ io::EstimatorConfig estimatorConfig(const std::vector<std::string>& files) {
   if (files.empty()) {
     return {};
   }
+  if (files.size() == 1) {
+    // As loaded, so that errors name the key's line (a merge copies the nodes, without lines).
+    return io::estimatorConfigFromYaml(io::loadYamlFile(files.front()), files.front());
+  }
   YAML::Node merged(YAML::NodeType::Map);
   std::string source;
   for (const std::string& file : files) {

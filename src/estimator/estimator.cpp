@@ -182,7 +182,7 @@ Estimator::Estimator(const IncrementSource& source, const FusionSettings& settin
                                                            settings.max_wheel_misalignment_rad)
                   : std::variant<WheelSource, TwistSource>(
                         std::in_place_type<TwistSource>,
-                        TwistSource{std::get<TwistParameters>(source), {}})),
+                        TwistSource{std::get<TwistParameters>(source), {}, std::nullopt})),
       settings_(settings),
       calibration_(std::move(calibration)),
       filter_(absoluteConfig(settings, calibration_), 0.0, initialState(initial).T_world_platform,
@@ -308,26 +308,40 @@ SampleOutcome Estimator::addOdometry(const OdometrySample& sample) {
     return SampleOutcome::kRejectedModuleCount;
   }
   if (const auto rejected =
-          screenOdometrySample(sample, wheels->model.platform().moduleCount(), last_queued_t_, c)) {
+          screenOdometrySample(sample, wheels->model.platform().moduleCount(), std::nullopt, c)) {
     return *rejected;
+  }
+  settleHeldIncrement(sample.t_s);
+  if (last_queued_t_ && !(sample.t_s > *last_queued_t_)) {
+    ++c.rejected_time;
+    return SampleOutcome::kRejectedTime;
   }
   confirmHeld(sample.t_s);
-  if (const auto rejected = screenWheelMotion(*wheels, sample)) {
+  if (aheadOfEverything(sample.t_s)) {
+    wheels->held = sample;
+    return SampleOutcome::kHeld;
+  }
+  return useOdometry(*wheels, sample);
+}
+
+SampleOutcome Estimator::useOdometry(WheelSource& wheels, const OdometrySample& sample) {
+  if (const auto rejected = screenWheelMotion(wheels, sample)) {
     return *rejected;
   }
+  SampleCounters& c = counters_.odometry;
   if (acceptIncrementSample(c, sample.t_s, sample.t_s)) {
-    wheels->reference = sample;
+    wheels.reference = sample;
     return SampleOutcome::kInitialised;
   }
   PendingInterval interval;
-  interval.t0_s = wheels->reference.t_s;
+  interval.t0_s = wheels.reference.t_s;
   interval.t1_s = sample.t_s;
   interval.step =
-      wheels->model.increment(wheels->reference, sample, wheels->directions, wheels->distances);
-  interval.wheels_fighting = wheelsFighting(*wheels, interval.step);
-  interval.misalignment_rad = wheels->admissibility.misalignmentRad(wheels->directions.latest());
-  wheels->reference = sample;
-  wheels->last_interval = interval;
+      wheels.model.increment(wheels.reference, sample, wheels.directions, wheels.distances);
+  interval.wheels_fighting = wheelsFighting(wheels, interval.step);
+  interval.misalignment_rad = wheels.admissibility.misalignmentRad(wheels.directions.latest());
+  wheels.reference = sample;
+  wheels.last_interval = interval;
   enqueue(interval);
   return SampleOutcome::kPropagated;
 }
@@ -413,6 +427,7 @@ SampleOutcome Estimator::addTwist(const TwistSample& sample) {
     ++c.rejected_non_finite;
     return SampleOutcome::kRejectedNonFinite;
   }
+  settleHeldIncrement(sample.t_s);
   // The log's stamp, moved to the motion it describes.
   const double t_motion = sample.t_s + twist->parameters.latency_s;
   if (last_queued_t_ && !(t_motion > *last_queued_t_)) {
@@ -424,18 +439,27 @@ SampleOutcome Estimator::addTwist(const TwistSample& sample) {
     ++counters_.implausible.twist_speed;  // the twist before it stays held
     return SampleOutcome::kRejectedImplausible;
   }
+  if (aheadOfEverything(sample.t_s)) {  // on the stamps' clock, which the gyro's shares
+    twist->held = sample;
+    return SampleOutcome::kHeld;
+  }
+  return useTwist(*twist, sample);
+}
+
+SampleOutcome Estimator::useTwist(TwistSource& twist, const TwistSample& sample) {
+  const double t_motion = sample.t_s + twist.parameters.latency_s;
   TwistSample held = sample;
   held.t_s = t_motion;
-  if (acceptIncrementSample(c, t_motion, sample.t_s)) {
-    twist->reference = held;
+  if (acceptIncrementSample(counters_.twist, t_motion, sample.t_s)) {
+    twist.reference = held;
     return SampleOutcome::kInitialised;
   }
   PendingInterval interval;
-  interval.t0_s = twist->reference.t_s;
+  interval.t0_s = twist.reference.t_s;
   interval.t1_s = t_motion;
-  interval.step = twistIncrement(twist->parameters, twist->reference, t_motion - interval.t0_s);
-  addLatencyUncertainty(twist->parameters, twist->reference, held, interval.step);
-  twist->reference = held;
+  interval.step = twistIncrement(twist.parameters, twist.reference, t_motion - interval.t0_s);
+  addLatencyUncertainty(twist.parameters, twist.reference, held, interval.step);
+  twist.reference = held;
   enqueue(interval);
   return SampleOutcome::kPropagated;
 }
@@ -502,6 +526,12 @@ bool Estimator::aheadOfEverything(double t_s) const {
 }
 
 void Estimator::confirmHeld(double t_s) {
+  // The increment sample first: at equal times it goes before the gyro (which it waits for)
+  // and the fixes (which wait for it), as in a replay.
+  if (const std::optional<double> held = heldIncrementStamp();
+      held && t_s >= *held - settings_.max_lead_s) {
+    useHeldIncrement();
+  }
   if (held_gyro_ && t_s >= held_gyro_->t_s - settings_.max_lead_s) {
     const GyroSample held = *held_gyro_;
     held_gyro_.reset();
@@ -511,6 +541,48 @@ void Estimator::confirmHeld(double t_s) {
     const TrackerSample held = *held_fix_;
     held_fix_.reset();
     acceptFix(held);
+  }
+}
+
+std::optional<double> Estimator::heldIncrementStamp() const {
+  if (const auto* wheels = std::get_if<WheelSource>(&source_); wheels != nullptr && wheels->held) {
+    return wheels->held->t_s;
+  }
+  if (const auto* twist = std::get_if<TwistSource>(&source_); twist != nullptr && twist->held) {
+    return twist->held->t_s;
+  }
+  return std::nullopt;
+}
+
+void Estimator::useHeldIncrement() {
+  if (auto* wheels = std::get_if<WheelSource>(&source_); wheels != nullptr && wheels->held) {
+    const OdometrySample held = *wheels->held;
+    wheels->held.reset();
+    useOdometry(*wheels, held);
+  } else if (auto* twist = std::get_if<TwistSource>(&source_); twist != nullptr && twist->held) {
+    const TwistSample held = *twist->held;
+    twist->held.reset();
+    useTwist(*twist, held);
+  }
+}
+
+void Estimator::settleHeldIncrement(double t_s) {
+  const std::optional<double> held = heldIncrementStamp();
+  if (!held) {
+    return;
+  }
+  if (t_s > *held) {
+    useHeldIncrement();
+    return;
+  }
+  // The stream went back before it: its stamp was a glitch. The time line goes on from the last
+  // good sample, and the readings being cumulative, the next good one spans the glitch.
+  if (auto* wheels = std::get_if<WheelSource>(&source_)) {
+    wheels->held.reset();
+    ++counters_.odometry.rejected_time;
+  } else if (auto* twist = std::get_if<TwistSource>(&source_)) {
+    twist->held.reset();
+    ++counters_.twist.rejected_time;
   }
 }
 
@@ -574,7 +646,14 @@ void Estimator::processPending() {
 }
 
 void Estimator::finish() {
-  // Nothing after a held sample confirmed its time.
+  // Nothing after a held increment sample says its time was a glitch: it is used (a pause of
+  // every sensor before the last sample, or the odometry's only sample after one), and confirms
+  // a held gyro reading or fix near it as any other sensor's sample would.
+  if (const std::optional<double> held = heldIncrementStamp()) {
+    useHeldIncrement();
+    confirmHeld(*held);
+  }
+  // Nothing after a held gyro reading or fix confirmed its time.
   if (held_gyro_) {
     ++counters_.gyro.rejected_time;
     held_gyro_.reset();

@@ -74,8 +74,9 @@ ScenarioSpec scenarioSpec(const ScenarioChoices& c, const OptionSpelling& spelli
 }
 
 SimulatorConfig simulatorConfig(const SimulatorChoices& c, const OptionSpelling& spelling) {
-  // A copy: the overrides are written into the tree, and the caller's is its own.
-  YAML::Node tree = YAML::Clone(c.config);
+  // A copy when there are overrides: they are written into the tree, and the caller's is its
+  // own. Without, the tree as loaded, whose nodes know their lines (a copy's do not).
+  YAML::Node tree = c.sets.empty() ? c.config : YAML::Clone(c.config);
   std::string source = c.config_source.empty() ? "simulator defaults" : c.config_source;
   for (const std::string& assignment : c.sets) {
     io::applySet(tree, assignment);

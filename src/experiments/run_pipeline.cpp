@@ -331,19 +331,23 @@ class FileSource {
 template <typename Source>
 struct Stream {
   Source source;
+  /// How far ahead of the stream a sample that the next one goes back before is a glitch: the
+  /// estimator's max_lead (FusionSettings::max_lead_s), beyond which it holds a sample.
+  double glitch_lead_s;
   double last_key = -std::numeric_limits<double>::infinity();
 
   bool done() { return source.peek(0) == nullptr; }
-  /// The sample's time, unless it is not finite, goes back, or is a glitch (more than a
-  /// second ahead of the stream, and the next sample back before it): then the sample is due
-  /// now (at the stream's last key), so the estimator gets it in file order and rejects it,
-  /// instead of it holding up or skipping the stream. A jump ahead that the stream keeps is a
-  /// gap (a sensor that saw nothing for a while), and is fed at its time.
+  /// The sample's time, unless it is not finite, goes back, or is a glitch (more than
+  /// glitch_lead_s ahead of the stream, and the next sample back before it): then the sample is
+  /// due now (at the stream's last key), so the estimator gets it in file order, right after the
+  /// sample before it as a logger would have delivered it, and holds and rejects it, instead of
+  /// it holding up or skipping the stream. A jump ahead that the stream keeps is a gap (a
+  /// sensor that saw nothing for a while), and is fed at its time.
   double key() {
     const double t = source.peek(0)->t_s;
     const auto* following = source.peek(1);
-    const bool glitch = std::isfinite(last_key) && t > last_key + 1.0 && following != nullptr &&
-                        !(following->t_s >= t);
+    const bool glitch = std::isfinite(last_key) && t > last_key + glitch_lead_s &&
+                        following != nullptr && !(following->t_s >= t);
     if (!std::isfinite(t) || t < last_key || glitch) {
       return std::isfinite(last_key) ? last_key : -std::numeric_limits<double>::infinity();
     }
@@ -358,8 +362,8 @@ struct Stream {
 };
 
 template <typename Source>
-Stream<Source> streamOf(Source source) {
-  return Stream<Source>{std::move(source)};
+Stream<Source> streamOf(Source source, double glitch_lead_s) {
+  return Stream<Source>{std::move(source), glitch_lead_s};
 }
 
 /// Hands every step the estimator has done since the last call to `emit`, as the estimate stood
@@ -412,8 +416,9 @@ void replay(Estimator& estimator, Stream<Odometry>& odometry, Stream<Twist>& twi
             Stream<Gyro>& gyro, Stream<Tracker>& tracker,
             const std::vector<LandmarkObservation>& landmark_samples,
             const std::vector<StereoReading>& stereo_samples, Emit emit) {
-  auto landmarks = streamOf(VectorSource(landmark_samples));
-  auto stereo = streamOf(VectorSource(stereo_samples));
+  const double lead = estimator.settings().max_lead_s;
+  auto landmarks = streamOf(VectorSource(landmark_samples), lead);
+  auto stereo = streamOf(VectorSource(stereo_samples), lead);
   RowEmitter<Emit> rows(std::move(emit));
   const double never = std::numeric_limits<double>::infinity();
   const auto keyOf = [never](auto& stream) { return stream.done() ? never : stream.key(); };
@@ -481,10 +486,11 @@ EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
   EstimateResult result;
   result.kinematics = options.kinematics.value_or(defaultKinematics(platform));
   Estimator estimator = makeEstimator(platform, std::move(calibration), options, result.kinematics);
-  auto odometry = streamOf(VectorSource(samples.odometry));
-  auto twist = streamOf(VectorSource(samples.twist));
-  auto gyro = streamOf(VectorSource(samples.gyro));
-  auto tracker = streamOf(VectorSource(samples.tracker));
+  const double lead = options.fusion.max_lead_s;
+  auto odometry = streamOf(VectorSource(samples.odometry), lead);
+  auto twist = streamOf(VectorSource(samples.twist), lead);
+  auto gyro = streamOf(VectorSource(samples.gyro), lead);
+  auto tracker = streamOf(VectorSource(samples.tracker), lead);
   result.rows.reserve(samples.odometry.size() + samples.twist.size() + 1);
   replay(estimator, odometry, twist, gyro, tracker, samples.landmarks, samples.stereo,
          [&rows = result.rows](const EstimateRow& row) { rows.push_back(row); });
@@ -501,12 +507,19 @@ StreamedEstimate estimateRunFiles(const Platform& platform, const RunFiles& file
   result.kinematics = options.kinematics.value_or(defaultKinematics(platform));
   Estimator estimator = makeEstimator(platform, std::move(calibration), options, result.kinematics);
   const int modules = platform.moduleCount();
+  const double lead = options.fusion.max_lead_s;
+  // The increments' rows must go forward in time, but for a row stamped more than max_lead ahead
+  // of the rows on both sides of it: a time glitch, which the estimator holds and rejects.
+  io::SampleReaderOptions increments = files.reading;
+  increments.time_glitch_lead_s = lead;
   auto odometry =
-      streamOf(FileSource(openIfGiven<OdometrySample>(files.odometry, modules, files.reading)));
-  auto twist = streamOf(FileSource(openIfGiven<TwistSample>(files.twist, modules, files.reading)));
-  auto gyro = streamOf(FileSource(openIfGiven<GyroSample>(files.gyro, modules, files.reading)));
+      streamOf(FileSource(openIfGiven<OdometrySample>(files.odometry, modules, increments)), lead);
+  auto twist =
+      streamOf(FileSource(openIfGiven<TwistSample>(files.twist, modules, increments)), lead);
+  auto gyro =
+      streamOf(FileSource(openIfGiven<GyroSample>(files.gyro, modules, files.reading)), lead);
   auto tracker =
-      streamOf(FileSource(openIfGiven<TrackerSample>(files.tracker, modules, files.reading)));
+      streamOf(FileSource(openIfGiven<TrackerSample>(files.tracker, modules, files.reading)), lead);
   replay(estimator, odometry, twist, gyro, tracker, landmarks, stereo,
          [&out](const EstimateRow& row) { out.write(row); });
   result.rows = out.rows();

@@ -9,6 +9,7 @@
 
 #include "omniloc/io/csv_reader.hpp"
 #include "omniloc/io/input_error.hpp"
+#include "omniloc/io/printable_text.hpp"
 #include "omniloc/io/text_file_writer.hpp"
 
 namespace omniloc::io {

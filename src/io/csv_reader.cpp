@@ -6,6 +6,7 @@
 
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
+#include "omniloc/io/printable_text.hpp"
 
 namespace omniloc::io {
 
@@ -37,50 +38,7 @@ std::size_t fieldCount(std::string_view line) {
   return n;
 }
 
-/// The length of the well-formed UTF-8 sequence at text[i] (2-4 bytes), or 0.
-std::size_t utf8Sequence(std::string_view text, std::size_t i) {
-  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
-  const unsigned char lead = byte(i);
-  const std::size_t length = lead >= 0xF0 && lead <= 0xF4   ? 4
-                             : lead >= 0xE0                 ? 3
-                             : lead >= 0xC2 && lead <= 0xDF ? 2
-                                                            : 0;
-  if (length == 0 || lead > 0xF4 || i + length > text.size()) {
-    return 0;
-  }
-  for (std::size_t k = 1; k < length; ++k) {
-    if ((byte(i + k) & 0xC0) != 0x80) {
-      return 0;
-    }
-  }
-  return length;
-}
-
 }  // namespace
-
-std::string printable(std::string_view text, std::size_t max_length) {
-  std::string out;
-  for (std::size_t i = 0; i < text.size() && out.size() < max_length;) {
-    const auto c = static_cast<unsigned char>(text[i]);
-    if (c >= 0x20 && c < 0x7F) {
-      out += static_cast<char>(c);
-      ++i;
-    } else if (const std::size_t n = c >= 0x80 ? utf8Sequence(text, i) : 0; n > 0) {
-      out.append(text.substr(i, n));
-      i += n;
-    } else {
-      static constexpr char kHex[] = "0123456789ABCDEF";
-      out += "\\x";
-      out += kHex[c >> 4];
-      out += kHex[c & 0xF];
-      ++i;
-    }
-  }
-  if (out.size() >= max_length) {
-    out += "...";
-  }
-  return out;
-}
 
 CsvReader::CsvReader(std::string path) : path_(std::move(path)), buffer_(kChunk) {
   std::error_code ec;

@@ -8,9 +8,11 @@
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/estimate_writer.hpp"
 #include "omniloc/io/input_error.hpp"
+#include "omniloc/io/printable_text.hpp"
 #include "omniloc/io/sample_reader.hpp"
 #include "omniloc/io/text_file_writer.hpp"
 #include "omniloc/io/yaml_config.hpp"
+#include "omniloc/io/yaml_file.hpp"
 
 namespace omniloc::io {
 
@@ -28,7 +30,7 @@ std::string join(const std::vector<std::string>& columns) {
   return out;
 }
 
-const std::vector<std::string> kPoseColumns{"t", "x", "y", "psi"};
+const std::vector<std::string> kGroundtruthColumns{"t", "x", "y", "psi"};
 const std::vector<std::string> kEstimateColumns{
     "t", "x", "y", "psi", "cov_xx", "cov_xy", "cov_xpsi", "cov_yy", "cov_ypsi", "cov_psipsi"};
 
@@ -48,9 +50,9 @@ std::string readOdometryKind(const YAML::Node& root, const std::string& path) {
   const YAML::Node node = root["odometry"];
   const std::string kind = node.IsScalar() ? node.Scalar() : std::string();
   if (kind != "wheels" && kind != "twist") {
-    throw ConfigError(path, "odometry",
+    throw ConfigError(path, yamlKeyLine(root, "odometry"), "odometry",
                       "expected wheels (odometry.csv) or twist (twist.csv), got '" +
-                          (node.IsScalar() ? kind
+                          (node.IsScalar() ? printable(kind)
                            : node.IsNull() ? std::string("nothing")
                                            : std::string("a list or mapping")) +
                           "'");
@@ -59,13 +61,15 @@ std::string readOdometryKind(const YAML::Node& root, const std::string& path) {
 }
 
 /// A twist run has no wheel modules, so `odometry` (odometry.csv) cannot be one of its sensors.
-void requireTwistRunSensors(const std::vector<std::string>& sensors, const std::string& path) {
+void requireTwistRunSensors(const std::vector<std::string>& sensors, const YAML::Node& root,
+                            const std::string& path) {
   static const std::vector<std::string> kKnown{"twist", "landmarks", "gyro", "tracker"};
-  for (const std::string& s : sensors) {
-    if (std::find(kKnown.begin(), kKnown.end(), s) == kKnown.end()) {
-      throw ConfigError(
-          path, "sensors",
-          "unknown sensor '" + s + "' for a twist run (known: twist, landmarks, gyro, tracker)");
+  for (std::size_t k = 0; k < sensors.size(); ++k) {
+    if (std::find(kKnown.begin(), kKnown.end(), sensors[k]) == kKnown.end()) {
+      const YAML::Node listed = root["sensors"];
+      throw ConfigError(path, listed ? yamlLine(root, listed[k]) : 0, "sensors",
+                        "unknown sensor '" + printable(sensors[k]) +
+                            "' for a twist run (known: twist, landmarks, gyro, tracker)");
     }
   }
 }
@@ -86,7 +90,8 @@ RunInfo readRunInfo(const std::string& run_dir) {
   const YAML::Node root = loadYamlFile(path);
   // A scalar or list would make every key lookup below throw yaml-cpp's BadSubscript.
   if (!root.IsMap()) {
-    throw ConfigError(path, "(root)", "expected a mapping of run.yaml's keys");
+    throw ConfigError(path, yamlLine(root, root), "(root)",
+                      "expected a mapping of run.yaml's keys");
   }
   RunInfo info;
   info.odometry = readOdometryKind(root, path);
@@ -96,11 +101,12 @@ RunInfo readRunInfo(const std::string& run_dir) {
   } else if (!twist_run) {
     throw ConfigError(path, "platform", "required: the platform that recorded the run");
   }
+  const int pose_line = yamlKeyLine(root, "initial_pose");
   info.initial_pose_known = static_cast<bool>(root["initial_pose"]);
   if (root["initial_pose"]) {
     const YAML::Node p = root["initial_pose"];
     if (!p.IsSequence() || p.size() != 3) {
-      throw ConfigError(path, "initial_pose", "expected [x, y, psi]");
+      throw ConfigError(path, pose_line, "initial_pose", "expected [x, y, psi]");
     }
     double x = 0.0;
     double y = 0.0;
@@ -110,10 +116,11 @@ RunInfo readRunInfo(const std::string& run_dir) {
       y = p[1].as<double>();
       psi = p[2].as<double>();
     } catch (const YAML::Exception&) {
-      throw ConfigError(path, "initial_pose", "expected three numbers [x, y, psi]");
+      throw ConfigError(path, pose_line, "initial_pose", "expected three numbers [x, y, psi]");
     }
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(psi)) {
-      throw ConfigError(path, "initial_pose", "must be three finite numbers [x, y, psi]");
+      throw ConfigError(path, pose_line, "initial_pose",
+                        "must be three finite numbers [x, y, psi]");
     }
     info.initial_pose = Pose2(x, y, psi);
   }
@@ -133,7 +140,8 @@ RunInfo readRunInfo(const std::string& run_dir) {
     try {
       info.sensors = root["sensors"].as<std::vector<std::string>>();
     } catch (const YAML::Exception&) {
-      throw ConfigError(path, "sensors", "expected a list of sensor names");
+      throw ConfigError(path, yamlKeyLine(root, "sensors"), "sensors",
+                        "expected a list of sensor names");
     }
   } else if (twist_run) {
     info.sensors = {"twist"};
@@ -142,7 +150,7 @@ RunInfo readRunInfo(const std::string& run_dir) {
     }
   }
   if (twist_run) {
-    requireTwistRunSensors(info.sensors, path);
+    requireTwistRunSensors(info.sensors, root, path);
   }
   info.extra = root;
   return info;
@@ -208,7 +216,7 @@ void writeOdometry(const std::string& path, const std::vector<OdometrySample>& s
 
 std::vector<TimedPose> readGroundtruth(const std::string& path) {
   const CsvTable table = readCsv(path);
-  requireHeader(table, kPoseColumns);
+  requireHeader(table, kGroundtruthColumns);
   requireIncreasingTime(table);
   std::vector<TimedPose> poses;
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
@@ -221,7 +229,7 @@ std::vector<TimedPose> readGroundtruth(const std::string& path) {
 
 void writeGroundtruth(const std::string& path, const std::vector<TimedPose>& poses) {
   TextFileWriter out(path);
-  out.text(join(kPoseColumns)).character('\n');
+  out.text(join(kGroundtruthColumns)).character('\n');
   for (const TimedPose& p : poses) {
     const Pose2& T = p.T_world_platform;
     out.row({p.t_s, T.x(), T.y(), T.heading()});

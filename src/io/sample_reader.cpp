@@ -112,9 +112,21 @@ void SampleReader<Sample>::checkRow() {
   if (FileLayout<Sample>::kTimeIncreases && std::isfinite(t)) {
     // Non-finite times are left to the estimator (rejected and counted).
     if (have_time_ && !(t > previous_time_)) {
-      throw InputError(csv_.path(), csv_.line(), 1, csv_.header()[0],
-                       "time " + formatNumber(t) + " does not increase (previous " +
-                           formatNumber(previous_time_) + ")");
+      // Back before a row that led the one before it by more than the lead, and still after
+      // that one: the previous row alone was out of line (a time glitch), and the rows go on
+      // from this one.
+      const bool after_glitch = before_lead_time_ && t < previous_time_ && t > *before_lead_time_;
+      if (!after_glitch) {
+        throw InputError(csv_.path(), csv_.line(), 1, csv_.header()[0],
+                         "time " + formatNumber(t) + " does not increase (previous " +
+                             formatNumber(previous_time_) + ")");
+      }
+      before_lead_time_.reset();
+    } else {
+      const std::optional<double>& lead = options_.time_glitch_lead_s;
+      before_lead_time_ = have_time_ && lead && t - previous_time_ > *lead
+                              ? std::optional<double>(previous_time_)
+                              : std::nullopt;
     }
     previous_time_ = t;
     have_time_ = true;

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <set>
 
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
+#include "omniloc/io/printable_text.hpp"
 
 namespace omniloc::io {
 
@@ -16,13 +16,14 @@ std::string join(const std::string& prefix, const std::string& key) {
   return prefix.empty() ? key : prefix + "." + key;
 }
 
-/// Reads one YAML map, remembering its path for errors; rejects keys not asked for.
+/// Reads one YAML map, remembering its path for errors; rejects keys not asked for. Its errors
+/// name the key and, for a map loaded from a file, the key's line (yamlKeyLine).
 class MapReader {
  public:
   MapReader(const YAML::Node& node, std::string source, std::string path)
       : node_(node), source_(std::move(source)), path_(std::move(path)) {
     if (node_ && !node_.IsNull() && !node_.IsMap()) {
-      throw ConfigError(source_, path_.empty() ? "(root)" : path_, "expected a mapping");
+      failHere("expected a mapping");
     }
   }
 
@@ -35,7 +36,7 @@ class MapReader {
       // A list or mapping as a key (YAML's "? [a, b]") is no name: as<std::string> would throw
       // yaml-cpp's own exception, which names no key.
       if (!entry.first.IsScalar()) {
-        throw ConfigError(source_, path_.empty() ? "(root)" : path_,
+        throw ConfigError(source_, yamlLine(node_, entry.first), here(),
                           "a key must be a name, not a list or mapping");
       }
       const std::string key = entry.first.Scalar();
@@ -44,7 +45,8 @@ class MapReader {
         for (const std::string& k : allowed) {
           list += (list.empty() ? "" : ", ") + k;
         }
-        throw ConfigError(source_, join(path_, key), "unknown key (known here: " + list + ")");
+        throw ConfigError(source_, yamlLine(node_, entry.first), join(path_, key),
+                          "unknown key (known here: " + list + ")");
       }
     }
   }
@@ -56,46 +58,62 @@ class MapReader {
   const std::string& path() const { return path_; }
   const std::string& source() const { return source_; }
 
+  /// A ConfigError about `key` (at its line; where it is absent, at the map's).
+  [[noreturn]] void fail(const char* key, const std::string& what) const {
+    throw ConfigError(source_, yamlKeyLine(node_, key), keyPath(key), what);
+  }
+  /// A ConfigError about the map as a whole (a validation of its values together).
+  [[noreturn]] void failHere(const std::string& what) const {
+    throw ConfigError(source_, yamlLine(node_, node_), here(), what);
+  }
+
   template <typename T>
   void read(const char* key, T& value) const {
     if (!has(key)) {
       return;
     }
-    value = convert<T>(node_[key], keyPath(key));
+    value = get<T>(key);
   }
 
+  /// The value of `key` as a T; a ConfigError naming the key when it is none.
   template <typename T>
-  T convert(const YAML::Node& node, const std::string& key) const {
-    try {
-      T value = node.as<T>();
-      if constexpr (std::is_floating_point_v<T>) {
-        if (!std::isfinite(value)) {
-          throw ConfigError(source_, key, "must be a finite number");
-        }
-      }
-      return value;
-    } catch (const YAML::Exception&) {
-      throw ConfigError(source_, key,
-                        "expected " + typeName<T>() + ", got '" + describe(node) + "'");
-    }
+  T get(const char* key) const {
+    return convert<T>(child(key), keyPath(key), yamlKeyLine(node_, key));
   }
 
   std::vector<double> numbers(const char* key, std::size_t expected_size = 0) const {
     const YAML::Node node = child(key);
     if (!node.IsSequence() || (expected_size && node.size() != expected_size)) {
-      throw ConfigError(source_, keyPath(key),
-                        expected_size
-                            ? "expected a list of " + std::to_string(expected_size) + " numbers"
-                            : "expected a list of numbers");
+      fail(key, expected_size ? "expected a list of " + std::to_string(expected_size) + " numbers"
+                              : "expected a list of numbers");
     }
     std::vector<double> values;
     for (std::size_t i = 0; i < node.size(); ++i) {
-      values.push_back(convert<double>(node[i], keyPath(key) + "[" + std::to_string(i) + "]"));
+      values.push_back(convert<double>(node[i], keyPath(key) + "[" + std::to_string(i) + "]",
+                                       yamlLine(node_, node[i])));
     }
     return values;
   }
 
  private:
+  std::string here() const { return path_.empty() ? "(root)" : path_; }
+
+  template <typename T>
+  T convert(const YAML::Node& node, const std::string& key, int line) const {
+    try {
+      T value = node.as<T>();
+      if constexpr (std::is_floating_point_v<T>) {
+        if (!std::isfinite(value)) {
+          throw ConfigError(source_, line, key, "must be a finite number");
+        }
+      }
+      return value;
+    } catch (const YAML::Exception&) {
+      throw ConfigError(source_, line, key,
+                        "expected " + typeName<T>() + ", got '" + describe(node) + "'");
+    }
+  }
+
   template <typename T>
   static std::string typeName() {
     if constexpr (std::is_same_v<T, bool>) {
@@ -110,7 +128,7 @@ class MapReader {
   }
   static std::string describe(const YAML::Node& node) {
     if (node.IsScalar()) {
-      return node.Scalar();
+      return printable(node.Scalar());
     }
     return node.IsSequence() ? "a list" : node.IsMap() ? "a mapping" : "nothing";
   }
@@ -131,15 +149,15 @@ void readDistortionSources(const MapReader& distortion, TrackerDistortion& field
   if (node.IsScalar()) {
     const std::string mode = node.Scalar();
     if (mode != "seed" && mode != "fixed") {
-      throw ConfigError(distortion.source(), key,
-                        "expected seed, fixed or a list of 3 sources, got '" + mode + "'");
+      distortion.fail("sources",
+                      "expected seed, fixed or a list of 3 sources, got '" + printable(mode) + "'");
     }
     field.sources_from_seed = mode == "seed";
     field.sources = defaultDistortionSources();
     return;
   }
   if (!node.IsSequence() || node.size() != field.sources.size()) {
-    throw ConfigError(distortion.source(), key, "expected seed, fixed or a list of 3 sources");
+    distortion.fail("sources", "expected seed, fixed or a list of 3 sources");
   }
   for (std::size_t k = 0; k < node.size(); ++k) {
     const MapReader source(node[k], distortion.source(), key + "[" + std::to_string(k) + "]");
@@ -151,7 +169,7 @@ void readDistortionSources(const MapReader& distortion, TrackerDistortion& field
     out.amplitude_m = {amplitude[0], amplitude[1]};
     source.read("width", out.width_m);
     if (!(out.width_m > 0.0)) {
-      throw ConfigError(distortion.source(), source.keyPath("width"), "must be positive");
+      source.fail("width", "must be positive");
     }
   }
   field.sources_from_seed = false;
@@ -164,7 +182,7 @@ WheelModule moduleFromYaml(const MapReader& r, int index) {
   m.name = "WM" + std::to_string(index + 1);
   r.read("name", m.name);
   if (!r.has("position")) {
-    throw ConfigError(r.source(), r.keyPath("position"), "required ([x, y] in metres)");
+    r.fail("position", "required ([x, y] in metres)");
   }
   const std::vector<double> p = r.numbers("position", 2);
   m.p_contact_in_platform = {p[0], p[1]};
@@ -179,7 +197,7 @@ WheelModule moduleFromYaml(const MapReader& r, int index) {
 }
 
 Platform presetPlatform(const MapReader& r) {
-  const std::string preset = r.convert<std::string>(r.child("preset"), r.keyPath("preset"));
+  const std::string preset = r.get<std::string>("preset");
   double radius = 0.05;
   r.read("wheel_radius", radius);
   Platform platform;
@@ -199,8 +217,8 @@ Platform presetPlatform(const MapReader& r) {
     r.read("half_track", half_track);
     platform = differentialDrivePlatform(half_track, radius);
   } else {
-    throw ConfigError(r.source(), r.keyPath("preset"),
-                      "unknown preset '" + preset + "' (thesis, rectangle, differential)");
+    r.fail("preset",
+           "unknown preset '" + printable(preset) + "' (thesis, rectangle, differential)");
   }
   r.read("name", platform.name);
   return platform;
@@ -216,14 +234,14 @@ void readNumberOrInfinity(const MapReader& r, const char* key, double& value) {
   try {
     const double read = node.as<double>();
     if (std::isnan(read)) {
-      throw ConfigError(r.source(), r.keyPath(key), "must be a number or .inf");
+      r.fail(key, "must be a number or .inf");
     }
     value = read;
   } catch (const YAML::Exception&) {
-    throw ConfigError(r.source(), r.keyPath(key),
-                      "expected a number or .inf, got '" +
-                          (node.IsScalar() ? node.Scalar() : std::string("a list or mapping")) +
-                          "'");
+    r.fail(key,
+           "expected a number or .inf, got '" +
+               (node.IsScalar() ? printable(node.Scalar()) : std::string("a list or mapping")) +
+               "'");
   }
 }
 
@@ -269,7 +287,7 @@ void twistParametersFromYaml(const YAML::Node& node, const std::string& source,
   try {
     validate(p);
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(source, key, e.what());
+    r.failHere(e.what());
   }
   into = p;
 }
@@ -306,7 +324,7 @@ void rangeBearingSensorFromYaml(const YAML::Node& node, const std::string& sourc
   try {
     validate(s);
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(source, key, e.what());
+    r.failHere(e.what());
   }
   into = s;
 }
@@ -337,7 +355,7 @@ void stereoFusionFromYaml(const MapReader& r, StereoSettings& s) {
     try {
       s.filter = parseStereoLandmarkFilter(text);
     } catch (const std::invalid_argument& e) {
-      throw ConfigError(r.source(), r.keyPath("landmarks"), e.what());
+      r.fail("landmarks", e.what());
     }
   }
   r.read("map_std", s.map_std_m);
@@ -348,19 +366,19 @@ void stereoFusionFromYaml(const MapReader& r, StereoSettings& s) {
   r.read("max_missed_frames", s.max_missed_frames);
   r.read("augmented_map_entry", s.augmented_map_entry);
   if (!(s.map_std_m >= 0.0)) {
-    throw ConfigError(r.source(), r.keyPath("map_std"), "must be >= 0 [m]");
+    r.fail("map_std", "must be >= 0 [m]");
   }
   if (s.init_min_landmarks < 2) {
-    throw ConfigError(r.source(), r.keyPath("init_min_landmarks"), "must be >= 2");
+    r.fail("init_min_landmarks", "must be >= 2");
   }
   if (!(s.association_gate_probability > 0.0 && s.association_gate_probability < 1.0)) {
-    throw ConfigError(r.source(), r.keyPath("association_gate_probability"), "must be in (0, 1)");
+    r.fail("association_gate_probability", "must be in (0, 1)");
   }
   if (s.max_landmarks < 1 || s.max_landmarks > 64) {
-    throw ConfigError(r.source(), r.keyPath("max_landmarks"), "must be in [1, 64]");
+    r.fail("max_landmarks", "must be in [1, 64]");
   }
   if (s.max_missed_frames < 0) {
-    throw ConfigError(r.source(), r.keyPath("max_missed_frames"), "must be >= 0");
+    r.fail("max_missed_frames", "must be >= 0");
   }
 }
 
@@ -411,7 +429,7 @@ void stereoCameraFromYaml(const YAML::Node& node, const std::string& source, Ste
     const std::vector<double> size = r.numbers("image_size", 2);
     if (size[0] != std::floor(size[0]) || size[1] != std::floor(size[1]) || size[0] < 1 ||
         size[1] < 1 || size[0] > 1e5 || size[1] > 1e5) {
-      throw ConfigError(source, r.keyPath("image_size"), "expected two whole numbers of pixels");
+      r.fail("image_size", "expected two whole numbers of pixels");
     }
     c.intrinsics.width_px = static_cast<int>(size[0]);
     c.intrinsics.height_px = static_cast<int>(size[1]);
@@ -444,7 +462,7 @@ void stereoCameraFromYaml(const YAML::Node& node, const std::string& source, Ste
   try {
     validate(c);
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(source, key, e.what());
+    r.failHere(e.what());
   }
   into = c;
 }
@@ -474,22 +492,6 @@ YAML::Node stereoCameraToYaml(const StereoCamera& c) {
   return node;
 }
 
-YAML::Node loadYamlFile(const std::string& path) {
-  // The non-throwing exists: a path from a file (tracker.calibration) may be too long to stat.
-  std::error_code error;
-  if (!std::filesystem::exists(path, error)) {
-    throw InputError(path, 0, 0, "", error ? "cannot be read: " + error.message() : "no such file");
-  }
-  try {
-    YAML::Node node = YAML::LoadFile(path);
-    return node.IsNull() ? YAML::Node(YAML::NodeType::Map) : node;
-  } catch (const YAML::ParserException& e) {
-    throw InputError(path, e.mark.line + 1, e.mark.column + 1, "", e.msg);
-  } catch (const YAML::Exception& e) {
-    throw InputError(path, 0, 0, "", e.what());
-  }
-}
-
 Platform platformFromYaml(const YAML::Node& node, const std::string& source,
                           const std::string& key) {
   const MapReader r(node, source, key);
@@ -501,7 +503,7 @@ Platform platformFromYaml(const YAML::Node& node, const std::string& source,
     r.read("name", platform.name);
     const YAML::Node modules = r.child("modules");
     if (!modules.IsSequence()) {
-      throw ConfigError(source, r.keyPath("modules"), "expected a list of wheel modules");
+      r.fail("modules", "expected a list of wheel modules");
     }
     for (std::size_t i = 0; i < modules.size(); ++i) {
       const MapReader m(modules[i], source, r.keyPath("modules") + "[" + std::to_string(i) + "]");
@@ -511,7 +513,7 @@ Platform platformFromYaml(const YAML::Node& node, const std::string& source,
   try {
     platform.validate();
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(source, key, e.what());
+    r.failHere(e.what());
   }
   return platform;
 }
@@ -555,16 +557,15 @@ void readStereoTruth(const MapReader& r, StereoTruth& truth) {
   images.read("lighting", truth.effects.lighting_gradient);
   images.read("supersampling", truth.effects.supersampling);
   if (!(truth.frame_rate_hz > 0.0)) {
-    throw ConfigError(r.source(), r.keyPath("rate"), "must be > 0 [Hz]");
+    r.fail("rate", "must be > 0 [Hz]");
   }
   if (!(truth.pixel_noise_std_px >= 0.0) || !(truth.landmark_survey_std_m >= 0.0)) {
-    throw ConfigError(r.source(), r.path(), "pixel_noise_std and survey_std must be >= 0");
+    r.failHere("pixel_noise_std and survey_std must be >= 0");
   }
   if (!(truth.effects.blur_sigma_px >= 0.0) || !(truth.effects.noise_std_grey >= 0.0) ||
       !(truth.effects.lighting_gradient >= 0.0 && truth.effects.lighting_gradient < 1.0) ||
       truth.effects.supersampling < 1 || truth.effects.supersampling > 16) {
-    throw ConfigError(r.source(), r.keyPath("images"),
-                      "blur and noise must be >= 0, lighting in [0, 1), supersampling in [1, 16]");
+    r.fail("images", "blur and noise must be >= 0, lighting in [0, 1), supersampling in [1, 16]");
   }
 }
 
@@ -766,7 +767,7 @@ namespace {
 void readPositive(const MapReader& r, const char* key, double& value, const char* unit) {
   r.read(key, value);
   if (r.has(key) && !(value > 0.0)) {
-    throw ConfigError(r.source(), r.keyPath(key), std::string("must be > 0 ") + unit);
+    r.fail(key, std::string("must be > 0 ") + unit);
   }
 }
 
@@ -774,7 +775,7 @@ void readPositive(const MapReader& r, const char* key, double& value, const char
 void readNonNegative(const MapReader& r, const char* key, double& value, const char* unit) {
   r.read(key, value);
   if (r.has(key) && !(value >= 0.0 && std::isfinite(value))) {
-    throw ConfigError(r.source(), r.keyPath(key), std::string("must be finite and >= 0 ") + unit);
+    r.fail(key, std::string("must be finite and >= 0 ") + unit);
   }
 }
 
@@ -791,8 +792,7 @@ void readLimitsAndRecovery(const MapReader& root, FusionSettings& f) {
   if (tracker.has("working_area")) {
     const std::vector<double> a = tracker.numbers("working_area", 4);
     if (!(a[0] < a[2] && a[1] < a[3])) {
-      throw ConfigError(tracker.source(), tracker.keyPath("working_area"),
-                        "expected [x_min, y_min, x_max, y_max] with min < max [m]");
+      tracker.fail("working_area", "expected [x_min, y_min, x_max, y_max] with min < max [m]");
     }
     f.limits.tracker_area_min = {a[0], a[1]};
     f.limits.tracker_area_max = {a[2], a[3]};
@@ -807,11 +807,11 @@ void readLimitsAndRecovery(const MapReader& root, FusionSettings& f) {
   }
   recovery.read("max_gated", f.recovery.max_gated_s);
   if (!(f.recovery.max_gated_s >= 0.0)) {
-    throw ConfigError(recovery.source(), recovery.keyPath("max_gated"), "must be >= 0 [s]");
+    recovery.fail("max_gated", "must be >= 0 [s]");
   }
   recovery.read("min_gated", f.recovery.min_gated);
   if (f.recovery.min_gated < 1) {
-    throw ConfigError(recovery.source(), recovery.keyPath("min_gated"), "must be >= 1");
+    recovery.fail("min_gated", "must be >= 1");
   }
   readPositive(recovery, "window", f.recovery.window_s, "[s]");
   readPositive(recovery, "max_position_std", f.recovery.max_position_std_m, "[m]");
@@ -857,10 +857,10 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   gyro.read("max_wait", f.gyro_max_wait_s);
   if (!(f.gyro.scale > 0.0) || f.gyro.time_variance_rad2_per_s < 0.0 ||
       f.gyro.rate_variance_rad2_per_rad < 0.0) {
-    throw ConfigError(source, "gyro", "scale must be > 0 and variances >= 0");
+    gyro.failHere("scale must be > 0 and variances >= 0");
   }
   if (!(f.gyro.drift_std_radps >= 0.0)) {
-    throw ConfigError(source, "gyro.drift_std", "must be >= 0 [rad/s]");
+    gyro.fail("drift_std", "must be >= 0 [rad/s]");
   }
   const MapReader tracker = r.map("tracker");
   tracker.requireOnly({"delay", "delay_compensation", "rate", "systematic_std", "uncalibrated_std",
@@ -879,8 +879,8 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
     std::string shape;
     tracker.read("residual_shape", shape);
     if (shape != "interpolation" && shape != "uniform") {
-      throw ConfigError(source, "tracker.residual_shape",
-                        "expected interpolation or uniform, got '" + shape + "'");
+      tracker.fail("residual_shape",
+                   "expected interpolation or uniform, got '" + printable(shape) + "'");
     }
     config.tracker_residual_shape =
         shape == "uniform" ? ResidualShape::kUniform : ResidualShape::kInterpolation;
@@ -888,7 +888,7 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   tracker.read("residual_correlated", f.tracker_residual_correlated);
   tracker.read("residual_length", f.tracker_residual_length_m);
   if (!(f.tracker_residual_length_m > 0.0)) {
-    throw ConfigError(source, "tracker.residual_length", "must be > 0 [m]");
+    tracker.fail("residual_length", "must be > 0 [m]");
   }
   if (tracker.has("calibration")) {
     const YAML::Node table = root["tracker"]["calibration"];
@@ -902,7 +902,7 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
     double rate = 0.0;
     tracker.read("rate", rate);
     if (!(rate > 0.0)) {
-      throw ConfigError(source, "tracker.rate", "must be > 0 [Hz]");
+      tracker.fail("rate", "must be > 0 [Hz]");
     }
     f.tracker_min_interval_s = 1.0 / rate;
   }
@@ -910,7 +910,7 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
     double std_m = 0.0;
     tracker.read("systematic_std", std_m);
     if (!(std_m >= 0.0)) {
-      throw ConfigError(source, "tracker.systematic_std", "must be >= 0 [m]");
+      tracker.fail("systematic_std", "must be >= 0 [m]");
     }
     config.tracker_systematic_std_m = std_m;
   }
@@ -928,23 +928,23 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   }
   absolute.read("gate_probability", f.absolute.gate_probability);
   if (!(f.absolute.gate_probability > 0.0 && f.absolute.gate_probability < 1.0)) {
-    throw ConfigError(source, "absolute.gate_probability", "must be in (0, 1)");
+    absolute.fail("gate_probability", "must be in (0, 1)");
   }
   int history = static_cast<int>(f.absolute.history_steps);
   absolute.read("history_steps", history);
   if (history < 2 || history > 100000) {
-    throw ConfigError(source, "absolute.history_steps", "must be within 2..100000");
+    absolute.fail("history_steps", "must be within 2..100000");
   }
   f.absolute.history_steps = static_cast<std::size_t>(history);
   if (r.has("platform")) {
     config.platform = platformFromYaml(r.child("platform"), source);
   }
   if (r.has("kinematics")) {
-    const std::string text = r.convert<std::string>(r.child("kinematics"), "kinematics");
+    const std::string text = r.get<std::string>("kinematics");
     try {
       config.kinematics = parseKinematicsMethod(text);
     } catch (const std::invalid_argument& e) {
-      throw ConfigError(source, "kinematics", e.what());
+      r.fail("kinematics", e.what());
     }
   }
   const MapReader odo = r.map("odometry");
@@ -957,15 +957,15 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
     f.max_wheel_misalignment_rad = max_misalignment;
   }
   if (!(f.max_wheel_misalignment_rad.value_or(0.0) >= 0.0)) {
-    throw ConfigError(source, "odometry.max_misalignment", "must be >= 0 [rad]");
+    odo.fail("max_misalignment", "must be >= 0 [rad]");
   }
   odo.read("fighting_slip", f.fighting_slip_factor);
   if (!(f.fighting_slip_factor >= 0.0)) {
-    throw ConfigError(source, "odometry.fighting_slip", "must be >= 0");
+    odo.fail("fighting_slip", "must be >= 0");
   }
   odo.read("variance_basis", config.odometry.variance_basis_m2_per_m);
   if (config.odometry.variance_basis_m2_per_m < 0.0) {
-    throw ConfigError(source, "odometry.variance_basis", "must be >= 0");
+    odo.fail("variance_basis", "must be >= 0");
   }
   readLimitsAndRecovery(r, f);
   if (r.has("initial_pose")) {
@@ -975,7 +975,7 @@ EstimatorConfig estimatorConfigFromYaml(const YAML::Node& root, const std::strin
   if (r.has("initial_covariance")) {
     const std::vector<double> d = r.numbers("initial_covariance", 3);
     if (*std::min_element(d.begin(), d.end()) < 0.0) {
-      throw ConfigError(source, "initial_covariance", "variances must be >= 0");
+      r.fail("initial_covariance", "variances must be >= 0");
     }
     config.initial_covariance = Eigen::Vector3d(d[0], d[1], d[2]).asDiagonal();
   }

@@ -21,6 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using omniloc::test::CliResult;
+using omniloc::test::jsonLine;
 using omniloc::test::runCli;
 
 /// What a damaged field or character becomes: non-numbers, overflow, underflow, separators,
@@ -130,17 +131,6 @@ bool cleanOutcome(const CliResult& r, const std::string& file, const std::string
   return true;
 }
 
-/// The line of the output that holds the JSON object.
-std::string jsonLine(const std::string& output) {
-  std::istringstream lines(output);
-  for (std::string line; std::getline(lines, line);) {
-    if (!line.empty() && line.front() == '{') {
-      return line;
-    }
-  }
-  return {};
-}
-
 TEST(CliDamagedInput, RunFilesGiveAnErrorNamingTheFileOrAFiniteEstimate) {
   const fs::path dir = omniloc::test::scratchFolder("damaged_run");
   const fs::path base = dir / "base";
@@ -181,6 +171,91 @@ TEST(CliDamagedInput, RunFilesGiveAnErrorNamingTheFileOrAFiniteEstimate) {
   // comment) are still read.
   EXPECT_GT(errors, 0);
   EXPECT_LT(errors, 2 * kTrials);
+}
+
+/// The rows of an estimate CSV (header skipped), each as its numbers.
+std::vector<std::vector<double>> estimateRows(const fs::path& file) {
+  std::vector<std::vector<double>> rows;
+  const std::vector<std::string> lines = readLines(file);
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    std::vector<double> row;
+    std::istringstream fields(lines[i]);
+    for (std::string field; std::getline(fields, field, ',');) {
+      row.push_back(std::stod(field));
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+/// The line of estimate's summary that starts with `sensor` (e.g. "odometry").
+std::string summaryLine(const std::string& output, const std::string& sensor) {
+  std::istringstream lines(output);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("  " + sensor + " ", 0) == 0) {
+      return line;
+    }
+  }
+  return {};
+}
+
+TEST(CliDamagedInput, AnOdometryRowStampedFarAheadIsRejectedAsATimeGlitch) {
+  // One row of odometry.csv 1000 s late, its readings ordinary (a logger's clock glitch), in
+  // the motion. The estimate holds it, sees the next row go back to the time line, rejects it
+  // and goes on: every other sample is used, and the estimate is the clean one's but for it.
+  const fs::path dir = omniloc::test::scratchFolder("time_glitch");
+  const fs::path clean = dir / "clean";
+  ASSERT_EQ(runCli("simulate --scenario circle --radius 1.75 --turns 0.1 --sensors "
+                   "odometry,gyro,tracker --out " +
+                   clean.string())
+                .status,
+            0);
+  const fs::path glitched = dir / "glitched";
+  fs::copy(clean, glitched, fs::copy_options::recursive);
+  std::vector<std::string> lines = readLines(glitched / "odometry.csv");
+  const auto row = std::find_if(lines.begin() + 1, lines.end(), [](const std::string& line) {
+    return std::stod(line.substr(0, line.find(','))) >= 22.0;  // 2 s into the motion
+  });
+  ASSERT_NE(row, lines.end());
+  const std::size_t comma = row->find(',');
+  std::ostringstream stamp;
+  stamp.precision(17);
+  stamp << std::stod(row->substr(0, comma)) + 1000.0;
+  *row = stamp.str() + row->substr(comma);
+  writeLines(glitched / "odometry.csv", lines);
+
+  for (const char* sensors : {"", " --sensors odometry"}) {
+    const std::string what = std::string("estimate") + sensors;
+    const fs::path clean_estimate = dir / "clean.csv";
+    const fs::path glitched_estimate = dir / "glitched.csv";
+    const CliResult c =
+        runCli("estimate " + clean.string() + sensors + " --out " + clean_estimate.string());
+    ASSERT_EQ(c.status, 0) << what << "\n" << c.output;
+    const CliResult g =
+        runCli("estimate " + glitched.string() + sensors + " --out " + glitched_estimate.string());
+    ASSERT_EQ(g.status, 0) << what << "\n" << g.output;
+    const std::string odometry = summaryLine(g.output, "odometry");
+    EXPECT_NE(odometry.find(" 0 rejected (non-finite), 1 rejected (time)"), std::string::npos)
+        << what << "\n"
+        << g.output;
+    EXPECT_NE(summaryLine(c.output, "odometry").find(" 0 rejected (time)"), std::string::npos)
+        << what << "\n"
+        << c.output;
+    EXPECT_FALSE(hasNonFinite(readText(glitched_estimate))) << what;
+    const std::vector<std::vector<double>> clean_rows = estimateRows(clean_estimate);
+    const std::vector<std::vector<double>> rows = estimateRows(glitched_estimate);
+    ASSERT_EQ(rows.size() + 1, clean_rows.size()) << what;  // a row for every other sample
+    EXPECT_NEAR(rows.back()[0], clean_rows.back()[0], 1e-9) << what;
+    for (std::size_t k = 1; k < rows.size(); ++k) {
+      ASSERT_LT(rows[k - 1][0], rows[k][0]) << what << ", row " << k;
+    }
+    // The end pose (x, y, psi: 2e-7 m apart, and 8e-7 rad with the gyro) and its covariance's
+    // diagonal (4e-6 of itself apart).
+    for (const std::size_t i : {1, 2, 3, 4, 7, 9}) {
+      const double tolerance = i <= 3 ? 1e-5 : 1e-4 * std::abs(clean_rows.back()[i]);
+      EXPECT_NEAR(rows.back()[i], clean_rows.back()[i], tolerance) << what << ", column " << i;
+    }
+  }
 }
 
 TEST(CliDamagedInput, SurveyFilesGiveAnErrorNamingTheFileOrAFiniteTable) {

@@ -1,11 +1,13 @@
 #pragma once
 // Driving the built omniloc CLI from a test: run a command line, read back what it printed.
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <string>
 
 #include "support/temp_path.hpp"
@@ -30,13 +32,21 @@ inline CliResult runCli(const std::string& args) {
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, output};
 }
 
-/// An empty folder under the system's temporary directory, named for the test.
-/// A fresh folder for one test, named by the process too (testing::tempPath).
+/// A fresh folder for one test, of the process's own (testing::freshTempFolder).
 inline std::filesystem::path scratchFolder(const std::string& name) {
-  const std::filesystem::path dir = omniloc::testing::tempPath("cli_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
+  return omniloc::testing::freshTempFolder("cli_" + name);
+}
+
+/// The line of the output that holds the JSON object (warnings go to stderr, beside it).
+inline std::string jsonLine(const std::string& output) {
+  std::istringstream lines(output);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.empty() && line.front() == '{') {
+      return line;
+    }
+  }
+  ADD_FAILURE() << "no JSON object in:\n" << output;
+  return {};
 }
 
 }  // namespace omniloc::test

@@ -19,6 +19,7 @@
 #include "omniloc/sim/camera_pattern.hpp"
 #include "omniloc/sim/stereo_renderer.hpp"
 #include "omniloc/vision/pattern_extraction.hpp"
+#include "support/camera_fixtures.hpp"
 
 namespace omniloc {
 namespace {
@@ -27,15 +28,6 @@ namespace fs = std::filesystem;
 
 using test::jsonNumber;
 using test::jsonString;
-
-/// A head whose lenses differ from the defaults and from each other (1.5 % apart in scale):
-/// uncorrected, its depth at 1 m is off by ~17 %.
-StereoCamera trueCamera() {
-  StereoCamera camera;
-  camera.left_correction = {2.0e-5, 0.985, 4.0};
-  camera.right_correction = {5.0e-5, 0.97, -1.0};
-  return camera;
-}
 
 std::string setLensMaps() {
   return " --set 'stereo.camera.left_correction=[2.0e-5, 0.985, 4.0]'"
@@ -107,7 +99,7 @@ TEST(CameraCalibrationFromImages, TheFitReproducesTheTrueLensMapsAndTheReadingsF
   ASSERT_EQ(readings.status, 0) << readings.output;
   EXPECT_EQ(jsonString(readings.output, "source"), "readings");
 
-  const StereoCamera truth = trueCamera();
+  const StereoCamera truth = testing::trueCamera();
   const int width = truth.intrinsics.width_px;
   for (const char* key : {"left_correction", "right_correction"}) {
     const PixelCorrection& true_map =
@@ -241,7 +233,7 @@ TEST(CameraCalibrationFromImages, APatternFileGivesTheMarkersInAnyOrder) {
       test::runCli("calibrate camera " + run.string() + " --from-images --pattern " + bad +
                    " --out " + (run / "d.yaml").string());
   EXPECT_EQ(malformed.status, 1);
-  EXPECT_NE(malformed.output.find(bad + ": key 'markers[1]'"), std::string::npos)
+  EXPECT_NE(malformed.output.find(bad + ":3: key 'markers[1]'"), std::string::npos)
       << malformed.output;
   // --pattern with only readings to calibrate from is refused, not ignored: a usage error.
   const test::CliResult readings = test::runCli("calibrate camera " + run.string() + " --pattern " +
@@ -257,8 +249,8 @@ struct RenderedPattern {
 
 RenderedPattern renderPattern(std::int64_t frame) {
   StereoTruth truth = defaultStereoTruth();
-  truth.camera.left_correction = trueCamera().left_correction;
-  truth.camera.right_correction = trueCamera().right_correction;
+  truth.camera.left_correction = testing::trueCamera().left_correction;
+  truth.camera.right_correction = testing::trueCamera().right_correction;
   const StereoScene scene = cameraPatternScene(defaultCameraPattern());
   const Pose2 T_world_platform = cameraPatternPlatformPose(truth.camera);
   return {renderStereoView(scene, truth.camera, T_world_platform, StereoSide::kLeft, truth.effects,
@@ -270,7 +262,7 @@ RenderedPattern renderPattern(std::int64_t frame) {
 TEST(PatternExtraction, ReadsEveryMarkerWhereTheTrueHeadImagesIt) {
   const CameraPattern pattern = defaultCameraPattern();
   const StereoCamera nominal;  // the thesis's example lens maps, not the true ones
-  const StereoCamera truth = trueCamera();
+  const StereoCamera truth = testing::trueCamera();
   const RenderedPattern images = renderPattern(0);
   const vision::PatternFrame frame =
       vision::extractPatternFrame(images.left, images.right, nominal, pattern.markers_camera, 4,
@@ -333,7 +325,7 @@ TEST(PatternExtraction, RefusesMarkersItCannotOrder) {
 }
 
 TEST(CameraPatternScene, PutsTheHeadAtTheOriginAndRefusesWhatItCannotRender) {
-  StereoCamera camera = trueCamera();
+  StereoCamera camera = testing::trueCamera();
   camera.T_platform_camera = Pose2(0.3, -0.1, 0.4);
   const Pose2 T_world_camera = cameraPatternPlatformPose(camera) * camera.T_platform_camera;
   EXPECT_NEAR(T_world_camera.translation().norm(), 0.0, 1e-15);

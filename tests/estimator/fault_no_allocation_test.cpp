@@ -1,6 +1,6 @@
-// The fault paths allocate nothing either: gaps, held samples, rejected samples, a jump in the
-// readings and the re-initialisations (docs/reliability.md). Global operator new is counted, so
-// this is a binary of its own.
+// The fault paths allocate nothing either: gaps, held samples (odometry, gyro, used or rejected as
+// time glitches), rejected samples, a jump in the readings and the re-initialisations
+// (docs/reliability.md). Global operator new is counted, so this is a binary of its own.
 
 #include <gtest/gtest.h>
 
@@ -52,15 +52,26 @@ TEST(NoAllocation, FaultsGapsAndReinitialisations) {
     if (k >= 1000 && k < 1250) {
       continue;  // every sensor paused for 2 s: a gap past max_gap
     }
+    if (k == 1250) {
+      // The first sample after the pause is the odometry's: held, and confirmed by the gyro.
+      EXPECT_EQ(estimator.addOdometry(straightAt(t, jump_rad)), SampleOutcome::kHeld);
+    }
     if (k < 2000 || k >= 2100) {                     // 0.8 s without the gyro
       estimator.addGyro({t, k == 500 ? 1e6 : 0.0});  // a spike beyond the gyro's range
+    }
+    if (k == 800) {
+      estimator.addGyro({t + 1000.0, 0.0});  // a time glitch: held, then rejected
     }
     if (k == 3000) {
       jump_rad = 16.0;  // the readings jump by 0.8 m and stay
     }
     if (k == 600) {
       estimator.addOdometry(straightAt(t, 16.0));  // a one-sample glitch
-    } else {
+    } else if (k == 700) {
+      OdometrySample glitch = straightAt(t, jump_rad);
+      glitch.t_s += 1000.0;  // a time glitch: held, then rejected
+      EXPECT_EQ(estimator.addOdometry(glitch), SampleOutcome::kHeld);
+    } else if (k != 1250) {
       estimator.addOdometry(straightAt(t, jump_rad));
     }
     if (k % 4 == 0 && t > kTrackerDelay) {
@@ -74,8 +85,15 @@ TEST(NoAllocation, FaultsGapsAndReinitialisations) {
       }
     }
   }
+  // The last sample 1 s after the one before (within max_gap): held, and used at the end.
+  EXPECT_EQ(estimator.addOdometry(straightAt(4000 * kDt + 1.0, jump_rad)), SampleOutcome::kHeld);
   estimator.finish();
   const EstimatorCounters c = estimator.counters();
+  EXPECT_EQ(c.odometry.rejected_time, 1u);
+  EXPECT_EQ(c.gyro.rejected_time, 1u);
+  // All but the paused ones, the glitches at 600 and 700 and the jump at 3000, with the first
+  // and the last.
+  EXPECT_EQ(c.odometry.accepted, 4000u - 250u - 3u + 2u);
   EXPECT_EQ(c.gyro.rejected_range, 1u);
   EXPECT_EQ(c.implausible.wheel_speed, 2u);
   EXPECT_EQ(c.implausible.odometry_jumps, 1u);

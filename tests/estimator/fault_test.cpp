@@ -429,6 +429,35 @@ TEST(Faults, OdometryGlitchOf100MetresPerSecond) {
   EXPECT_EQ(s.counters.implausible.odometry_jumps, 0u);
 }
 
+TEST(Faults, OdometryTimeGlitchOf1000s) {
+  // One odometry row stamped 1000 s late, its readings ordinary (a logger's clock glitch).
+  // Accepted, it made every later sample go back in time, and the run lost its odometry; held
+  // until the next sample, which goes back to the time line, it is rejected, and that sample
+  // spans it.
+  FaultTimes times;
+  times.probe_s = kFaultStart_s + 0.01;
+  const Injector inject = [](CircleRun& run) {
+    run.samples.odometry[sampleAt(run.samples.odometry, kFaultStart_s)].t_s += 1000.0;
+  };
+  const FaultSummary s = runFault(inject, times);
+  expectRecovered(s, "odometry time glitch 1000 s");
+  expectHonest(s, Covariance::kExact, "odometry time glitch 1000 s");
+  EXPECT_EQ(s.counters.odometry.rejected_time, 1u);
+  EXPECT_EQ(s.counters.gyro.rejected_time, 0u);
+  EXPECT_EQ(s.counters.recovery.odometry_gaps, 0u);
+  EXPECT_EQ(s.counters.recovery.reinitialised_after_gap +
+                s.counters.recovery.reinitialised_after_divergence,
+            0u);
+  // A row for every other odometry sample, in time order; none at the glitch's time.
+  CircleRun faulted = clean(1).run;
+  inject(faulted);
+  const std::vector<EstimateRow> rows = estimate(faulted).rows;
+  EXPECT_EQ(rows.size() + 1, estimate(clean(1).run).rows.size());
+  EXPECT_TRUE(std::is_sorted(rows.begin(), rows.end(),
+                             [](const auto& a, const auto& b) { return a.t_s <= b.t_s; }));
+  EXPECT_LT(rows.back().t_s, kFaultStart_s + 1000.0);
+}
+
 TEST(Faults, OdometryReadingsJumpingAt100MetresPerSecondAndStaying) {
   // The same jump, kept by every later reading (a counter re-zeroed, say): the next sample is
   // plausible only against the jumped one, which becomes the reference.

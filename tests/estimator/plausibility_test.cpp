@@ -111,6 +111,174 @@ TEST(Gaps, AGyroReadingStampedFarAheadIsAGlitchWhenTheNextGoesBack) {
   expectSamePose(glitched, clean);
 }
 
+TEST(HeldSamples, AnOdometrySampleStampedFarAheadIsAGlitchWhenTheNextGoesBack) {
+  // One odometry row 1000 s late, its readings ordinary. Accepted, it would make every later
+  // sample go back in time; held, the next one (back on the time line) shows it a glitch, and
+  // spans it: the estimate is the one without that sample, and all but that of the run whose
+  // sample was stamped right.
+  Estimator glitched = makeEstimator();
+  Estimator without = makeEstimator();  // the sample never given
+  Estimator clean = makeEstimator();    // stamped right
+  for (Estimator* e : {&glitched, &without, &clean}) {
+    feed(*e, 0, 100, false);
+  }
+  OdometrySample glitch = straightAt(100 * kDt);
+  glitch.t_s += 1000.0;
+  EXPECT_EQ(glitched.addOdometry(glitch), SampleOutcome::kHeld);
+  EXPECT_EQ(glitched.stepCount(), 99u);  // nothing done with it yet
+  clean.addOdometry(straightAt(100 * kDt));
+  for (Estimator* e : {&glitched, &without, &clean}) {
+    e->addGyro({100 * kDt, 0.0});  // far before the held one: no confirmation
+  }
+  EXPECT_EQ(glitched.addOdometry(straightAt(101 * kDt)), SampleOutcome::kPropagated);
+  glitched.addGyro({101 * kDt, 0.0});
+  for (Estimator* e : {&without, &clean}) {
+    e->addOdometry(straightAt(101 * kDt));
+    e->addGyro({101 * kDt, 0.0});
+  }
+  for (Estimator* e : {&glitched, &without, &clean}) {
+    feed(*e, 102, 200, false);
+    e->finish();
+  }
+  const EstimatorCounters c = glitched.counters();
+  EXPECT_EQ(c.odometry.rejected_time, 1u);
+  EXPECT_EQ(c.odometry.accepted, 199u);  // every other sample
+  EXPECT_EQ(c.gyro.rejected_time, 0u);
+  EXPECT_EQ(c.gyro.accepted, 200u);
+  EXPECT_EQ(c.odometry_without_gyro, 0u);
+  EXPECT_EQ(c.recovery.odometry_gaps, 0u);
+  EXPECT_EQ(glitched.stepCount(), clean.stepCount() - 1);  // the glitch has no step (no row)
+  EXPECT_NEAR(glitched.time(), 199 * kDt, 1e-12);
+  expectSamePose(glitched, without);
+  // One 16 ms interval for two of 8 ms: the same motion, and the covariance to 1e-7 of itself.
+  EXPECT_NEAR(glitched.pose().x(), clean.pose().x(), 1e-12);
+  EXPECT_NEAR(glitched.pose().y(), clean.pose().y(), 1e-12);
+  EXPECT_NEAR(glitched.pose().heading(), clean.pose().heading(), 1e-12);
+  EXPECT_LT((glitched.covariance() - clean.covariance()).norm(), 1e-7 * clean.covariance().norm());
+}
+
+TEST(HeldSamples, AfterAPauseOfEverySensorAFarAheadOdometrySampleIsUsed) {
+  // 2 s without any sensor, and the odometry first after it: held until the gyro's reading at
+  // its time confirms it, then used. The same estimate as an estimator that holds nothing.
+  FusionSettings holds_nothing;
+  holds_nothing.max_lead_s = std::numeric_limits<double>::infinity();
+  Estimator e = makeEstimator();
+  Estimator reference = makeEstimator(holds_nothing);
+  feed(e, 0, 100, false);
+  feed(reference, 0, 100, false);
+  EXPECT_EQ(e.addOdometry(straightAt(350 * kDt)), SampleOutcome::kHeld);
+  EXPECT_EQ(reference.addOdometry(straightAt(350 * kDt)), SampleOutcome::kPropagated);
+  e.addGyro({350 * kDt, 0.0});  // confirms it
+  reference.addGyro({350 * kDt, 0.0});
+  EXPECT_NEAR(e.time(), 350 * kDt, 1e-12);
+  feed(e, 351, 400, false);
+  feed(reference, 351, 400, false);
+  e.finish();
+  reference.finish();
+  EXPECT_EQ(e.counters().odometry.accepted, 150u);
+  EXPECT_EQ(e.counters().odometry.rejected_time, 0u);
+  EXPECT_EQ(e.counters().gyro.gaps, 1u);
+  expectSamePose(e, reference);
+  EXPECT_NEAR(e.pose().x(), kSpeed * 399 * kDt, 1e-9);
+}
+
+TEST(HeldSamples, AnOdometryOnlyRunWithAPauseLosesNothing) {
+  // The odometry is the only sensor: the first sample after a pause leads its own previous
+  // sample by 2 s and is held; the next one, later still, confirms it.
+  FusionSettings odometry_only;
+  odometry_only.use_gyro = false;
+  FusionSettings holds_nothing = odometry_only;
+  holds_nothing.max_lead_s = std::numeric_limits<double>::infinity();
+  Estimator e = makeEstimator(odometry_only);
+  Estimator reference = makeEstimator(holds_nothing);
+  for (Estimator* x : {&e, &reference}) {
+    for (int k = 0; k < 100; ++k) {
+      x->addOdometry(straightAt(k * kDt));
+    }
+  }
+  EXPECT_EQ(e.addOdometry(straightAt(350 * kDt)), SampleOutcome::kHeld);
+  EXPECT_EQ(e.addOdometry(straightAt(351 * kDt)), SampleOutcome::kPropagated);
+  EXPECT_NEAR(e.time(), 351 * kDt, 1e-12);  // both used
+  reference.addOdometry(straightAt(350 * kDt));
+  for (int k = 351; k < 400; ++k) {
+    reference.addOdometry(straightAt(k * kDt));
+    if (k > 351) {
+      e.addOdometry(straightAt(k * kDt));
+    }
+  }
+  e.finish();
+  reference.finish();
+  EXPECT_EQ(e.counters().odometry.accepted, 150u);
+  EXPECT_EQ(e.counters().odometry.rejected_time, 0u);
+  EXPECT_EQ(e.stepCount(), reference.stepCount());
+  expectSamePose(e, reference);
+
+  // A glitch in such a run is rejected as well; the run goes on from the last good sample.
+  Estimator glitched = makeEstimator(odometry_only);
+  for (int k = 0; k < 200; ++k) {
+    OdometrySample s = straightAt(k * kDt);
+    s.t_s += k == 100 ? 1000.0 : 0.0;
+    glitched.addOdometry(s);
+  }
+  glitched.finish();
+  EXPECT_EQ(glitched.counters().odometry.rejected_time, 1u);
+  EXPECT_EQ(glitched.counters().odometry.accepted, 199u);
+  EXPECT_NEAR(glitched.pose().x(), kSpeed * 199 * kDt, 1e-12);
+}
+
+TEST(HeldSamples, AtTheEndAHeldOdometrySampleIsUsed) {
+  // The run's last sample comes after a pause of every sensor: nothing after it says it was a
+  // glitch, and every odometry sample gets its estimate.
+  FusionSettings odometry_only;
+  odometry_only.use_gyro = false;
+  Estimator e = makeEstimator(odometry_only);
+  for (int k = 0; k < 100; ++k) {
+    e.addOdometry(straightAt(k * kDt));
+  }
+  EXPECT_EQ(e.addOdometry(straightAt(350 * kDt)), SampleOutcome::kHeld);
+  EXPECT_EQ(e.stepCount(), 99u);
+  e.finish();
+  EXPECT_EQ(e.stepCount(), 100u);
+  EXPECT_EQ(e.counters().odometry.accepted, 101u);
+  EXPECT_EQ(e.counters().odometry.rejected_time, 0u);
+  EXPECT_NEAR(e.time(), 350 * kDt, 1e-12);
+  EXPECT_NEAR(e.pose().x(), kSpeed * 350 * kDt, 1e-9);
+}
+
+TEST(HeldSamples, ATwistStampedFarAheadIsAGlitchWhenTheNextGoesBack) {
+  FusionSettings settings;
+  settings.use_gyro = false;
+  settings.use_tracker = false;
+  const auto make = [&] {
+    return Estimator(IncrementSource(TwistParameters{}), settings, std::nullopt,
+                     PoseEstimate{0.0, Pose2(), Eigen::Matrix3d::Zero()});
+  };
+  Estimator glitched = make();
+  Estimator without = make();
+  Estimator clean = make();
+  for (int k = 0; k < 100; ++k) {
+    const TwistSample s{k * 0.02, kSpeed, 0.0, 0.1};
+    clean.addTwist(s);
+    if (k == 50) {
+      EXPECT_EQ(glitched.addTwist({s.t_s + 1000.0, kSpeed, 0.0, 0.1}), SampleOutcome::kHeld);
+    } else {
+      glitched.addTwist(s);
+      without.addTwist(s);
+    }
+  }
+  for (Estimator* e : {&glitched, &without, &clean}) {
+    e->finish();
+  }
+  EXPECT_EQ(glitched.counters().twist.rejected_time, 1u);
+  EXPECT_EQ(glitched.counters().twist.accepted, 99u);
+  EXPECT_NEAR(glitched.time(), 99 * 0.02, 1e-12);
+  expectSamePose(glitched, without);
+  EXPECT_NEAR(glitched.pose().x(), clean.pose().x(), 1e-12);
+  EXPECT_NEAR(glitched.pose().y(), clean.pose().y(), 1e-12);
+  EXPECT_NEAR(glitched.pose().heading(), clean.pose().heading(), 1e-12);
+  EXPECT_LT((glitched.covariance() - clean.covariance()).norm(), 1e-6 * clean.covariance().norm());
+}
+
 TEST(Gaps, AFixArrivingFirstAfterAPauseOfEverySensorIsUsed) {
   const TrackerGrid grid = testing::undistortedThesisGrid(1e-5);
   FusionSettings settings;

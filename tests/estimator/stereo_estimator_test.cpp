@@ -11,6 +11,7 @@
 #include "omniloc/experiments/chapter_5.hpp"
 #include "omniloc/experiments/run_pipeline.hpp"
 #include "omniloc/geometry/angle.hpp"
+#include "support/statistics.hpp"
 
 namespace omniloc {
 
@@ -98,14 +99,6 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-double mean(const std::vector<double>& v) {
-  double sum = 0.0;
-  for (const double x : v) {
-    sum += x;
-  }
-  return sum / static_cast<double>(v.size());
-}
-
 constexpr int kDemoSeeds = 5;
 
 TEST(StereoEstimator, AugmentedFilterCutsTheDemosEndErrorFivefoldAndStaysConsistent) {
@@ -132,8 +125,8 @@ TEST(StereoEstimator, WithACoarseSurveyTheMapFilterBecomesOverconfident) {
   // (docs/stereo.md, "Which filter when").
   const DemoScore map = scoreDemo(StereoLandmarkFilter::kMap, kDemoSeeds, 0.003, 0.005);
   const DemoScore augmented = scoreDemo(StereoLandmarkFilter::kAugmented, kDemoSeeds, 0.003, 0.005);
-  EXPECT_GT(mean(map.nees), mean(augmented.nees) + 1.0);
-  EXPECT_LE(mean(augmented.nees), 6.0);
+  EXPECT_GT(testing::mean(map.nees), testing::mean(augmented.nees) + 1.0);
+  EXPECT_LE(testing::mean(augmented.nees), 6.0);
 }
 
 /// The largest position error of the rows from t_s on.

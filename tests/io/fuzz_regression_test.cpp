@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <optional>
 #include <string>
 
@@ -15,21 +16,16 @@
 #include "omniloc/io/stereo_files.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
 #include "omniloc/io/yaml_config.hpp"
+#include "omniloc/io/yaml_file.hpp"
 #include "omniloc/sensors/tracker_calibration.hpp"
 #include "support/temp_path.hpp"
+#include "support/thrown_errors.hpp"
 
 namespace omniloc::io {
 
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path freshDir(const std::string& name) {
-  const fs::path dir = omniloc::testing::tempPath("fuzz_regression_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 fs::path writeFile(const fs::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
@@ -40,7 +36,7 @@ fs::path writeFile(const fs::path& path, const std::string& text) {
 /// `other` as Robot2_Odometry.dat (which only sets the time origin).
 fs::path mrclamWith(const std::string& name, const std::string& odometry,
                     const std::string& other) {
-  const fs::path dir = freshDir(name);
+  const fs::path dir = testing::freshTempFolder(name);
   writeFile(dir / "Robot1_Odometry.dat", odometry);
   writeFile(dir / "Robot1_Measurement.dat", "1248444187.160 63 3.787 -0.257\n");
   writeFile(dir / "Robot1_Groundtruth.dat", "1248444187.150 1.0 -3.0 2.0\n");
@@ -50,25 +46,13 @@ fs::path mrclamWith(const std::string& name, const std::string& odometry,
   return dir;
 }
 
-/// The InputError `read` throws; fails the test when it throws none.
-template <typename Read>
-InputError inputError(Read read) {
-  try {
-    read();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return InputError("", 0, 0, "", "none");
-}
-
 }  // namespace
 
 // mrclam_import: a time of 20 digits overflowed int64 while its digits were read (UBSan).
 TEST(FuzzRegression, MrclamTimeWithTooManyDigitsIsAnInputError) {
   const fs::path dir =
       mrclamWith("long_time", "12484441871248444187.156 0.086 -0.398\n", "1248444187.1 0 0\n");
-  const InputError e = inputError([&] { importMrclam(dir.string(), 1); });
+  const InputError e = testing::inputError([&] { importMrclam(dir.string(), 1); });
   EXPECT_EQ(e.file(), (dir / "Robot1_Odometry.dat").string());
   EXPECT_EQ(e.line(), 1);
   EXPECT_NE(std::string(e.what()).find("0 to 9e9"), std::string::npos) << e.what();
@@ -79,7 +63,7 @@ TEST(FuzzRegression, MrclamTimeWithTooManyDigitsIsAnInputError) {
 TEST(FuzzRegression, MrclamNegativeTimeIsAnInputError) {
   const fs::path dir =
       mrclamWith("negative_time", "9000000000 0.086 -0.398\n-9000000000 0.086 -0.398\n", "");
-  const InputError e = inputError([&] { importMrclam(dir.string(), 1); });
+  const InputError e = testing::inputError([&] { importMrclam(dir.string(), 1); });
   EXPECT_EQ(e.line(), 2);
   EXPECT_EQ(e.column(), 1);
 }
@@ -88,7 +72,7 @@ TEST(FuzzRegression, MrclamNegativeTimeIsAnInputError) {
 // time origin's reader took the first of none.
 TEST(FuzzRegression, MrclamFieldlessLineInAnotherRobotsFileIsAnInputError) {
   const fs::path dir = mrclamWith("form_feed", "1248444187.156 0.086 -0.398\n", "\f\n");
-  const InputError e = inputError([&] { importMrclam(dir.string(), 1); });
+  const InputError e = testing::inputError([&] { importMrclam(dir.string(), 1); });
   EXPECT_EQ(e.file(), (dir / "Robot2_Odometry.dat").string());
   EXPECT_EQ(e.line(), 1);
 }
@@ -96,10 +80,58 @@ TEST(FuzzRegression, MrclamFieldlessLineInAnotherRobotsFileIsAnInputError) {
 // run_yaml: a run.yaml that is a scalar or a list threw yaml-cpp's BadSubscript.
 TEST(FuzzRegression, RunYamlThatIsNoMappingIsAConfigError) {
   for (const std::string text : {"odometry\n", "- wheels\n- twist\n"}) {
-    const fs::path dir = freshDir("run_yaml_scalar");
+    const fs::path dir = testing::freshTempFolder("run_yaml_scalar");
     writeFile(dir / "run.yaml", text);
     EXPECT_THROW(readRunInfo(dir.string()), ConfigError) << text;
   }
+}
+
+// run_yaml (finding 10): yaml-cpp read control characters and bytes that are not UTF-8 into
+// RunInfo::extra and the sensor names, and keys that its writer made longer than YAML's 1024
+// characters of an implicit key; the writer escaped or replaced them, so writeRunInfo wrote a
+// run.yaml that read back otherwise or not at all (fuzz/corpus/run_yaml/finding_*). YAML allows
+// none of them, and loadYamlFile refuses them, naming the line and key.
+TEST(FuzzRegression, RunYamlWithTextYamlDoesNotAllowIsAnInputError) {
+  const std::string head = "odometry: wheels\nplatform: {preset: rectangle, half_length: 0.3}\n";
+  const std::string cases[] = {
+      head + "format_version\x04\x04\x84\x04\xC7\xC7: 1\n",  // control bytes in a key
+      head + "sensors: [odometry, gy\xFF\xFFro]\n",          // not UTF-8 in a sensor name
+      head + "'" + std::string(300, '"') + "': 1\n"};        // written back: 602 characters
+  for (const std::string& text : cases) {
+    const fs::path dir = testing::freshTempFolder("run_yaml_text");
+    writeFile(dir / "run.yaml", text);
+    const InputError e = testing::inputError([&] { readRunInfo(dir.string()); });
+    EXPECT_EQ(e.line(), 3) << e.what();
+    EXPECT_FALSE(e.field().empty()) << e.what();
+  }
+}
+
+// run_yaml (finding 10): what loadYamlFile takes, writeRunInfo writes back as it was read: tab
+// and line feed, quotes, Unicode, a key of the most bytes whose quoted form doubles, aliases,
+// tags, flow style.
+TEST(FuzzRegression, RunYamlOfAnyTextYamlAllowsWritesBackTheSame) {
+  const fs::path dir = testing::freshTempFolder("run_yaml_round_trip");
+  writeFile(dir / "run.yaml",
+            "odometry: wheels\nplatform: {preset: thesis}\nsensors: [odometry, \"g\\ty\\nro\"]\n"
+            "note: \"x\\ty\\nz \\\" ' \xC2\xA0\xE2\x80\xA8 \xF0\x9F\x99\x82\"\n'" +
+                std::string(kMaxYamlKeyBytes, '"') +
+                "': 1\nshared: &a {k: [1, 2]}\nagain: *a\ntagged: !custom value\n");
+  const RunInfo info = readRunInfo(dir.string());
+  const fs::path copy = testing::freshTempFolder("run_yaml_round_trip_copy");
+  writeRunInfo(copy.string(), info);
+  const RunInfo again = readRunInfo(copy.string());
+  EXPECT_EQ(again.sensors, info.sensors);
+  EXPECT_EQ(again.sensors[1], "g\ty\nro");
+  EXPECT_EQ(again.extra["note"].as<std::string>(), info.extra["note"].as<std::string>());
+  EXPECT_EQ(again.extra[std::string(kMaxYamlKeyBytes, '"')].as<int>(), 1);
+  EXPECT_EQ(again.extra["again"]["k"][1].as<int>(), 2);
+  const fs::path third = testing::freshTempFolder("run_yaml_round_trip_third");
+  writeRunInfo(third.string(), again);
+  const auto text = [](const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  EXPECT_EQ(text(third / "run.yaml"), text(copy / "run.yaml"));
 }
 
 // estimator_config, tracker_calibration: a list as a key ("? [a, b]") threw yaml-cpp's
@@ -125,11 +157,11 @@ TEST(FuzzRegression, CalibrationPathTooLongToStatIsAnInputError) {
 // stereo_frames_csv: the reader took a file name holding a carriage return (or a quote), which
 // writeStereoFrames then refused to write.
 TEST(FuzzRegression, StereoFrameFileNameWithLineBreakOrQuoteIsAnInputError) {
-  const fs::path dir = freshDir("stereo_frames");
+  const fs::path dir = testing::freshTempFolder("stereo_frames");
   for (const std::string name : {"i\rmages/right.png", "right\".png"}) {
     const fs::path path = writeFile(dir / "stereo_frames.csv",
                                     "t,frame,left_file,right_file\n0.1,0,left.png," + name + "\n");
-    const InputError e = inputError([&] { readStereoFrames(path.string()); });
+    const InputError e = testing::inputError([&] { readStereoFrames(path.string()); });
     EXPECT_EQ(e.line(), 2);
     EXPECT_EQ(e.column(), 4);
   }

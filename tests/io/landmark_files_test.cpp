@@ -18,13 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path freshDir(const std::string& name) {
-  const fs::path dir = omniloc::testing::tempPath("landmark_files_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 std::string writeText(const fs::path& path, const std::string& text) {
   std::ofstream(path) << text;
   return path.string();
@@ -56,7 +49,7 @@ void expectConfigError(Read read, const std::string& key) {
 }  // namespace
 
 TEST(LandmarkFiles, TwistMapAndObservationsRoundTripExactly) {
-  const fs::path dir = freshDir("roundtrip");
+  const fs::path dir = testing::freshTempFolder("roundtrip");
   const std::vector<TwistSample> twist{{0.0, 0.1, 0.0, -0.3}, {0.1, 1.0 / 3.0, 0.01, 0.2}};
   writeTwist((dir / "twist.csv").string(), twist);
   std::vector<int> lines;
@@ -83,7 +76,7 @@ TEST(LandmarkFiles, TwistMapAndObservationsRoundTripExactly) {
 }
 
 TEST(LandmarkFiles, NonFiniteReadingsAreKeptForTheEstimator) {
-  const fs::path dir = freshDir("nonfinite");
+  const fs::path dir = testing::freshTempFolder("nonfinite");
   const auto twist =
       readTwist(writeText(dir / "twist.csv", "t,vx,vy,omega\n0,nan,0,0\n0.1,0,0,inf\n"));
   EXPECT_TRUE(std::isnan(twist[0].vx_mps));
@@ -95,7 +88,7 @@ TEST(LandmarkFiles, NonFiniteReadingsAreKeptForTheEstimator) {
 }
 
 TEST(LandmarkFiles, MalformedTextNamesFileLineAndColumn) {
-  const fs::path dir = freshDir("malformed");
+  const fs::path dir = testing::freshTempFolder("malformed");
   const std::string twist = (dir / "twist.csv").string();
   expectInputError([&] { readTwist(writeText(twist, "t,vx,vy,omega\n0,1,2,3\n0,1,2,3\n")); },
                    twist + ":3:1", "does not increase");
@@ -126,7 +119,7 @@ TEST(LandmarkFiles, MalformedTextNamesFileLineAndColumn) {
 }
 
 TEST(RunInfoTwist, TheContractsMinimalRunYamlReads) {
-  const fs::path dir = freshDir("minimal");
+  const fs::path dir = testing::freshTempFolder("minimal");
   writeText(dir / "run.yaml",
             "odometry: twist\n"
             "sensors: [twist, landmarks]     # the files the run has\n"
@@ -147,7 +140,7 @@ TEST(RunInfoTwist, TheContractsMinimalRunYamlReads) {
 }
 
 TEST(RunInfoTwist, SectionsRoundTripThroughRunYaml) {
-  const fs::path dir = freshDir("sections");
+  const fs::path dir = testing::freshTempFolder("sections");
   RunInfo info;
   info.odometry = "twist";
   info.sensors = {"twist", "landmarks", "gyro"};
@@ -193,7 +186,7 @@ TEST(RunInfoTwist, SectionsRoundTripThroughRunYaml) {
 }
 
 TEST(RunInfoTwist, WheelsRunsStillNeedTheirPlatformAndBadKeysNameTheKey) {
-  const fs::path dir = freshDir("bad");
+  const fs::path dir = testing::freshTempFolder("bad");
   const auto read = [&](const std::string& yaml) {
     writeText(dir / "run.yaml", yaml);
     return readRunInfo(dir.string());
@@ -251,7 +244,7 @@ TEST(EstimatorConfigTwist, SectionsOverrideOnlyTheKeysGiven) {
     estimatorConfigFromYaml(YAML::Load("landmark_sensor: {delay: -1}"), "config.yaml");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("config.yaml: key 'landmark_sensor'"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("config.yaml:1: key 'landmark_sensor'"), std::string::npos)
         << e.what();
   }
 }

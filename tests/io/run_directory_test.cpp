@@ -6,11 +6,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <tuple>
 
 #include "omniloc/experiments/run_options.hpp"
 #include "omniloc/experiments/run_pipeline.hpp"
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
+#include "omniloc/io/printable_text.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
 #include "support/temp_path.hpp"
 
@@ -165,6 +167,73 @@ TEST(RunDirectory, TrackerTableKeepsTheSurveysPlacementStd) {
     EXPECT_THROW(trackerCalibrationFromYaml(node, "bad.yaml"), ConfigError) << bad;
   }
   std::filesystem::remove_all(dir);
+}
+
+namespace {
+
+/// A run folder whose run.yaml holds `yaml`.
+std::string runWith(const std::string& name, const std::string& yaml) {
+  const auto dir = omniloc::testing::tempPath(name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "run.yaml", std::ios::binary) << yaml;
+  return dir.string();
+}
+
+}  // namespace
+
+// Issue 17: run.yaml's errors name the file, the line and the key, and show bytes that are no
+// text escaped: YAML allows none of them, and loadYamlFile refuses them (fuzz finding 10).
+TEST(RunDirectory, BytesNoTextInRunYamlAreAnInputErrorNamingLineAndKey) {
+  const std::string head = "format_version: 1\nodometry: wheels\nplatform: {preset: thesis}\n";
+  for (const std::string bad : {"\x01", "\xFF", "\xC3(", "\xEF\xBB\xBF"}) {
+    const std::string shown = printable(bad);
+    const std::tuple<std::string, int, std::string> cases[] = {
+        {"sensors: [odometry, gy" + bad + "ro]\n", 4, "sensors[1]"},  // a value
+        {"note" + bad + ": x\n", 4, "note" + bad},                    // a key kept in extra
+        {"scenario:\n  kind: cir" + bad + "cle\n", 5, "scenario.kind"}};
+    for (const auto& [tail, line, key] : cases) {
+      const std::string run = runWith("run_bad_text", head + tail);
+      try {
+        readRunInfo(run);
+        ADD_FAILURE() << "accepted " << printable(tail);
+      } catch (const InputError& e) {
+        const std::string what = e.what();
+        EXPECT_EQ(e.file(), run + "/run.yaml");
+        EXPECT_EQ(e.line(), line) << what;
+        EXPECT_EQ(e.field(), key) << what;
+        EXPECT_NE(what.find("run.yaml:" + std::to_string(line) + ":"), std::string::npos) << what;
+        EXPECT_NE(what.find(shown), std::string::npos) << what;
+        EXPECT_FALSE(firstUnprintable(what)) << what;
+      }
+    }
+  }
+}
+
+TEST(RunDirectory, ConfigErrorsInRunYamlNameTheLine) {
+  const auto errorIn = [](const std::string& yaml) {
+    try {
+      readRunInfo(runWith("run_lines", yaml));
+    } catch (const ConfigError& e) {
+      return e;
+    }
+    ADD_FAILURE() << "accepted " << yaml;
+    return ConfigError("", "", "");
+  };
+  ConfigError e = errorIn("odometry: twist\nsensors:\n  - twist\n  - sonar\n");
+  EXPECT_EQ(e.line(), 4);
+  EXPECT_EQ(e.key(), "sensors");
+  EXPECT_NE(std::string(e.what()).find("run.yaml:4: key 'sensors': unknown sensor 'sonar'"),
+            std::string::npos)
+      << e.what();
+  e = errorIn("format_version: 1\nodometry: bicycle\n");
+  EXPECT_EQ(e.line(), 2);
+  EXPECT_NE(std::string(e.what()).find("got 'bicycle'"), std::string::npos) << e.what();
+  e = errorIn("odometry: wheels\nplatform:\n  preset: thesis\n  wheels: 3\n");
+  EXPECT_EQ(e.line(), 4);
+  EXPECT_EQ(e.key(), "platform.wheels");
+  e = errorIn("odometry: wheels\nplatform: {preset: thesis}\ninitial_pose: [0, 0]\n");
+  EXPECT_EQ(e.line(), 3);
 }
 
 }  // namespace omniloc::io

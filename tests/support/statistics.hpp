@@ -2,8 +2,15 @@
 // Bounds from sampling theory for statistical tests.
 
 #include <cmath>
+#include <numeric>
+#include <vector>
 
 namespace omniloc::testing {
+
+/// The sample mean of v (not empty).
+inline double mean(const std::vector<double>& v) {
+  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
 
 /// Quantile of the chi-square distribution with `dof` degrees of freedom at the standard
 /// normal quantile z (Wilson-Hilferty; accurate to < 1 % for dof >= 30).

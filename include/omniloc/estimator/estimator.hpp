@@ -161,9 +161,10 @@ struct FusionSettings {
   /// Without a calibration table the raw fix is used with this std per axis [m].
   double uncalibrated_std_m = 0.05;
   Eigen::Vector2d tracker_lever_arm = Eigen::Vector2d::Zero();  ///< in the platform frame [m]
-  /// A gyro reading or fix stamped more than this after the newest sample of every sensor is
-  /// held until a later sample tells a pause of every sensor (then it is used) from a time
-  /// glitch (then it is rejected: gyro time, tracker future) [s].
+  /// An odometry (or twist) sample, gyro reading or fix stamped more than this after the newest
+  /// sample of every sensor (the odometry's own previous sample included) is held until a later
+  /// sample tells a pause of every sensor (then it is used) from a time glitch (then it is
+  /// rejected: odometry, twist and gyro time, tracker future) [s].
   double max_lead_s = 0.5;
 
   /// a_max applies only when the tracker is used; the drift wanders as the thesis measured.
@@ -324,9 +325,11 @@ class Estimator {
   /// init_min_landmarks mapped landmarks may give the initial pose (StereoSettings). Returns
   /// how many readings were used; each reading's outcome is counted under kStereo.
   std::size_t addStereoFrame(const StereoReading* readings, std::size_t count);
-  /// The end of the data (a replay's last sample): odometry intervals still waiting for a gyro
-  /// reading that will not come are processed without it, so every odometry sample gets its
-  /// estimate. Measurements measured after the last odometry stay pending (counted so).
+  /// The end of the data (a replay's last sample): a held odometry (or twist) sample is used
+  /// (nothing after it says its time was a glitch), and odometry intervals still waiting for a
+  /// gyro reading that will not come are processed without it, so every odometry sample gets
+  /// its estimate. A held gyro reading or fix is rejected (nothing confirmed its time).
+  /// Measurements measured after the last odometry stay pending (counted so).
   void finish();
 
   /// Current estimate (at the newest processed odometry time): EKF2's, or with the augmented
@@ -387,10 +390,13 @@ class Estimator {
     /// The newest sample rejected as implausible against the reference (see bridgeJump).
     std::optional<OdometrySample> rejected;
     std::optional<PendingInterval> last_interval;  ///< the velocity a jump is bridged at
+    std::optional<OdometrySample> held;            ///< see aheadOfEverything
   };
   struct TwistSource {
     TwistParameters parameters;
     TwistSample reference{};  ///< held; its t_s is the motion's time (stamp + latency)
+    /// Stamped far ahead, as logged (see aheadOfEverything); not yet used.
+    std::optional<TwistSample> held;
   };
   struct TimeSpan {
     double t0_s = 0.0;
@@ -417,16 +423,27 @@ class Estimator {
   /// jump hides, is bridged at the velocity of the interval before, with the a_max term of
   /// (4.16-4.17) for what the velocity may have done meanwhile.
   void bridgeJump(WheelSource& wheels);
-  /// More than max_lead after the newest sample of every sensor: a time glitch, or the first
-  /// sample after every sensor paused. Such a gyro reading or fix is held (one of each) until a
-  /// later sample tells which.
+  /// More than max_lead after the newest sample of every sensor (the increment source's own
+  /// previous sample included: it may be the only sensor): a time glitch, or the first sample
+  /// after every sensor paused. Such an odometry (or twist) sample, gyro reading or fix is held
+  /// (one of each) until a later sample tells which.
   bool aheadOfEverything(double t_s) const;
   /// A sample of another sensor at t_s: a held one no more than max_lead after it was no glitch.
   void confirmHeld(double t_s);
-  /// The gyro's (or the tracker's) own next sample at t_s: later than the held one, it confirms
-  /// it; earlier, it shows the held one was a time glitch (counted rejected, or future).
+  /// The increment source's (the gyro's, the tracker's) own next sample at t_s (its stamp):
+  /// later than the held one, it confirms it; earlier or at the same time, it shows the held one
+  /// was a time glitch (counted rejected as time, or future). The time line then goes on from
+  /// the last good sample: the odometry's readings are cumulative, so the next one spans it.
+  void settleHeldIncrement(double t_s);
   void settleHeldGyro(double t_s);
   void settleHeldFix(const TrackerSample& next);
+  /// The held odometry (or twist) sample is used: its time was no glitch.
+  void useHeldIncrement();
+  /// The held increment sample's stamp, if one is held.
+  std::optional<double> heldIncrementStamp() const;
+  /// A wheel (or twist) sample whose time is confirmed: its motion screened, and then taken.
+  SampleOutcome useOdometry(WheelSource& wheels, const OdometrySample& sample);
+  SampleOutcome useTwist(TwistSource& twist, const TwistSample& sample);
   SampleOutcome acceptGyro(const GyroSample& sample);
   AbsoluteOutcome acceptFix(const TrackerSample& sample);
   void recordGyroGap(double t0_s, double t1_s);

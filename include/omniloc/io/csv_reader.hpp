@@ -59,8 +59,4 @@ class CsvReader {
   int header_line_ = 0;
 };
 
-/// `text` as it may appear in a message: printable ASCII and well-formed UTF-8 kept, every other
-/// byte (controls, binary, broken UTF-8) written \xNN, and cut to `max_length` bytes with "...".
-std::string printable(std::string_view text, std::size_t max_length = 64);
-
 }  // namespace omniloc::io

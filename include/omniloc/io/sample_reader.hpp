@@ -3,6 +3,7 @@
 // tracker.csv (docs/run-format.md), so a replay of any length runs in bounded memory.
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,12 +20,19 @@ struct SampleReaderOptions {
   /// A non-finite value is an InputError naming line and column ("--strict"), instead of a
   /// sample the estimator rejects and counts.
   bool reject_non_finite = false;
+  /// The increments' files (odometry, twist): a row stamped more than this after the row before
+  /// it, and followed by a row back before it but after that row, is a time glitch (that row
+  /// alone out of line): the row back is no error, so both reach the estimator, which holds the
+  /// glitch and rejects it (FusionSettings::max_lead_s, docs/reliability.md "Held samples").
+  /// nullopt: every time must increase.
+  std::optional<double> time_glitch_lead_s;
 };
 
 /// Reads one of the files above, checking its header on opening (InputError naming the column
 /// that differs). Rows are kept in file order with their non-finite values, except where the
-/// file's rules say otherwise: the increments' time (odometry, twist) must increase, and an
-/// InputError names the first row where it does not.
+/// file's rules say otherwise: the increments' time (odometry, twist) must increase (but for a
+/// time glitch, with SampleReaderOptions::time_glitch_lead_s), and an InputError names the first
+/// row where it does not.
 template <typename Sample>
 class SampleReader {
  public:
@@ -47,6 +55,9 @@ class SampleReader {
   std::array<double, 1 + 2 * kMaxModules> values_{};
   bool have_time_ = false;
   double previous_time_ = 0.0;
+  /// The row's time before the previous row, when the previous row was more than
+  /// time_glitch_lead_s after it (a glitch, if the next row goes back).
+  std::optional<double> before_lead_time_;
 };
 
 /// Every sample left in `reader`, in file order; `line_numbers` (optional) receives each one's

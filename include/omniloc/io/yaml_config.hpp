@@ -11,15 +11,13 @@
 
 #include "omniloc/estimator/estimator.hpp"
 #include "omniloc/io/tracker_calibration_file.hpp"
+#include "omniloc/io/yaml_file.hpp"
 #include "omniloc/odometry/odometry_model.hpp"
 #include "omniloc/odometry/twist_odometry_model.hpp"
 #include "omniloc/sensors/range_bearing_model.hpp"
 #include "omniloc/sim/simulator_config.hpp"
 
 namespace omniloc::io {
-
-/// Loads a YAML file; throws InputError naming the file (and line) when missing or malformed.
-YAML::Node loadYamlFile(const std::string& path);
 
 /// `platform:` either {preset: thesis | rectangle | differential, ...} or {name, modules: [...]}.
 Platform platformFromYaml(const YAML::Node& node, const std::string& source,

@@ -19,8 +19,9 @@ enum class SampleOutcome {
   /// beyond a plausibility limit (Estimator: wheel speed, steering rate, gyro range); state
   /// unchanged
   kRejectedImplausible,
-  /// stamped far ahead of every other sensor: held until a later sample tells a pause (then it is
-  /// used) from a time glitch (then it is rejected as time); see Estimator
+  /// stamped far ahead of every sensor (Estimator: the odometry's own previous sample included):
+  /// held until a later sample tells a pause (then it is used) from a time glitch (then it is
+  /// rejected as time); see Estimator
   kHeld,
 };
 
