@@ -14,6 +14,7 @@
 #include "omniloc/geometry/angle.hpp"
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
+#include "omniloc/io/input_file.hpp"
 #include "omniloc/io/landmark_files.hpp"
 #include "omniloc/io/yaml_config.hpp"
 
@@ -69,14 +70,6 @@ struct Table {
 
 InputError errorAt(const Table& table, std::size_t r, int column, const std::string& what) {
   return InputError(table.path, table.lines[r], column + 1, table.columns[column], what);
-}
-
-std::ifstream openInput(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
-    throw InputError(path, 0, 0, "", fs::exists(path) ? "cannot be read" : "no such file");
-  }
-  return in;
 }
 
 /// A finite number, the whole field (an optional leading '+' allowed).

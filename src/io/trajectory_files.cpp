@@ -10,6 +10,7 @@
 
 #include "omniloc/io/csv.hpp"
 #include "omniloc/io/input_error.hpp"
+#include "omniloc/io/input_file.hpp"
 #include "omniloc/io/run_directory.hpp"
 
 namespace omniloc::io {
@@ -22,15 +23,6 @@ const std::vector<std::string> kEstimateHeader{
     "t", "x", "y", "psi", "cov_xx", "cov_xy", "cov_xpsi", "cov_yy", "cov_ypsi", "cov_psipsi"};
 constexpr std::array<const char*, 8> kTumColumns{"t", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
 constexpr const char* kTumLayout = "t tx ty tz qx qy qz qw";
-
-std::ifstream openInput(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
-    throw InputError(path, 0, 0, "",
-                     std::filesystem::exists(path) ? "cannot be read" : "no such file");
-  }
-  return in;
-}
 
 struct DataLine {
   std::string text;

@@ -17,6 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 
 using Result = omniloc::test::CliResult;
+using omniloc::test::jsonLine;
 
 Result run(const std::string& args) {
   return omniloc::test::runCli(args);
@@ -387,18 +388,6 @@ std::string readFile(const fs::path& file) {
 
 void writeFile(const fs::path& file, const std::string& text) {
   std::ofstream(file, std::ios::binary) << text;
-}
-
-/// The line of the output that holds the JSON object (warnings go to stderr, beside it).
-std::string jsonLine(const std::string& output) {
-  std::istringstream lines(output);
-  for (std::string line; std::getline(lines, line);) {
-    if (!line.empty() && line.front() == '{') {
-      return line;
-    }
-  }
-  ADD_FAILURE() << "no JSON object in:\n" << output;
-  return {};
 }
 
 /// `status` and every one of `words` in the output.

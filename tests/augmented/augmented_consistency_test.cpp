@@ -20,7 +20,7 @@
 namespace omniloc {
 namespace {
 
-constexpr double kDt = 0.008;
+constexpr double kOdometryPeriod = 0.008;
 constexpr int kSteps = 2500;           // 20 s at 125 Hz
 constexpr int kFrameEvery = 62;        // about 2 Hz
 constexpr int kDelaySteps = 9;         // 72 ms from exposure to arrival
@@ -63,7 +63,7 @@ Eigen::Vector2d draw(const Eigen::Matrix2d& C, std::mt19937& rng) {
 
 TEST(AugmentedConsistency, PoseNeesStaysInItsChiSquareBandDrivingPastFiveLandmarks) {
   const std::vector<Landmark> map = landmarks();
-  const Increment2 u_true{0.3 * kDt, 0.0, 0.05 * kDt};
+  const Increment2 u_true{0.3 * kOdometryPeriod, 0.0, 0.05 * kOdometryPeriod};
   const Eigen::Vector3d sigma_u(2e-4, 1e-4, 3e-4);  // per step [m, m, rad]
   const Eigen::Matrix3d Q = sigma_u.cwiseAbs2().asDiagonal();
   const Eigen::Matrix3d P0 = Eigen::Vector3d(1e-6, 1e-6, 1e-6).asDiagonal();
@@ -87,11 +87,11 @@ TEST(AugmentedConsistency, PoseNeesStaysInItsChiSquareBandDrivingPastFiveLandmar
     for (int k = 1; k <= kSteps; ++k) {
       truth.push_back(truth.back() * exp(u_true));
       const Eigen::Vector3d w = sigma_u.cwiseProduct(Eigen::Vector3d(n(rng), n(rng), n(rng)));
-      filter.predict(k * kDt, Increment2::fromVector(u_true.vector() + w), Q);
+      filter.predict(k * kOdometryPeriod, Increment2::fromVector(u_true.vector() + w), Q);
       const int exposure = k - kDelaySteps;
       if (exposure > 0 && exposure % kFrameEvery == 0) {
         const auto frame = static_cast<std::uint64_t>(exposure / kFrameEvery);
-        filter.flushTo(exposure * kDt);
+        filter.flushTo(exposure * kOdometryPeriod);
         filter.setFrameIndex(frame);
         for (const Landmark& l : map) {
           const Eigen::Vector2d p_true = truth[exposure].inverse() * l.p_world;

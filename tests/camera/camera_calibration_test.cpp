@@ -15,6 +15,7 @@
 #include "omniloc/io/camera_pattern_file.hpp"
 #include "omniloc/io/input_error.hpp"
 #include "omniloc/sim/camera_pattern.hpp"
+#include "support/camera_fixtures.hpp"
 #include "support/statistics.hpp"
 #include "support/temp_path.hpp"
 
@@ -26,15 +27,6 @@ namespace fs = std::filesystem;
 /// The thesis's measured image noise: 2.666e-3 px^2.
 const double kNoiseStdPx = std::sqrt(2.666e-3);
 
-/// A head whose lenses differ from the defaults (and from each other): uncorrected, its depth
-/// at 1 m is off by ~14 %, as the thesis found before its calibration.
-StereoCamera trueCamera() {
-  StereoCamera camera;
-  camera.left_correction = {2.0e-5, 0.985, 4.0};
-  camera.right_correction = {5.0e-5, 0.97, -1.0};
-  return camera;
-}
-
 void expectCoefficientsInTheirBand(const PixelCorrectionFit& fit, const PixelCorrection& truth) {
   const Eigen::Vector3d e(fit.correction.a2 - truth.a2, fit.correction.a1 - truth.a1,
                           fit.correction.a0 - truth.a0);
@@ -44,7 +36,7 @@ void expectCoefficientsInTheirBand(const PixelCorrectionFit& fit, const PixelCor
 }
 
 TEST(CameraCalibration, RecoversTheTrueCorrectionsFromTheSimulatedPattern) {
-  const StereoCamera truth = trueCamera();
+  const StereoCamera truth = testing::trueCamera();
   const int frames = 100;
   const CameraPatternRecording pattern =
       simulateCameraPattern(truth, defaultCameraPattern(), frames, kNoiseStdPx, 7);
@@ -82,7 +74,7 @@ TEST(CameraCalibration, RecoversTheTrueCorrectionsFromTheSimulatedPattern) {
 }
 
 TEST(CameraCalibration, RecordingsAtTwoDistancesCombine) {
-  const StereoCamera truth = trueCamera();
+  const StereoCamera truth = testing::trueCamera();
   CameraPattern far = defaultCameraPattern();
   for (Eigen::Vector3d& p : far.markers_camera) {
     p.x() = 2.0;
@@ -96,8 +88,8 @@ TEST(CameraCalibration, RecordingsAtTwoDistancesCombine) {
   expectCoefficientsInTheirBand(c.right, truth.right_correction);
 }
 
-void expectRefused(const std::vector<CameraPatternRecording>& recordings,
-                   const std::string& reason) {
+void expectCalibrationRefused(const std::vector<CameraPatternRecording>& recordings,
+                              const std::string& reason) {
   try {
     calibrateCamera(recordings, StereoIntrinsics{});
     ADD_FAILURE() << "accepted; expected: " << reason;
@@ -107,24 +99,25 @@ void expectRefused(const std::vector<CameraPatternRecording>& recordings,
 }
 
 TEST(CameraCalibration, RefusesTooFewMarkersOrFrames) {
-  const StereoCamera truth = trueCamera();
+  const StereoCamera truth = testing::trueCamera();
   CameraPattern three;
   three.markers_camera = {{1.0, 0.5, 0.0}, {1.0, 0.0, 0.0}, {1.0, -0.5, 0.0}};
-  expectRefused({simulateCameraPattern(truth, three, 10, kNoiseStdPx, 1)},
-                "needs at least 4 markers, got 3");
-  expectRefused({}, "needs at least 4 markers, got 0");
-  expectRefused({simulateCameraPattern(truth, defaultCameraPattern(), 1, kNoiseStdPx, 1)},
-                "is read in 1 frame(s); needs at least 2");
+  expectCalibrationRefused({simulateCameraPattern(truth, three, 10, kNoiseStdPx, 1)},
+                           "needs at least 4 markers, got 3");
+  expectCalibrationRefused({}, "needs at least 4 markers, got 0");
+  expectCalibrationRefused(
+      {simulateCameraPattern(truth, defaultCameraPattern(), 1, kNoiseStdPx, 1)},
+      "is read in 1 frame(s); needs at least 2");
   CameraPatternRecording moved =
       simulateCameraPattern(truth, defaultCameraPattern(), 3, kNoiseStdPx, 1);
   moved[12].p_camera.x() += 0.01;
-  expectRefused({moved}, "marker 3 of recording 1 moves between frames");
+  expectCalibrationRefused({moved}, "marker 3 of recording 1 moves between frames");
   CameraPatternRecording reversed =
       simulateCameraPattern(truth, defaultCameraPattern(), 3, kNoiseStdPx, 1);
   for (CameraPatternReading& r : reversed) {
     r.pixels.u_left = 640.0 - r.pixels.u_left;
   }
-  expectRefused({reversed}, "left camera's fitted map does not increase");
+  expectCalibrationRefused({reversed}, "left camera's fitted map does not increase");
 }
 
 TEST(CameraPattern, DefaultPatternSpansTheImage) {
@@ -168,7 +161,7 @@ fs::path scratch(const std::string& name) {
 
 TEST(CameraPatternFile, RoundTripsEveryDigit) {
   const CameraPatternRecording written =
-      simulateCameraPattern(trueCamera(), defaultCameraPattern(), 3, kNoiseStdPx, 4);
+      simulateCameraPattern(testing::trueCamera(), defaultCameraPattern(), 3, kNoiseStdPx, 4);
   const fs::path file = scratch("roundtrip") / io::kCameraPatternFile;
   io::writeCameraPattern(file.string(), written);
   const CameraPatternRecording read = io::readCameraPattern(file.string());

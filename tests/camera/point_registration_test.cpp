@@ -98,7 +98,7 @@ TEST(Procrustes, TwoPointsOrCollinearPointsFixThePlanarPose) {
   }
 }
 
-void expectRefused(const std::vector<PointPair>& pairs, const std::string& reason) {
+void expectRegistrationRefused(const std::vector<PointPair>& pairs, const std::string& reason) {
   try {
     registerPoints(pairs);
     ADD_FAILURE() << "accepted; expected: " << reason;
@@ -110,14 +110,15 @@ void expectRefused(const std::vector<PointPair>& pairs, const std::string& reaso
 TEST(Registration, RefusesInputThatDoesNotFixAPose) {
   const Eigen::Matrix2d C = 0.01 * Eigen::Matrix2d::Identity();
   const PointPair one{{1.0, 2.0}, {0.5, 0.5}, C, C};
-  expectRefused({}, "at least 2 point pairs");
-  expectRefused({one}, "at least 2 point pairs to fix a planar pose, got 1");
-  expectRefused({one, {{1.0, 2.0}, {1.5, 0.5}, C, C}}, "points of frame a coincide");
-  expectRefused({one, {{3.0, 2.0}, {0.5, 0.5}, C, C}}, "points of frame b coincide");
-  expectRefused({one, {{3.0, NAN}, {1.5, 0.5}, C, C}}, "pair 1 has a non-finite");
+  expectRegistrationRefused({}, "at least 2 point pairs");
+  expectRegistrationRefused({one}, "at least 2 point pairs to fix a planar pose, got 1");
+  expectRegistrationRefused({one, {{1.0, 2.0}, {1.5, 0.5}, C, C}}, "points of frame a coincide");
+  expectRegistrationRefused({one, {{3.0, 2.0}, {0.5, 0.5}, C, C}}, "points of frame b coincide");
+  expectRegistrationRefused({one, {{3.0, NAN}, {1.5, 0.5}, C, C}}, "pair 1 has a non-finite");
   PointPair no_covariance = one;
   no_covariance.C_a = no_covariance.C_b = Eigen::Matrix2d::Zero();
-  expectRefused({no_covariance, {{3.0, 2.0}, {1.5, 0.5}, C, C}}, "pair 0: C_a + R C_b R^T");
+  expectRegistrationRefused({no_covariance, {{3.0, 2.0}, {1.5, 0.5}, C, C}},
+                            "pair 0: C_a + R C_b R^T");
 }
 
 TEST(Registration, ResidualJacobianMatchesNumerical) {

@@ -172,14 +172,6 @@ TriangulationSample sampleTriangulation(const StereoCamera& camera, const Eigen:
   return s;
 }
 
-double mean(const std::vector<double>& v) {
-  double sum = 0.0;
-  for (double x : v) {
-    sum += x;
-  }
-  return sum / static_cast<double>(v.size());
-}
-
 double quantile(std::vector<double> v, double p) {
   const auto k = static_cast<std::ptrdiff_t>(p * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + k, v.end());
@@ -192,7 +184,7 @@ TEST(StereoCameraCovariance, NeesIsInItsChiSquareBandAtTwoMetres) {
   const int N = 1000;
   const TriangulationSample s = sampleTriangulation(camera, {2.0, 0.3, 0.0}, N, 11);
   ASSERT_EQ(s.refused, 0);
-  const double m = mean(s.nees);
+  const double m = testing::mean(s.nees);
   // N NEES of 2 dof sum to chi-square with 2 N dof.
   EXPECT_GT(m, chiSquareQuantile(2.0 * N, -kZ999) / N);
   EXPECT_LT(m, chiSquareQuantile(2.0 * N, kZ999) / N);
@@ -238,7 +230,7 @@ TEST(StereoCameraCovariance, AtFiveMetresTheErrorIsElongatedSkewedAndBiased) {
   // The mean is biased far: E[1 / (1 + x)] - 1 = s^2 + 3 s^4 + ... for x ~ N(0, s^2). A wide
   // bound: at least the first term less 4 standard errors (the sample's own spread), at most
   // twice the first two terms.
-  const double bias = mean(depth_errors);
+  const double bias = testing::mean(depth_errors);
   double spread2 = 0.0;
   for (double e : depth_errors) {
     spread2 += (e - bias) * (e - bias);
@@ -247,7 +239,7 @@ TEST(StereoCameraCovariance, AtFiveMetresTheErrorIsElongatedSkewedAndBiased) {
   EXPECT_GT(bias, depth * rel * rel - 4.0 * standard_error);
   EXPECT_LT(bias, 2.0 * depth * (rel * rel + 3.0 * std::pow(rel, 4)));
   // And the Gaussian claims more than it covers: the mean NEES is above its band.
-  const double m = mean(s.nees);
+  const double m = testing::mean(s.nees);
   EXPECT_GT(m, chiSquareQuantile(2.0 * n, kZ999) / n);
   std::printf(
       "[ measured ] 5 m: s = %.3f, Bowley skewness %.3f (theory %.3f), median error %.3f m, "

@@ -13,15 +13,10 @@ namespace omniloc::io {
 
 namespace {
 
-std::string writeTemp(const std::string& name, const std::string& text) {
-  const auto path = omniloc::testing::tempPath("csv_" + name);
-  std::ofstream(path) << text;
-  return path.string();
-}
-
 /// Expects readCsv (and the checks) to throw an InputError at line/column naming the field.
 void expectError(const std::string& text, int line, int column, const std::string& field) {
-  const std::string path = writeTemp(std::to_string(line) + "_" + std::to_string(column), text);
+  const std::string path =
+      testing::writeTempFile(std::to_string(line) + "_" + std::to_string(column), text);
   try {
     const CsvTable t = readCsv(path);
     requireHeader(t, {"t", "a", "b"});
@@ -39,14 +34,15 @@ void expectError(const std::string& text, int line, int column, const std::strin
 }  // namespace
 
 TEST(Csv, ReadsNumbersSkippingBlankAndCommentLines) {
-  const CsvTable t = readCsv(writeTemp("ok", "t,a,b\n# note\n0,1.5,-2e-3\n\n1, 2 ,+3\n"));
+  const CsvTable t =
+      readCsv(testing::writeTempFile("ok", "t,a,b\n# note\n0,1.5,-2e-3\n\n1, 2 ,+3\n"));
   ASSERT_EQ(t.rows.size(), 2u);
   EXPECT_DOUBLE_EQ(t.rows[1][1], 2.0);
   EXPECT_EQ(t.line_numbers[1], 5);
 }
 
 TEST(Csv, NonFiniteValuesAreReadForTheCallerToReject) {
-  const CsvTable t = readCsv(writeTemp("nan", "t,a,b\n0,nan,inf\n"));
+  const CsvTable t = readCsv(testing::writeTempFile("nan", "t,a,b\n0,nan,inf\n"));
   EXPECT_TRUE(std::isnan(t.rows[0][1]));
   EXPECT_TRUE(std::isinf(t.rows[0][2]));
 }
@@ -66,7 +62,7 @@ TEST(Csv, ErrorsNameFileLineColumnAndField) {
 
 TEST(Csv, MissingAndEmptyFiles) {
   EXPECT_THROW(readCsv("/nonexistent/omniloc.csv"), InputError);
-  EXPECT_THROW(readCsv(writeTemp("empty", "")), InputError);
+  EXPECT_THROW(readCsv(testing::writeTempFile("empty", "")), InputError);
 }
 
 TEST(Csv, FormatNumberRoundTrips) {

@@ -25,13 +25,6 @@ fs::path sharedData(const std::string& name) {
   return fs::path(OMNILOC_SHARED_DATA_DIR) / name;
 }
 
-fs::path freshDir(const std::string& name) {
-  const fs::path dir = omniloc::testing::tempPath("import_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 std::string readText(const fs::path& path) {
   std::ifstream in(path);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -67,7 +60,7 @@ std::map<std::string, std::string> smallMrclam() {
 }
 
 fs::path writeMrclam(const std::string& name, const std::map<std::string, std::string>& files) {
-  const fs::path dir = freshDir(name);
+  const fs::path dir = testing::freshTempFolder(name);
   for (const auto& [file, rows] : files) {
     writeDat(dir / file, rows);
   }
@@ -90,7 +83,7 @@ std::map<std::string, std::string> smallLitw() {
 }
 
 fs::path writeLitw(const std::string& name, const std::map<std::string, std::string>& files) {
-  const fs::path dir = freshDir(name);
+  const fs::path dir = testing::freshTempFolder(name);
   for (const auto& [file, text] : files) {
     std::ofstream(dir / file) << text;
   }
@@ -137,7 +130,7 @@ TEST(DatasetImport, MrclamRobot4MatchesTheReadme) {
   EXPECT_EQ(run.info.landmark_sensor->delay_s, 0.04);
   EXPECT_FALSE(run.info.initial_pose_known);  // the estimator finds it from the landmarks
 
-  const fs::path out = freshDir("mrclam4");
+  const fs::path out = testing::freshTempFolder("mrclam4");
   writeImportedRun(out.string(), run);
   const RunInfo info = readRunInfo(out.string());
   EXPECT_EQ(info.odometry, "twist");
@@ -177,7 +170,7 @@ TEST(DatasetImport, LostInTheWoodsMatchesTheReadme) {
   EXPECT_EQ(laser.delay_s, 0.065);
   EXPECT_FALSE(run.info.initial_pose_known);  // only the motion capture knows it
 
-  const fs::path out = freshDir("litw");
+  const fs::path out = testing::freshTempFolder("litw");
   writeImportedRun(out.string(), run);
   const RunInfo info = readRunInfo(out.string());
   EXPECT_EQ(info.landmark_sensor->range_std_m, laser.range_std_m);

@@ -25,14 +25,6 @@ namespace {
 
 constexpr const char* kBom = "\xEF\xBB\xBF";
 
-/// A file of `text` under the temporary directory; names are unique per test, since ctest runs
-/// the tests in parallel processes.
-std::string writeTemp(const std::string& name, const std::string& text) {
-  const auto path = omniloc::testing::tempPath("trajectory_" + name);
-  std::ofstream(path, std::ios::binary) << text;
-  return path.string();
-}
-
 /// Expects `read` to throw an InputError naming the file, line, column and field.
 void expectError(const std::function<void()>& read, const std::string& path, int line, int column,
                  const std::string& field, const std::string& words) {
@@ -50,7 +42,7 @@ void expectError(const std::function<void()>& read, const std::string& path, int
 
 void expectAutoError(const std::string& name, const std::string& text, int line, int column,
                      const std::string& field, const std::string& words) {
-  const std::string path = writeTemp(name, text);
+  const std::string path = testing::writeTempFile(name, text);
   expectError([&] { readTrajectory(path); }, path, line, column, field, words);
 }
 
@@ -89,7 +81,7 @@ TEST(TrajectoryFiles, FormatNamesRoundTrip) {
 }
 
 TEST(TrajectoryFiles, OmnilocEstimateIsDetectedAndKeepsItsCovariance) {
-  const std::string path = writeTemp("estimate.csv", "");
+  const std::string path = testing::writeTempFile("estimate.csv", "");
   const std::vector<EstimateRow> rows = sampleRows();
   writeEstimate(path, rows);
   EXPECT_EQ(detectTrajectoryFormat(path), TrajectoryFormat::kOmniloc);
@@ -102,7 +94,7 @@ TEST(TrajectoryFiles, OmnilocEstimateIsDetectedAndKeepsItsCovariance) {
 }
 
 TEST(TrajectoryFiles, TumWrittenByEstimateReadsBackTheSameHeadings) {
-  const std::string path = writeTemp("estimate.tum", "");
+  const std::string path = testing::writeTempFile("estimate.tum", "");
   const std::vector<EstimateRow> rows = sampleRows();
   writeEstimate(path, rows, EstimateFormat::kTum);  // starts with a '# t tx ty ...' comment
   EXPECT_EQ(detectTrajectoryFormat(path), TrajectoryFormat::kTum);
@@ -123,7 +115,7 @@ TEST(TrajectoryFiles, TumFromAnotherToolWithTabsTiltAndUnixTimes) {
   char row[256];
   std::snprintf(row, sizeof row, "1305031102.175304\t1.5 -2 0.4\t%.9f %.9f %.9f %.9f\n",
                 s * cy * sr, s * sy * sr, s * sy * cr, s * cy * cr);
-  const std::string path = writeTemp("tool.tum", std::string("\n") + row);
+  const std::string path = testing::writeTempFile("tool.tum", std::string("\n") + row);
   const std::vector<TimedPose> poses = readTum(path);
   ASSERT_EQ(poses.size(), 1u);
   EXPECT_DOUBLE_EQ(poses[0].t_s, 1305031102.175304);
@@ -142,7 +134,7 @@ TEST(TrajectoryFiles, YawFromQuaternionIsIndependentOfItsNorm) {
 }
 
 TEST(TrajectoryFiles, PlainCsvIgnoresAndNamesTrailingColumns) {
-  const std::string path = writeTemp(
+  const std::string path = testing::writeTempFile(
       "tool.csv", "# from another tool\nt, x, y, psi, speed\n0,1,2,0.5,9\n1,1.5,2,0.6,nan\n");
   EXPECT_EQ(detectTrajectoryFormat(path), TrajectoryFormat::kCsv);
   const Trajectory read = readTrajectory(path);
@@ -152,12 +144,12 @@ TEST(TrajectoryFiles, PlainCsvIgnoresAndNamesTrailingColumns) {
   ASSERT_EQ(read.rows.size(), 2u);
   EXPECT_DOUBLE_EQ(read.rows[1].T_world_platform.heading(), 0.6);
   // groundtruth.csv is a trajectory too.
-  EXPECT_EQ(readTrajectory(writeTemp("truth.csv", "t,x,y,psi\n0,0,0,0\n")).format,
+  EXPECT_EQ(readTrajectory(testing::writeTempFile("truth.csv", "t,x,y,psi\n0,0,0,0\n")).format,
             TrajectoryFormat::kCsv);
 }
 
 TEST(TrajectoryFiles, TheFormatCanBeForced) {
-  const std::string path = writeTemp("forced.csv", "");
+  const std::string path = testing::writeTempFile("forced.csv", "");
   writeEstimate(path, sampleRows());
   const Trajectory poses_only = readTrajectory(path, TrajectoryFormat::kCsv);
   EXPECT_FALSE(poses_only.has_covariance);
@@ -165,7 +157,7 @@ TEST(TrajectoryFiles, TheFormatCanBeForced) {
   // A CSV is no TUM file: the error says what a TUM row is.
   expectError([&] { readTrajectory(path, TrajectoryFormat::kTum); }, path, 1, 2, "tx",
               "t tx ty tz qx qy qz qw");
-  const std::string tum = writeTemp("forced.tum", "0 1 2 0 0 0 0 1\n");
+  const std::string tum = testing::writeTempFile("forced.tum", "0 1 2 0 0 0 0 1\n");
   expectError([&] { readTrajectory(tum, TrajectoryFormat::kOmniloc); }, tum, 1, 1, "t",
               "header has");
 }
@@ -196,16 +188,20 @@ TEST(TrajectoryFiles, BadRowsNameTheirLineColumnAndField) {
 }
 
 TEST(ByteOrderMark, IsSkippedAtTheStartOfEveryCsvTumAndYamlFile) {
-  const CsvTable table = readCsv(writeTemp("bom.csv", std::string(kBom) + "t,x,y,psi\n0,1,2,3\n"));
+  const CsvTable table =
+      readCsv(testing::writeTempFile("bom.csv", std::string(kBom) + "t,x,y,psi\n0,1,2,3\n"));
   EXPECT_EQ(table.header.front(), "t");
-  EXPECT_EQ(
-      readTrajectory(writeTemp("bom_truth.csv", std::string(kBom) + "t,x,y,psi\n0,1,2,3\n")).format,
-      TrajectoryFormat::kCsv);
+  EXPECT_EQ(readTrajectory(
+                testing::writeTempFile("bom_truth.csv", std::string(kBom) + "t,x,y,psi\n0,1,2,3\n"))
+                .format,
+            TrajectoryFormat::kCsv);
   // Before a comment, too: the comment must still be seen as one.
-  const std::string tum = writeTemp("bom.tum", std::string(kBom) + "# t tx ty\n0 1 2 0 0 0 0 1\n");
+  const std::string tum =
+      testing::writeTempFile("bom.tum", std::string(kBom) + "# t tx ty\n0 1 2 0 0 0 0 1\n");
   EXPECT_EQ(detectTrajectoryFormat(tum), TrajectoryFormat::kTum);
   EXPECT_EQ(readTum(tum).size(), 1u);
-  const YAML::Node yaml = loadYamlFile(writeTemp("bom.yaml", std::string(kBom) + "a: 1\nb: 2\n"));
+  const YAML::Node yaml =
+      loadYamlFile(testing::writeTempFile("bom.yaml", std::string(kBom) + "a: 1\nb: 2\n"));
   ASSERT_TRUE(yaml["a"]);
   EXPECT_EQ(yaml["a"].as<int>(), 1);
   EXPECT_EQ(yaml.size(), 2u);
@@ -216,7 +212,7 @@ TEST(ByteOrderMark, IsDataAnywhereElse) {
   skipByteOrderMark(line);
   EXPECT_EQ(line, std::string("t") + kBom);
   const std::string path =
-      writeTemp("bom_row.csv", std::string("t,x,y,psi\n") + kBom + "0,1,2,3\n");
+      testing::writeTempFile("bom_row.csv", std::string("t,x,y,psi\n") + kBom + "0,1,2,3\n");
   EXPECT_THROW(readCsv(path), InputError);
 }
 

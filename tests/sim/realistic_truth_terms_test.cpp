@@ -18,12 +18,8 @@ namespace omniloc {
 
 namespace {
 
-double mean(const std::vector<double>& v) {
-  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
-
 double variance(const std::vector<double>& v) {
-  const double m = mean(v);
+  const double m = testing::mean(v);
   double sum = 0.0;
   for (double x : v) {
     sum += (x - m) * (x - m);
@@ -102,7 +98,7 @@ TEST(RealisticTruth, TheDriftWandersWithItsStationaryStd) {
   // The steps overlap (each hour is in two), so the band is that of half as many values.
   const double expected = 2.0 * sigma2 * f * (1.0 - g);
   const int independent = static_cast<int>(steps.size()) / 2;
-  const double m = mean(steps);
+  const double m = testing::mean(steps);
   double sum = 0.0;
   for (double s : steps) {
     sum += s * s;
@@ -155,7 +151,7 @@ TEST(RealisticTruth, FixesArriveWithTheirDelayAndItsJitterInOrder) {
     }
   }
   const int n = static_cast<int>(late.size());
-  EXPECT_NEAR(mean(late), config.tracker.delay_s, testing::kZ999 * 0.002 / std::sqrt(n));
+  EXPECT_NEAR(testing::mean(late), config.tracker.delay_s, testing::kZ999 * 0.002 / std::sqrt(n));
   expectVarianceInBand(variance(late), 0.002 * 0.002, n);
 }
 
@@ -186,7 +182,7 @@ TEST(RealisticTruth, SlipBurstsKeepTheVarianceAndFattenTheTails) {
   }
   const double v = variance(slips);
   double fourth = 0.0;
-  const double m = mean(slips);
+  const double m = testing::mean(slips);
   for (double s : slips) {
     fourth += std::pow(s - m, 4);
   }

@@ -16,13 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path freshDir(const std::string& name) {
-  const fs::path dir = omniloc::testing::tempPath("image_files_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 GreyImage gradientImage(int width, int height) {
   GreyImage image(width, height);
   for (int v = 0; v < height; ++v) {
@@ -65,7 +58,7 @@ void writePng(const fs::path& path, png_uint_32 format, unsigned value) {
 }  // namespace
 
 TEST(ImageFiles, PngRoundTripIsLossless) {
-  const fs::path dir = freshDir("roundtrip");
+  const fs::path dir = testing::freshTempFolder("roundtrip");
   const GreyImage image = gradientImage(64, 48);
   writeGreyImage((dir / "a.png").string(), image);
   const GreyImage back = readGreyImage((dir / "a.png").string(), 64, 48);
@@ -76,7 +69,7 @@ TEST(ImageFiles, PngRoundTripIsLossless) {
 }
 
 TEST(ImageFiles, DamagedFilesGiveClearErrors) {
-  const fs::path dir = freshDir("damaged");
+  const fs::path dir = testing::freshTempFolder("damaged");
   expectImageError(dir / "missing.png", "no such file");
 
   std::ofstream(dir / "empty.png").close();
@@ -103,7 +96,7 @@ TEST(ImageFiles, DamagedFilesGiveClearErrors) {
 }
 
 TEST(ImageFiles, WritingRefusesAnInconsistentImage) {
-  const fs::path dir = freshDir("write");
+  const fs::path dir = testing::freshTempFolder("write");
   GreyImage broken(4, 4);
   broken.pixels.pop_back();
   EXPECT_THROW(writeGreyImage((dir / "b.png").string(), broken), std::invalid_argument);

@@ -16,13 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path freshDir(const std::string& name) {
-  const fs::path dir = omniloc::testing::tempPath("stereo_files_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 std::string writeText(const fs::path& path, const std::string& text) {
   std::ofstream(path) << text;
   return path.string();
@@ -47,7 +40,7 @@ const std::string kHeader = "t,frame,landmark_id,u_left,v_left,u_right,v_right\n
 }  // namespace
 
 TEST(StereoFiles, ReadingsRoundTripEveryDigit) {
-  const fs::path dir = freshDir("roundtrip");
+  const fs::path dir = testing::freshTempFolder("roundtrip");
   const std::vector<StereoReading> readings{
       {0.5, 1, -1, {320.0 + 1.0 / 3.0, 240.125, 301.0 / 7.0, 240.0}},
       {0.5, 1, 4, {1e-9, 479.999999999, 0.1, 0.2}},
@@ -70,7 +63,7 @@ TEST(StereoFiles, ReadingsRoundTripEveryDigit) {
 }
 
 TEST(StereoFiles, NonFiniteValuesInAWellFormedRowAreKept) {
-  const fs::path dir = freshDir("nonfinite");
+  const fs::path dir = testing::freshTempFolder("nonfinite");
   const std::string path =
       writeText(dir / "stereo.csv", kHeader + "0.5,1,-1,nan,240,300,240\n" +
                                         "nan,1,2,310,inf,300,240\n" + "0.5,1,3,310,240,300,-inf\n");
@@ -83,7 +76,7 @@ TEST(StereoFiles, NonFiniteValuesInAWellFormedRowAreKept) {
 }
 
 TEST(StereoFiles, MalformedReadingsNameFileLineAndColumn) {
-  const fs::path dir = freshDir("malformed");
+  const fs::path dir = testing::freshTempFolder("malformed");
   const auto bad = [&](const std::string& name, const std::string& text) {
     return writeText(dir / name, text);
   };
@@ -106,7 +99,7 @@ TEST(StereoFiles, MalformedReadingsNameFileLineAndColumn) {
 }
 
 TEST(StereoFiles, ReadingsMayShareAFrameButNotGoBack) {
-  const fs::path dir = freshDir("order");
+  const fs::path dir = testing::freshTempFolder("order");
   const std::string shared =
       writeText(dir / "shared.csv", kHeader + "0.5,1,1,310,240,300,240\n0.5,1,2,330,240,320,240\n" +
                                         "1,2,1,311,240,301,240\n");
@@ -123,7 +116,7 @@ TEST(StereoFiles, ReadingsMayShareAFrameButNotGoBack) {
 }
 
 TEST(StereoFiles, FramesRoundTripExactly) {
-  const fs::path dir = freshDir("frames");
+  const fs::path dir = testing::freshTempFolder("frames");
   const std::vector<StereoFrameFiles> frames{
       {0.1 + 0.2, 0, "images/left_000000.png", "images/right_000000.png"},
       {2.0 / 3.0, 7, "images/left_000007.png", "images/right_000007.png"}};
@@ -141,7 +134,7 @@ TEST(StereoFiles, FramesRoundTripExactly) {
 }
 
 TEST(StereoFiles, MalformedFramesNameFileLineAndColumn) {
-  const fs::path dir = freshDir("frames_bad");
+  const fs::path dir = testing::freshTempFolder("frames_bad");
   const std::string header = "t,frame,left_file,right_file\n";
   const auto bad = [&](const std::string& name, const std::string& text) {
     return writeText(dir / name, text);
