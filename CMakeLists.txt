@@ -14,6 +14,15 @@ option(OMNILOC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(OMNILOC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(OMNILOC_BUILD_PYTHON "Build the Python bindings (python/; skipped when pybind11 or Python is missing)" ON)
 option(OMNILOC_BUILD_FUZZERS "Build the readers' libFuzzer targets (fuzz/; clang: the fuzz preset)" OFF)
+# From scratch (CI, scripts/test.sh, scripts/demo.sh, the fuzz preset) most of a file's compile
+# time is parsing Eigen, gtest and the standard library: compiling a target's sources in
+# batches of 16 parses them once per batch, 1.6x faster (docs/performance.md, "Build time").
+# Off by default: an edit then recompiles its whole batch.
+option(OMNILOC_UNITY_BUILD "Compile each target's sources in batches (faster from scratch)" OFF)
+if(OMNILOC_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 16)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

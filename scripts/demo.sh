@@ -3,8 +3,8 @@
 # thesis's experiments in simulation, written to ./omniloc-report (or the folder given).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
-cmake --preset release -DOMNILOC_BUILD_TESTS=OFF -DOMNILOC_BUILD_BENCHMARKS=OFF
+bash scripts/setup.sh --build  # the main job needs no browser or clang
+cmake --preset release -DOMNILOC_BUILD_TESTS=OFF -DOMNILOC_BUILD_BENCHMARKS=OFF -DOMNILOC_UNITY_BUILD=ON
 cmake --build --preset release --target omniloc
 # The Python module too (python/, docs/python.md), when the set-up found pybind11.
 if cmake --build --preset release --target help | grep -q omniloc_python; then
