@@ -85,6 +85,12 @@ function(_omniloc_python_pic target)
 endfunction()
 _omniloc_python_pic(omniloc_experiments)
 
+# pybind11 links the module with -flto unless the project says otherwise: an 18 s serial link
+# (docs/performance.md, "Build time") that gains nothing, since the libraries the module binds
+# are not built with LTO.
+if(NOT DEFINED CMAKE_INTERPROCEDURAL_OPTIMIZATION)
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
+endif()
 pybind11_add_module(omniloc_python MODULE
   src/module.cpp
   src/convert.cpp

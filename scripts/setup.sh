@@ -9,7 +9,7 @@
 #
 # scripts/test.sh installs the tools while it compiles: they are most of the download.
 set -euo pipefail
-build_packages=(build-essential cmake libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
+build_packages=(build-essential cmake ninja-build libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
                 libgtest-dev libgmock-dev googletest libbenchmark-dev
                 libopencv-core-dev libopencv-imgproc-dev libpng-dev
                 python3-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib)
