@@ -130,7 +130,10 @@ finish_one() {
   ((status == 0)) || failed+=("$target")
 }
 
-((do_build)) && build_fuzzers
+if ((do_build)); then
+  build_fuzzers
+  echo "fuzz.sh: built in $SECONDS s"
+fi
 echo "fuzz.sh: ${#targets[@]} targets, ${seconds} s each, ${jobs} at a time"
 mkdir -p "$build/logs"
 for target in "${targets[@]}"; do

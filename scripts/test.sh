@@ -18,6 +18,7 @@ fi
 cmake --preset release -DOMNILOC_BUILD_TESTS=ON -DOMNILOC_BUILD_BENCHMARKS=ON \
   -DOMNILOC_UNITY_BUILD=ON
 cmake --build --preset release
+echo "test.sh: set up and built in $SECONDS s"
 if [[ -n $tools ]] && ! wait "$tools"; then
   cat "$tools_log" >&2
   echo "test.sh: installing the test tools (scripts/setup.sh --tools) failed" >&2

@@ -50,11 +50,13 @@ void feed(Estimator& e, int from, int to, bool gyro_first, double offset_s = 0.0
   }
 }
 
-void expectSamePose(const Estimator& a, const Estimator& b) {
+/// The same pose to 1e-12, and the covariance to `relative` of b's (0: to 1e-15).
+void expectSamePose(const Estimator& a, const Estimator& b, double relative = 0.0) {
   EXPECT_NEAR(a.pose().x(), b.pose().x(), 1e-12);
   EXPECT_NEAR(a.pose().y(), b.pose().y(), 1e-12);
   EXPECT_NEAR(a.pose().heading(), b.pose().heading(), 1e-12);
-  EXPECT_NEAR((a.covariance() - b.covariance()).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((a.covariance() - b.covariance()).norm(), 0.0,
+              std::max(1e-15, relative * b.covariance().norm()));
 }
 
 }  // namespace
@@ -151,10 +153,7 @@ TEST(HeldSamples, AnOdometrySampleStampedFarAheadIsAGlitchWhenTheNextGoesBack) {
   EXPECT_NEAR(glitched.time(), 199 * kDt, 1e-12);
   expectSamePose(glitched, without);
   // One 16 ms interval for two of 8 ms: the same motion, and the covariance to 1e-7 of itself.
-  EXPECT_NEAR(glitched.pose().x(), clean.pose().x(), 1e-12);
-  EXPECT_NEAR(glitched.pose().y(), clean.pose().y(), 1e-12);
-  EXPECT_NEAR(glitched.pose().heading(), clean.pose().heading(), 1e-12);
-  EXPECT_LT((glitched.covariance() - clean.covariance()).norm(), 1e-7 * clean.covariance().norm());
+  expectSamePose(glitched, clean, 1e-7);
 }
 
 TEST(HeldSamples, AfterAPauseOfEverySensorAFarAheadOdometrySampleIsUsed) {
@@ -273,10 +272,7 @@ TEST(HeldSamples, ATwistStampedFarAheadIsAGlitchWhenTheNextGoesBack) {
   EXPECT_EQ(glitched.counters().twist.accepted, 99u);
   EXPECT_NEAR(glitched.time(), 99 * 0.02, 1e-12);
   expectSamePose(glitched, without);
-  EXPECT_NEAR(glitched.pose().x(), clean.pose().x(), 1e-12);
-  EXPECT_NEAR(glitched.pose().y(), clean.pose().y(), 1e-12);
-  EXPECT_NEAR(glitched.pose().heading(), clean.pose().heading(), 1e-12);
-  EXPECT_LT((glitched.covariance() - clean.covariance()).norm(), 1e-6 * clean.covariance().norm());
+  expectSamePose(glitched, clean, 1e-6);
 }
 
 TEST(Gaps, AFixArrivingFirstAfterAPauseOfEverySensorIsUsed) {
