@@ -6,6 +6,7 @@
 #   bash scripts/fuzz.sh                      # every target, 30 s each (what CI runs)
 #   bash scripts/fuzz.sh --seconds 600 gyro_csv run_yaml
 #   bash scripts/fuzz.sh --no-build --seconds 5
+#   bash scripts/fuzz.sh --build-only       # build, run nothing (.ci/run, beside the suite)
 #   bash scripts/fuzz.sh --jobs 2           # two targets at a time (one core each)
 #
 # New inputs go to build/fuzz/corpus/TARGET (the repository's seeds are only read), findings to
@@ -19,6 +20,7 @@ lock=/tmp/omniloc-build.lock
 seconds=30
 jobs=1
 do_build=1
+do_run=1
 targets=()
 
 usage() {
@@ -31,6 +33,7 @@ while (($#)); do
     --seconds) seconds="${2:?--seconds needs a number}"; shift 2 ;;
     --jobs) jobs="${2:?--jobs needs a number}"; shift 2 ;;
     --no-build) do_build=0; shift ;;
+    --build-only) do_run=0; shift ;;
     -h | --help) usage 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; usage 2 ;;
     *) targets+=("$1"); shift ;;
@@ -134,6 +137,7 @@ if ((do_build)); then
   build_fuzzers
   echo "fuzz.sh: built in $SECONDS s"
 fi
+((do_run)) || exit 0
 echo "fuzz.sh: ${#targets[@]} targets, ${seconds} s each, ${jobs} at a time"
 mkdir -p "$build/logs"
 for target in "${targets[@]}"; do

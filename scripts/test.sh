@@ -18,11 +18,11 @@ fi
 cmake --preset release -DOMNILOC_BUILD_TESTS=ON -DOMNILOC_BUILD_BENCHMARKS=ON \
   -DOMNILOC_UNITY_BUILD=ON
 cmake --build --preset release
-echo "test.sh: set up and built in $SECONDS s"
 if [[ -n $tools ]] && ! wait "$tools"; then
   cat "$tools_log" >&2
   echo "test.sh: installing the test tools (scripts/setup.sh --tools) failed" >&2
   exit 1
 fi
 rm -f "$tools_log"
+echo "test.sh: set up and built in $SECONDS s"  # .ci/run starts the fuzz build on this line
 ctest --preset release -j2
