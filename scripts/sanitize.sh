@@ -9,10 +9,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 # The fuzz preset with the tests on: -fsanitize=fuzzer-no-link only adds coverage callbacks,
 # which the ASan runtime answers when no fuzzer is linked.
-# The preset's Ninja folder (scripts/fuzz.sh: a folder make configured before starts afresh).
-if grep -qs 'CMAKE_GENERATOR:INTERNAL=Unix Makefiles' build/fuzz/CMakeCache.txt; then
-  rm -rf build/fuzz/CMakeCache.txt build/fuzz/CMakeFiles
-fi
+# The fuzz targets first (fuzz.sh also readies a folder make configured before), then the tests.
+bash scripts/fuzz.sh --build-only
 cmake --preset fuzz -DOMNILOC_BUILD_TESTS=ON > /dev/null
 cmake --build build/fuzz -j2
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"

@@ -486,7 +486,7 @@ EstimateResult estimateRun(const Platform& platform, const RunSamples& samples,
   EstimateResult result;
   result.kinematics = options.kinematics.value_or(defaultKinematics(platform));
   Estimator estimator = makeEstimator(platform, std::move(calibration), options, result.kinematics);
-  const double lead = options.fusion.max_lead_s;
+  const double lead = estimator.settings().max_lead_s;
   auto odometry = streamOf(VectorSource(samples.odometry), lead);
   auto twist = streamOf(VectorSource(samples.twist), lead);
   auto gyro = streamOf(VectorSource(samples.gyro), lead);
@@ -507,7 +507,7 @@ StreamedEstimate estimateRunFiles(const Platform& platform, const RunFiles& file
   result.kinematics = options.kinematics.value_or(defaultKinematics(platform));
   Estimator estimator = makeEstimator(platform, std::move(calibration), options, result.kinematics);
   const int modules = platform.moduleCount();
-  const double lead = options.fusion.max_lead_s;
+  const double lead = estimator.settings().max_lead_s;
   // The increments' rows must go forward in time, but for a row stamped more than max_lead ahead
   // of the rows on both sides of it: a time glitch, which the estimator holds and rejects.
   io::SampleReaderOptions increments = files.reading;

@@ -131,15 +131,19 @@ bool cleanOutcome(const CliResult& r, const std::string& file, const std::string
   return true;
 }
 
+/// A tenth of a turn after the 20 s standstill, every sensor of a fused run: small files.
+bool simulateShortFusedRun(const fs::path& out) {
+  return runCli(
+             "simulate --scenario circle --radius 1.75 --turns 0.1 --sensors "
+             "odometry,gyro,tracker --out " +
+             out.string())
+             .status == 0;
+}
+
 TEST(CliDamagedInput, RunFilesGiveAnErrorNamingTheFileOrAFiniteEstimate) {
   const fs::path dir = omniloc::test::scratchFolder("damaged_run");
   const fs::path base = dir / "base";
-  // A tenth of a turn after the 20 s standstill: every file of a fused run, small.
-  ASSERT_EQ(runCli("simulate --scenario circle --radius 1.75 --turns 0.1 --sensors "
-                   "odometry,gyro,tracker --out " +
-                   base.string())
-                .status,
-            0);
+  ASSERT_TRUE(simulateShortFusedRun(base));
   // Every file estimate reads (groundtruth.csv is evaluate's).
   const std::vector<std::string> files = {"run.yaml", "odometry.csv", "gyro.csv", "tracker.csv",
                                           "tracker_calibration.yaml"};
@@ -205,11 +209,7 @@ TEST(CliDamagedInput, AnOdometryRowStampedFarAheadIsRejectedAsATimeGlitch) {
   // and goes on: every other sample is used, and the estimate is the clean one's but for it.
   const fs::path dir = omniloc::test::scratchFolder("time_glitch");
   const fs::path clean = dir / "clean";
-  ASSERT_EQ(runCli("simulate --scenario circle --radius 1.75 --turns 0.1 --sensors "
-                   "odometry,gyro,tracker --out " +
-                   clean.string())
-                .status,
-            0);
+  ASSERT_TRUE(simulateShortFusedRun(clean));
   const fs::path glitched = dir / "glitched";
   fs::copy(clean, glitched, fs::copy_options::recursive);
   std::vector<std::string> lines = readLines(glitched / "odometry.csv");
